@@ -1,0 +1,272 @@
+"""Reference motion and reduced linearized equations (Sect. 3, App. B).
+
+Runtime path: evaluates the generated numeric terms (``_generated.py``) and reduces
+the linearized index-3 DAE by the coordinate partition of Eq. (50):
+
+    x_ai = (x_b, phi_b, delta, s, theta_SR)   independent coordinates,
+    x_ad = (y_b, psi_b, theta_R, theta_F)     coordinates with dependent velocities,
+    x_d  = (z_b, theta_b, xi_R, xi_F, eta_R, eta_F)   dependent coordinates,
+
+to the first-order system X' = J X of Eqs. (53)-(54), X = (x_ai, x_ai', x_ad).  The
+multipliers are eliminated by projecting on the admissible velocities T, with
+D T = 0 (the same reduction as the partition approach of the paper's Ref. [43]).
+In the rigid case s and theta_SR are not coordinates and J is 10 x 10.
+
+J is exactly quadratic in the speed v (the reference configuration does not depend
+on v), so a model keeps J(v) = J0 + v J1 + v^2 J2 and evaluates it in microseconds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Dict, Tuple
+
+import numpy as np
+
+from . import _generated as gen
+from ..parameters import ScooterParameters
+
+__all__ = ['LinearizedModel', 'ModelError', 'ReferenceMotion', 'numeric_parameters',
+           'reference_motion']
+
+_AI = ('x_b', 'phi_b', 'delta', 's', 'theta_SR')
+_AD = ('y_b', 'psi_b', 'theta_R', 'theta_F')
+_D = ('z_b', 'theta_b', 'xi_R', 'xi_F', 'eta_R', 'eta_F')
+_SPEED_NAMES = {'x_b': 'v_xb', 'phi_b': 'omega_phi', 'delta': 'omega_delta', 's': 'v_s',
+                'theta_SR': 'omega_theta_SR'}
+
+
+class ModelError(ValueError):
+    """The parameters admit no steady forward motion (e.g. no equilibrium)."""
+
+
+def numeric_parameters(p: ScooterParameters) -> Tuple[float, ...]:
+    """Return the inputs of the generated code, in ``_generated.PARAMETERS`` order."""
+    g, rw, fw = p.geometry, p.rear_wheel, p.front_wheel
+    masses = p.body_masses()
+    ib, ih = p.rear_body_inertia, p.scaled_handlebar_inertia()
+    values = {
+        'm_B': masses['B'], 'm_H': masses['H'], 'm_SR': masses['SR'], 'm_SF': masses['SF'],
+        'm_R': p.rear_wheel_mass, 'm_F': p.front_wheel_mass,
+        'IB_xx': ib[0], 'IB_yy': ib[1], 'IB_zz': ib[2], 'IB_xz': ib[3],
+        'IH_xx': ih[0], 'IH_yy': ih[1], 'IH_zz': ih[2], 'IH_xz': ih[3],
+        'IR_ax': rw.inertia_axial, 'IR_sp': rw.inertia_spin,
+        'IF_ax': fw.inertia_axial, 'IF_sp': fw.inertia_spin,
+        'x_B': p.rear_body_com[0], 'z_B': p.rear_body_com[1],
+        'd': p.rear_suspension_arm_length, 'e': p.front_suspension_com_offset,
+        'x_I': g.x_I, 'b': g.b, 'p_H': g.handlebar_axis_offset, 'f_o': g.fork_offset,
+        'nu': p.steer_axis_tilt,
+        'rho_R': rw.major_radius, 'a_R': rw.tube_radius,
+        'kappa_R': rw.profile_curvature_ratio,
+        'rho_F': fw.major_radius, 'a_F': fw.tube_radius,
+        'kappa_F': fw.profile_curvature_ratio,
+        'k_r': p.rear_suspension_stiffness, 'k_f': p.front_suspension_stiffness,
+        'd_r': p.rear_suspension_damping, 'd_f': p.front_suspension_damping,
+        's_star': g.spring_natural_length, 'g': p.gravity,
+    }
+    return tuple(values[name] for name in gen.PARAMETERS)
+
+
+@dataclass(frozen=True)
+class ReferenceMotion:
+    """Constants of the steady forward motion, Eqs. (33), (37)-(43).
+
+    ``multipliers`` are the 10 Lagrange multipliers Lambda^0 (6 holonomic, then 4
+    nonholonomic); only the first two, the contact normal forces, are nonzero (Eq. 41).
+    ``residual`` is the norm of D^T Lambda^0 + F(x^0): zero on an equilibrium.
+    """
+
+    theta_0: float
+    theta_SR0: float
+    s_0: float
+    z_0: float
+    zeta_R: float
+    zeta_F: float
+    multipliers: Tuple[float, ...]
+    residual: float
+
+
+def _case(p: ScooterParameters):
+    if p.suspension_enabled:
+        return gen.SUSPENDED_COORDINATES, gen.constraint_terms_suspended, \
+            gen.dynamic_terms_suspended
+    return gen.RIGID_COORDINATES, gen.constraint_terms_rigid, gen.dynamic_terms_rigid
+
+
+def _equilibrium(p: ScooterParameters, values: Tuple[float, ...]):
+    """Solve f_3 = f_4 = 0 (Eqs. 44-45) as the stationary potential energy."""
+    th = np.zeros(2)
+    for _ in range(50):
+        _, grad, hess = gen.equilibrium_terms(values, th)
+        try:
+            step = np.linalg.solve(hess, grad[:, 0])
+        except np.linalg.LinAlgError:
+            break
+        th = th - step
+        if not np.all(np.isfinite(th)) or np.max(np.abs(th)) > 1.0:
+            break
+        if np.max(np.abs(step)) < 1e-14:
+            config, grad, hess = gen.equilibrium_terms(values, th)
+            if np.all(np.linalg.eigvalsh(hess) > 0) and config[1, 0] > 0:
+                return th, config[:, 0]
+            break
+    raise ModelError(
+        'no equilibrium of the suspensions: the springs cannot carry the load '
+        f'(rear_suspension.stiffness = {p.rear_suspension_stiffness:g} N m/rad, '
+        f'front_suspension.stiffness = {p.front_suspension_stiffness:g} N/m); '
+        'use stiffer springs or suspension.enabled = false')
+
+
+def reference_motion(p: ScooterParameters) -> ReferenceMotion:
+    """Return the steady forward motion of the parameter set ``p``."""
+    return _build(p)[0]
+
+
+def _build(p: ScooterParameters):
+    values = numeric_parameters(p)
+    coords, constraint_terms, dynamic_terms = _case(p)
+    x_B, z_B = p.rear_body_com
+    if p.suspension_enabled:
+        (theta_0, theta_SR0), (z_0, s_0) = _equilibrium(p, values)
+    else:  # Eq. (46)
+        theta_0, theta_SR0, z_0, s_0 = 0.0, 0.0, z_B, p.geometry.spring_natural_length
+    ref = (theta_0, theta_SR0, s_0, 0.0)
+    F0, Cx, B = constraint_terms(values, ref)
+    D = np.vstack([Cx, B])
+    lam, *_ = np.linalg.lstsq(D.T, -F0[:, 0], rcond=None)
+    residual = float(np.linalg.norm(D.T @ lam + F0[:, 0]))
+    if residual > 1e-8 * p.total_mass * max(p.gravity, 1.0):
+        raise ModelError(f'the reference motion is not an equilibrium (residual '
+                         f'{residual:.3g} N); the geometry is inconsistent')
+    reference = ReferenceMotion(
+        theta_0=float(theta_0), theta_SR0=float(theta_SR0), s_0=float(s_0), z_0=float(z_0),
+        zeta_R=math.pi / 2 - theta_0 - theta_SR0,
+        zeta_F=p.steer_axis_tilt + math.pi / 2 - theta_0,
+        multipliers=tuple(float(x) for x in lam), residual=residual)
+    return reference, values, coords, Cx, B, dynamic_terms
+
+
+class LinearizedModel:
+    """Reduced linearized equations of one parameter set, X' = J(v) X (Eqs. 53-68).
+
+    Build once per parameter set (well under a millisecond); ``jacobian(v)`` then costs
+    a few microseconds.  ``states`` names the state vector in the order of Eqs. (55)-(68).
+    """
+
+    def __init__(self, parameters: ScooterParameters):
+        self.parameters = parameters
+        (self.reference, values, coords, Cx, B,
+         dynamic_terms) = _build(parameters)
+        index = {name: i for i, name in enumerate(coords)}
+        ai = [n for n in _AI if n in index]
+        self.coordinates = coords
+        self.independent = tuple(ai)
+        self.states = tuple(ai) + tuple(_SPEED_NAMES[n] for n in ai) + _AD
+        n_ai, n_ad = len(ai), len(_AD)
+        a_idx = [index[n] for n in ai + list(_AD)]
+        d_idx = [index[n] for n in _D]
+        # Holonomic partition: x~ = P x~_a.
+        P = np.zeros((len(coords), len(a_idx)))
+        P[a_idx, np.arange(len(a_idx))] = 1.0
+        P[d_idx, :] = -np.linalg.solve(Cx[:, d_idx], Cx[:, a_idx])
+        BP = B @ P
+        B_ad_inv = np.linalg.inv(BP[:, n_ai:])
+        J32 = -B_ad_inv @ BP[:, :n_ai]
+        T = P @ np.vstack([np.eye(n_ai), J32])
+        lam = self.reference.multipliers[:6]
+        theta = (self.reference.theta_0, self.reference.theta_SR0, self.reference.s_0)
+        reduced = {}
+        for v in (0.0, 1.0, -1.0):
+            M, C, K, N = dynamic_terms(values, theta + (v,), lam)
+            NP = N @ P
+            J31, J33 = -B_ad_inv @ NP[:, :n_ai], -B_ad_inv @ NP[:, n_ai:]
+            MP, CP, KP = T.T @ M @ P, T.T @ C @ P, T.T @ K @ P
+            Mi, Md = MP[:, :n_ai], MP[:, n_ai:]
+            Ci, Cd = CP[:, :n_ai], CP[:, n_ai:]
+            Ki, Kd = KP[:, :n_ai], KP[:, n_ai:]
+            Mr = Mi + Md @ J32
+            Cr = Md @ (J31 + J33 @ J32) + Ci + Cd @ J32
+            Kr = Md @ J33 @ J31 + Cd @ J31 + Ki
+            Kad = Md @ J33 @ J33 + Cd @ J33 + Kd
+            J = np.zeros((len(self.states),) * 2)
+            J[:n_ai, n_ai:2 * n_ai] = np.eye(n_ai)
+            J[n_ai:2 * n_ai] = -np.linalg.solve(Mr, np.hstack([Kr, Cr, Kad]))
+            J[2 * n_ai:] = np.hstack([J31, J32, J33])
+            reduced[v] = (J, Mr, Cr, Kr)
+        (J0, M0, C0, K0), (Jp, _, Cp, Kp), (Jm, _, Cm, Km) = (
+            reduced[0.0], reduced[1.0], reduced[-1.0])
+        self.J0, self.J1, self.J2 = J0, (Jp - Jm) / 2, (Jp + Jm) / 2 - J0
+        # Projected second-order form Mr x'' + Cr(v) x' + Kr(v) x = 0 on x_ai.
+        self.mass_matrix = M0
+        self.damping_matrices = (C0, (Cp - Cm) / 2)
+        self.stiffness_matrices = (K0, (Kp + Km) / 2 - K0)
+        i_lat = [ai.index('phi_b'), ai.index('delta')]
+        self.lateral_indices = tuple(self.states.index(n) for n in (
+            'phi_b', 'delta', 'omega_phi', 'omega_delta'))
+        self.suspension_indices = tuple(self.states.index(n) for n in (
+            's', 'theta_SR', 'v_s', 'omega_theta_SR')) if 's' in ai else ()
+        self.trivial_indices = tuple(i for i in range(len(self.states)) if i not in
+                                     self.lateral_indices + self.suspension_indices)
+        self._i_lat = i_lat
+
+    @property
+    def size(self) -> int:
+        """Number of states (14 with suspensions, 10 rigid)."""
+        return len(self.states)
+
+    def jacobian(self, v: float) -> np.ndarray:
+        """Return J(v) of Eq. (54) at forward speed ``v`` (m/s)."""
+        return self.J0 + v * self.J1 + (v * v) * self.J2
+
+    def jacobians(self, speeds) -> np.ndarray:
+        """Return J at every speed of ``speeds`` as an array (len(speeds), n, n)."""
+        v = np.asarray(speeds, dtype=float)[:, None, None]
+        return self.J0 + v * self.J1 + (v * v) * self.J2
+
+    def lean_steer_matrices(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Return Meijaard's M, C1, K0, K2 (Eq. 69) of the lean/steer equations.
+
+        In Meijaard et al.'s sign convention (lean and steer to the right positive),
+        for comparison with bicycle tooling; here the steer angle delta turns left.
+        """
+        sel = np.ix_(self._i_lat, self._i_lat)
+        flip = np.diag([1.0, -1.0])
+        M = self.mass_matrix[sel]
+        C1 = self.damping_matrices[1][sel]
+        K0 = self.stiffness_matrices[0][sel] / self.parameters.gravity
+        K2 = self.stiffness_matrices[1][sel]
+        return tuple(flip @ A @ flip for A in (M, C1, K0, K2))
+
+    def coefficients(self) -> Dict[str, float]:
+        """Return rho_1..rho_22 and gamma_1..gamma_12 of Eqs. (60)-(68).
+
+        Coefficients of states the rigid model does not have are omitted.
+        """
+        s = {name: i for i, name in enumerate(self.states)}
+        J0, J1, J2 = self.J0, self.J1, self.J2
+        table = [
+            ('v_xb', [('s', 0), ('theta_SR', 0), ('v_s', 0), ('omega_theta_SR', 0)]),
+            ('omega_phi', [('phi_b', 0), ('delta', 0), ('delta', 2), ('omega_phi', 1),
+                           ('omega_delta', 1)]),
+            ('omega_delta', [('phi_b', 0), ('delta', 0), ('delta', 2), ('omega_phi', 1),
+                             ('omega_delta', 1)]),
+            ('v_s', [('s', 0), ('theta_SR', 0), ('v_s', 0), ('omega_theta_SR', 0)]),
+            ('omega_theta_SR', [('s', 0), ('theta_SR', 0), ('v_s', 0),
+                                ('omega_theta_SR', 0)]),
+        ]
+        gammas = [
+            ('y_b', [('delta', 1), ('omega_phi', 0), ('omega_delta', 0), ('psi_b', 1)]),
+            ('psi_b', [('delta', 1), ('omega_delta', 0)]),
+            ('theta_R', [('v_xb', 0), ('v_s', 0), ('omega_theta_SR', 0)]),
+            ('theta_F', [('v_xb', 0), ('v_s', 0), ('omega_theta_SR', 0)]),
+        ]
+        out = {}
+        for prefix, rows in (('rho', table), ('gamma', gammas)):
+            k = 0
+            for row, cols in rows:
+                for col, power in cols:
+                    k += 1
+                    if row in s and col in s:
+                        out[f'{prefix}_{k}'] = float((J0, J1, J2)[power][s[row], s[col]])
+        return out

@@ -1,0 +1,507 @@
+"""Typed, validated parameter set of the e-scooter multibody model.
+
+Every number is in SI units (kg, m, rad, s, N); the paper's k_f = 122.05 N/mm
+is 122 050 N/m here.  Each parameter has one dotted name (``rear_body.mass``),
+shared by the Python API, the command line (``--set name=value``) and the ROS
+node.  Symbols in the docstrings are those of Agúndez, García-Vallejo & Freire,
+Multibody System Dynamics (2024), Table 1 and Appendix A.
+
+Frames follow the paper: x forward, z up, y to the left; every inertia tensor
+is about the body's centre of mass in that body's own frame, given as
+``[Ixx, Iyy, Izz, Ixz]``.  The handlebar frame H is tilted with the steer axis,
+so Ī_H is given in that tilted frame.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from functools import cached_property
+import math
+from typing import Any, Dict, Iterable, Mapping, Optional, Tuple
+
+__all__ = [
+    'ALTERNATIVE_RIDER_INERTIA',
+    'DerivedGeometry',
+    'ParameterError',
+    'PRESETS',
+    'ScooterParameters',
+    'WheelGeometry',
+    'parameter_specs',
+    'preset',
+]
+
+
+class ParameterError(ValueError):
+    """A parameter set that does not describe a physically valid scooter."""
+
+
+def _spec(name: str, unit: str, description: str, *, minimum: Optional[float] = None,
+          maximum: Optional[float] = None) -> Dict[str, Any]:
+    return {'name': name, 'unit': unit, 'description': description,
+            'minimum': minimum, 'maximum': maximum}
+
+
+_INF = math.inf
+
+#: Eq. (73): standing rider of Paudel & Yap, [Ixx, Iyy, Izz, Ixz] in kg m^2.  The paper
+#: does not give I'_Byy (it does not affect the lateral modes); we take Ixx, which is what a
+#: standing body roughly has and keeps the tensor physical.
+ALTERNATIVE_RIDER_INERTIA = (19.21, 19.21, 1.78, -0.037)
+
+
+@dataclass(frozen=True)
+class ScooterParameters:
+    """Parameters p of the e-scooter model (Table 1); defaults are the SEAT eXS ES2.
+
+    The suspended masses are stored (m_B = 77, m_H = 7.5, m_SR = m_SF = 0.5 kg); the
+    rigid case (``suspension.enabled`` false, k_r, k_f -> inf) merges m_SR into B and
+    m_SF into H as the paper does, so the total mass is the same in both cases.
+    """
+
+    wheelbase: float = field(default=0.925, metadata=_spec(
+        'geometry.wheelbase', 'm', 'Wheelbase w: rear to front contact point.',
+        minimum=0.0))
+    steer_axis_tilt: float = field(default=math.pi / 10, metadata=_spec(
+        'geometry.steer_axis_tilt', 'rad', 'Steer axis tilt nu from the vertical, '
+        'top leaning back (Appendix A moves trail and handlebar with it).',
+        minimum=-math.pi / 2, maximum=math.pi / 2))
+    reference_steer_axis_tilt: float = field(default=math.pi / 10, metadata=_spec(
+        'geometry.reference_steer_axis_tilt', 'rad', 'Steer axis tilt nu* at which '
+        'handlebar.com is given (Appendix A reference value).',
+        minimum=-math.pi / 2, maximum=math.pi / 2))
+    fork_offset: float = field(default=0.0, metadata=_spec(
+        'geometry.fork_offset', 'm', 'Perpendicular distance from the steer axis to the '
+        'front wheel centre, forward positive (0 for the e-scooter, whose trail is then '
+        'c = R_F tan(nu), Eq. 74).'))
+    rear_body_mass: float = field(default=77.0, metadata=_spec(
+        'rear_body.mass', 'kg', 'Mass m_B of the rear body (deck and rigid rider), '
+        'without the rear suspension body.', minimum=0.0))
+    rear_body_com: Tuple[float, float] = field(default=(0.406, 0.912), metadata=_spec(
+        'rear_body.com', 'm', 'Centre of mass G_B as [x_B, z_B]: ahead of and above the '
+        'rear contact point.'))
+    rear_body_inertia: Tuple[float, float, float, float] = field(
+        default=(13.54, 13.39, 1.03, -0.22), metadata=_spec(
+            'rear_body.inertia', 'kg m^2', 'Inertia tensor of body B about G_B in frame B '
+            'as [Ixx, Iyy, Izz, Ixz].'))
+    handlebar_mass: float = field(default=7.5, metadata=_spec(
+        'handlebar.mass', 'kg', 'Mass m_H of the handlebar (front frame), without the '
+        'front suspension body.', minimum=0.0))
+    handlebar_com: Tuple[float, float] = field(default=(0.733, 0.696), metadata=_spec(
+        'handlebar.com', 'm', 'Centre of mass G_H as [x_H, z_H] from the rear contact '
+        'point, at the reference steer axis tilt.'))
+    handlebar_inertia: Tuple[float, float, float, float] = field(
+        default=(0.42, 0.63, 0.23, -0.3), metadata=_spec(
+            'handlebar.inertia', 'kg m^2', 'Inertia tensor of body H about G_H in the '
+            'frame tilted with the steer axis, as [Ixx, Iyy, Izz, Ixz].'))
+    handlebar_inertia_scale: float = field(default=1.0, metadata=_spec(
+        'handlebar.inertia_scale', '1', 'Scale alpha of the handlebar inertia tensor, '
+        "I'_H = alpha I_H (Eq. 72), with G_H kept in place.", minimum=0.0))
+    rear_wheel_radius: float = field(default=0.096, metadata=_spec(
+        'rear_wheel.radius', 'm', 'Rear wheel radius R_R = rho_R + a_R (Eq. 6).',
+        minimum=0.0))
+    rear_wheel_mass: float = field(default=0.65, metadata=_spec(
+        'rear_wheel.mass', 'kg', 'Rear wheel mass m_R.', minimum=0.0))
+    rear_wheel_torus_aspect_ratio: float = field(default=0.0, metadata=_spec(
+        'rear_wheel.torus_aspect_ratio', '1', 'Torus aspect ratio mu_R = a_R / rho_R '
+        '(Eq. 8); 0 is the hoop (knife-edge) wheel.', minimum=0.0, maximum=1.0))
+    rear_wheel_ellipse_aspect_ratio: float = field(default=0.0, metadata=_spec(
+        'rear_wheel.ellipse_aspect_ratio', '1', 'Cross-section aspect ratio sigma_R = '
+        'b_R / a_R (Eq. 8); 1 is a circular tube; may be 0 only for the hoop.',
+        minimum=0.0))
+    rear_wheel_inertia: Tuple[float, ...] = field(default=(), metadata=_spec(
+        'rear_wheel.inertia', 'kg m^2', 'Explicit rear wheel inertia [Ixx, Iyy] (Izz = '
+        'Ixx); empty uses the elliptic torus of Eqs. 9-10.'))
+    front_wheel_radius: float = field(default=0.105, metadata=_spec(
+        'front_wheel.radius', 'm', 'Front wheel radius R_F = rho_F + a_F (Eq. 6).',
+        minimum=0.0))
+    front_wheel_mass: float = field(default=1.5, metadata=_spec(
+        'front_wheel.mass', 'kg', 'Front wheel mass m_F.', minimum=0.0))
+    front_wheel_torus_aspect_ratio: float = field(default=0.0, metadata=_spec(
+        'front_wheel.torus_aspect_ratio', '1', 'Torus aspect ratio mu_F = a_F / rho_F '
+        '(Eq. 8); 0 is the hoop (knife-edge) wheel.', minimum=0.0, maximum=1.0))
+    front_wheel_ellipse_aspect_ratio: float = field(default=0.0, metadata=_spec(
+        'front_wheel.ellipse_aspect_ratio', '1', 'Cross-section aspect ratio sigma_F = '
+        'b_F / a_F (Eq. 8); 1 is a circular tube; may be 0 only for the hoop.',
+        minimum=0.0))
+    front_wheel_inertia: Tuple[float, ...] = field(default=(), metadata=_spec(
+        'front_wheel.inertia', 'kg m^2', 'Explicit front wheel inertia [Ixx, Iyy] (Izz = '
+        'Ixx); empty uses the elliptic torus of Eqs. 9-10.'))
+    rear_suspension_mass: float = field(default=0.5, metadata=_spec(
+        'rear_suspension.mass', 'kg', 'Mass m_SR of the rear suspension arm S_R, at the '
+        'middle of the arm (merged into B when rigid).', minimum=0.0))
+    rear_suspension_stiffness: float = field(default=1202.18, metadata=_spec(
+        'rear_suspension.stiffness', 'N m/rad', 'Rear torsion spring stiffness k_r '
+        '(Eq. 26).', minimum=0.0))
+    rear_suspension_damping: float = field(default=12.28, metadata=_spec(
+        'rear_suspension.damping', 'N m s/rad', 'Rear torsion damper coefficient d_r '
+        '(Eq. 26).', minimum=0.0))
+    rear_suspension_arm_length: float = field(default=0.15, metadata=_spec(
+        'rear_suspension.arm_length', 'm', 'Distance d from the pivot A to the rear '
+        'wheel centre G_R.', minimum=0.0))
+    front_suspension_mass: float = field(default=0.5, metadata=_spec(
+        'front_suspension.mass', 'kg', 'Mass m_SF of the front suspension body S_F '
+        '(merged into H when rigid).', minimum=0.0))
+    front_suspension_stiffness: float = field(default=122050.0, metadata=_spec(
+        'front_suspension.stiffness', 'N/m', 'Front spring stiffness k_f (Eq. 25; '
+        '122.05 N/mm).', minimum=0.0))
+    front_suspension_damping: float = field(default=221.61, metadata=_spec(
+        'front_suspension.damping', 'N s/m', 'Front damper coefficient d_f (Eq. 25).',
+        minimum=0.0))
+    front_suspension_com_offset: float = field(default=0.1, metadata=_spec(
+        'front_suspension.com_offset', 'm', 'Distance e from the front wheel centre G_F '
+        'up the steer axis to G_SF.'))
+    suspension_enabled: bool = field(default=False, metadata=_spec(
+        'suspension.enabled', '-', 'True: rear and front suspensions with k_r, k_f, d_r, '
+        'd_f (15 coordinates, 14 states); false: the rigid case k_r, k_f -> inf.'))
+    gravity: float = field(default=9.81, metadata=_spec(
+        'gravity', 'm/s^2', 'Gravitational acceleration g.', minimum=0.0))
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            object.__setattr__(self, f.name, _coerce(f, getattr(self, f.name)))
+        _validate(self)
+
+    # -- dotted names -------------------------------------------------------------------
+    def get(self, name: str) -> Any:
+        """Return the value of the parameter with dotted name ``name``."""
+        return getattr(self, _attribute(name))
+
+    def updated(self, changes: Mapping[str, Any]) -> 'ScooterParameters':
+        """Return a validated copy with ``changes`` ({dotted name: value}) applied.
+
+        All changes are applied at once: either the new set is valid or
+        :class:`ParameterError` is raised and nothing changes.
+        """
+        return dataclasses.replace(self, **{_attribute(k): v for k, v in changes.items()})
+
+    def as_dict(self) -> Dict[str, Any]:
+        """Return {dotted name: value} for every parameter, lists for arrays."""
+        out = {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            out[f.metadata['name']] = list(value) if isinstance(value, tuple) else value
+        return out
+
+    @property
+    def is_rigid(self) -> bool:
+        """True for the rigid case (suspensions locked)."""
+        return not self.suspension_enabled
+
+    # -- derived quantities (Appendix A, Eqs. 6-10) ------------------------------------
+    @cached_property
+    def geometry(self) -> 'DerivedGeometry':
+        """Geometry derived from w, nu, R_F, G_B, G_H as in Appendix A."""
+        return _derive_geometry(self)
+
+    @cached_property
+    def rear_wheel(self) -> 'WheelGeometry':
+        """Torus geometry and inertia of the rear wheel (Eqs. 6-10)."""
+        return _wheel(self.rear_wheel_radius, self.rear_wheel_mass,
+                      self.rear_wheel_torus_aspect_ratio,
+                      self.rear_wheel_ellipse_aspect_ratio, self.rear_wheel_inertia)
+
+    @cached_property
+    def front_wheel(self) -> 'WheelGeometry':
+        """Torus geometry and inertia of the front wheel (Eqs. 6-10)."""
+        return _wheel(self.front_wheel_radius, self.front_wheel_mass,
+                      self.front_wheel_torus_aspect_ratio,
+                      self.front_wheel_ellipse_aspect_ratio, self.front_wheel_inertia)
+
+    @property
+    def total_mass(self) -> float:
+        """Total mass of the vehicle and rider (kg), the same rigid or suspended."""
+        return (self.rear_body_mass + self.handlebar_mass + self.rear_wheel_mass
+                + self.front_wheel_mass + self.rear_suspension_mass
+                + self.front_suspension_mass)
+
+    def body_masses(self) -> Dict[str, float]:
+        """Masses of B, H, S_R, S_F as the model uses them (merged when rigid)."""
+        if self.suspension_enabled:
+            return {'B': self.rear_body_mass, 'H': self.handlebar_mass,
+                    'SR': self.rear_suspension_mass, 'SF': self.front_suspension_mass}
+        return {'B': self.rear_body_mass + self.rear_suspension_mass,
+                'H': self.handlebar_mass + self.front_suspension_mass,
+                'SR': 0.0, 'SF': 0.0}
+
+    def scaled_handlebar_inertia(self) -> Tuple[float, float, float, float]:
+        """Return alpha * I_H (Eq. 72) as [Ixx, Iyy, Izz, Ixz]."""
+        return tuple(self.handlebar_inertia_scale * x for x in self.handlebar_inertia)
+
+
+@dataclass(frozen=True)
+class WheelGeometry:
+    """Elliptic torus wheel: rho + a = R, mu = a / rho, sigma = b / a (Eqs. 6-10).
+
+    ``profile_curvature_ratio`` is kappa = r''(0) / a = 1 - 1/sigma^2 of the polar profile
+    r(eta) of Eq. (7); the hoop (a = 0) has no profile and takes kappa = 0.
+    """
+
+    radius: float
+    major_radius: float
+    tube_radius: float
+    tube_minor_radius: float
+    profile_curvature_ratio: float
+    mass: float
+    inertia_axial: float
+    inertia_spin: float
+
+    @property
+    def is_hoop(self) -> bool:
+        """True for the knife-edge hoop (mu = 0)."""
+        return self.tube_radius == 0.0
+
+
+@dataclass(frozen=True)
+class DerivedGeometry:
+    """Appendix A quantities at the current steer axis tilt nu (Eqs. 74-79).
+
+    Attributes are, in the paper's symbols: ``trail`` c, ``x_I`` x_I, ``b`` b (axial
+    distance from I down to G_H), ``l`` l (axial distance from I down to G_F),
+    ``spring_natural_length`` s* = l - b (Eq. 22), ``handlebar_com`` (x_H, z_H),
+    ``handlebar_axis_offset`` (perpendicular distance of G_H from the steer axis, 0 for
+    the e-scooter), ``fork_offset``.
+    """
+
+    trail: float
+    x_I: float
+    b: float
+    l: float  # noqa: E741 - the paper's symbol
+    spring_natural_length: float
+    handlebar_com: Tuple[float, float]
+    handlebar_axis_offset: float
+    fork_offset: float
+
+
+def _steer_frame_coordinates(nu, x_I_abs, z_I, point):
+    """Return (perpendicular, axial-down) coordinates of ``point`` from I."""
+    dx, dz = point[0] - x_I_abs, point[1] - z_I
+    return dx * math.cos(nu) + dz * math.sin(nu), dx * math.sin(nu) - dz * math.cos(nu)
+
+
+def _axis_distances(p: ScooterParameters, nu: float):
+    """Return (l, x_I) for tilt nu: the front wheel centre stays at (w, R_F)."""
+    x_B, z_B = p.rear_body_com
+    f_o, R_F = p.fork_offset, p.front_wheel_radius
+    # G_F = I + R_y(-nu) (f_o, 0, -l) with I at the height of G_B (Eq. 5).
+    l = (z_B - R_F + f_o * math.sin(nu)) / math.cos(nu)  # noqa: E741
+    x_I = p.wheelbase - x_B - f_o * math.cos(nu) - l * math.sin(nu)
+    return l, x_I
+
+
+def _derive_geometry(p: ScooterParameters) -> DerivedGeometry:
+    x_B, z_B = p.rear_body_com
+    nu, nu_ref = p.steer_axis_tilt, p.reference_steer_axis_tilt
+    f_o, R_F = p.fork_offset, p.front_wheel_radius
+    # G_H relative to the steer axis at nu* (Eq. 78 is the axial part of this).
+    l_ref, x_I_ref = _axis_distances(p, nu_ref)
+    offset_H, b_ref = _steer_frame_coordinates(nu_ref, x_B + x_I_ref, z_B, p.handlebar_com)
+    # Changing nu turns the front frame about G_F (Eqs. 76-77): G_H keeps its place
+    # in the steer frame relative to G_F, so s* = l - b does not change.
+    l, x_I = _axis_distances(p, nu)  # noqa: E741
+    b = l - (l_ref - b_ref)
+    ax, az = x_B + x_I, z_B
+    x_H = ax + offset_H * math.cos(nu) + b * math.sin(nu)
+    z_H = az + offset_H * math.sin(nu) - b * math.cos(nu)
+    trail = (R_F * math.sin(nu) - f_o) / math.cos(nu)
+    return DerivedGeometry(trail=trail, x_I=x_I, b=b, l=l, spring_natural_length=l - b,
+                           handlebar_com=(x_H, z_H), handlebar_axis_offset=offset_H,
+                           fork_offset=f_o)
+
+
+def _wheel(radius, mass, mu, sigma, explicit) -> WheelGeometry:
+    rho = radius / (1.0 + mu)
+    a = radius - rho
+    b = sigma * a
+    curvature = 0.0 if a == 0.0 else 1.0 - 1.0 / sigma ** 2
+    if explicit:
+        i_axial, i_spin = explicit
+    else:
+        i_axial = mass * (4 * rho ** 2 + 3 * a ** 2 + 2 * b ** 2) / 8  # Eq. (9)
+        i_spin = mass * (4 * rho ** 2 + 3 * a ** 2) / 4  # Eq. (10)
+    return WheelGeometry(radius=radius, major_radius=rho, tube_radius=a,
+                         tube_minor_radius=b, profile_curvature_ratio=curvature, mass=mass,
+                         inertia_axial=i_axial, inertia_spin=i_spin)
+
+
+# -- coercion and validation --------------------------------------------------------------
+_ARRAY_LENGTHS = {'rear_body_com': (2,), 'handlebar_com': (2,),
+                  'rear_body_inertia': (4,), 'handlebar_inertia': (4,),
+                  'rear_wheel_inertia': (0, 2), 'front_wheel_inertia': (0, 2)}
+
+
+def _coerce(f: dataclasses.Field, value: Any) -> Any:
+    name = f.metadata['name']
+    if f.name == 'suspension_enabled':
+        if not isinstance(value, bool):
+            raise ParameterError(f'{name} must be true or false, got {value!r}')
+        return value
+    if f.name in _ARRAY_LENGTHS:
+        if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+            raise ParameterError(f'{name} must be a list of numbers, got {value!r}')
+        items = tuple(_as_float(name, v) for v in value)
+        if len(items) not in _ARRAY_LENGTHS[f.name]:
+            sizes = ' or '.join(str(n) for n in _ARRAY_LENGTHS[f.name])
+            raise ParameterError(f'{name} must have {sizes} numbers, got {len(items)}')
+        return items
+    return _as_float(name, value)
+
+
+def _as_float(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        try:
+            import numpy as np
+            if isinstance(value, np.floating) or isinstance(value, np.integer):
+                value = float(value)
+            else:
+                raise TypeError
+        except TypeError:
+            raise ParameterError(f'{name} must be a number, got {value!r}') from None
+    value = float(value)
+    if not math.isfinite(value):
+        raise ParameterError(f'{name} must be finite, got {value}')
+    return value
+
+
+def _check_inertia(name: str, tensor: Tuple[float, float, float, float]) -> None:
+    ixx, iyy, izz, ixz = tensor
+    # Principal moments of the symmetric tensor with only the xz product.
+    mean, half = (ixx + izz) / 2, math.hypot((ixx - izz) / 2, ixz)
+    principal = sorted((mean - half, mean + half, iyy))
+    if principal[0] <= 0.0:
+        raise ParameterError(
+            f'{name} {list(tensor)} is not positive definite (smallest principal moment '
+            f'{principal[0]:.6g} kg m^2); use [Ixx, Iyy, Izz, Ixz] with Ixx Izz > Ixz^2')
+    if principal[0] + principal[1] < principal[2] * (1 - 1e-12):
+        raise ParameterError(
+            f'{name} {list(tensor)} breaks the triangle inequality of principal moments '
+            f'({principal[0]:.6g} + {principal[1]:.6g} < {principal[2]:.6g}): no rigid '
+            'body has these moments')
+
+
+def _validate(p: ScooterParameters) -> None:
+    for f in dataclasses.fields(p):
+        value, meta = getattr(p, f.name), f.metadata
+        if isinstance(value, float):
+            lo, hi = meta['minimum'], meta['maximum']
+            if lo is not None and value < lo:
+                raise ParameterError(f"{meta['name']} must be >= {lo:g} {meta['unit']}, "
+                                     f'got {value:g}')
+            if hi is not None and value > hi:
+                raise ParameterError(f"{meta['name']} must be <= {hi:g} {meta['unit']}, "
+                                     f'got {value:g}')
+    for attr in ('wheelbase', 'rear_body_mass', 'handlebar_mass', 'rear_wheel_radius',
+                 'front_wheel_radius', 'rear_wheel_mass', 'front_wheel_mass'):
+        if getattr(p, attr) <= 0.0:
+            f = p.__dataclass_fields__[attr]
+            raise ParameterError(f"{f.metadata['name']} must be positive, got "
+                                 f'{getattr(p, attr):g} {f.metadata["unit"]}')
+    for wheel in ('rear_wheel', 'front_wheel'):
+        mu = getattr(p, f'{wheel}_torus_aspect_ratio')
+        sigma = getattr(p, f'{wheel}_ellipse_aspect_ratio')
+        if mu >= 1.0:
+            raise ParameterError(f'{wheel}.torus_aspect_ratio must be in [0, 1), got {mu:g}')
+        if mu > 0.0 and sigma <= 0.0:
+            raise ParameterError(f'{wheel}.ellipse_aspect_ratio must be > 0 for a torus '
+                                 f'wheel ({wheel}.torus_aspect_ratio = {mu:g}), got '
+                                 f'{sigma:g}')
+        explicit = getattr(p, f'{wheel}_inertia')
+        if explicit:
+            i_axial, i_spin = explicit
+            if i_axial <= 0.0 or i_spin <= 0.0 or i_spin > 2 * i_axial * (1 + 1e-12):
+                raise ParameterError(
+                    f'{wheel}.inertia {list(explicit)} must be [Ixx, Iyy] with 0 < Iyy <= '
+                    '2 Ixx (triangle inequality of a body symmetric about its axle)')
+    _check_inertia('rear_body.inertia', p.rear_body_inertia)
+    if p.handlebar_inertia_scale <= 0.0:
+        raise ParameterError('handlebar.inertia_scale must be positive, got '
+                             f'{p.handlebar_inertia_scale:g}')
+    _check_inertia('handlebar.inertia', p.scaled_handlebar_inertia())
+    for attr in ('steer_axis_tilt', 'reference_steer_axis_tilt'):
+        if abs(getattr(p, attr)) >= math.pi / 2 - 1e-6:
+            raise ParameterError(f'geometry.{attr} must be within (-pi/2, pi/2)')
+    x_B, z_B = p.rear_body_com
+    if z_B <= 0.0:
+        raise ParameterError(f'rear_body.com z_B must be above the ground, got {z_B:g} m')
+    if p.suspension_enabled and (p.rear_suspension_stiffness <= 0.0
+                                 or p.front_suspension_stiffness <= 0.0):
+        raise ParameterError('suspension stiffnesses must be positive when '
+                             'suspension.enabled is true')
+    g = _derive_geometry(p)
+    if g.l <= 0.0:
+        raise ParameterError('no contact: the steer axis meets the front wheel centre above '
+                             f'G_B (l = {g.l:.4g} m); check rear_body.com and '
+                             'front_wheel.radius')
+    if g.spring_natural_length <= 0.0:
+        raise ParameterError('no contact: the front wheel centre is not below the handlebar '
+                             f'centre of mass along the steer axis (s* = '
+                             f'{g.spring_natural_length:.4g} m); check handlebar.com')
+    if g.handlebar_com[1] <= 0.0:
+        raise ParameterError('handlebar centre of mass below the ground at this steer axis '
+                             f'tilt (z_H = {g.handlebar_com[1]:.4g} m)')
+
+
+def _attribute(name: str) -> str:
+    try:
+        return _NAME_TO_ATTRIBUTE[name]
+    except KeyError:
+        raise ParameterError(f'unknown parameter {name!r}; known: '
+                             f"{', '.join(sorted(_NAME_TO_ATTRIBUTE))}") from None
+
+
+_NAME_TO_ATTRIBUTE = {f.metadata['name']: f.name
+                      for f in dataclasses.fields(ScooterParameters)}
+
+
+def parameter_specs():
+    """Return [(dotted name, default, unit, description, minimum, maximum)] in order."""
+    defaults = ScooterParameters()
+    return [(f.metadata['name'], defaults.get(f.metadata['name']), f.metadata['unit'],
+             f.metadata['description'], f.metadata['minimum'], f.metadata['maximum'])
+            for f in dataclasses.fields(ScooterParameters)]
+
+
+# -- presets ------------------------------------------------------------------------------
+def _meijaard2007_bicycle() -> ScooterParameters:
+    """Meijaard et al. (2007) benchmark bicycle in this model's frames (z up, y left)."""
+    lam, c, r_f = math.pi / 10, 0.08, 0.35
+    # Front frame inertia: Meijaard gives it in the global frame with z down; flipping
+    # y and z changes the sign of Ixz, then we rotate into the tilted frame H.
+    ixx, iyy, izz, ixz = 0.05892, 0.06, 0.00708, 0.00756
+    cs, sn = math.cos(lam), math.sin(lam)
+    # I_H = R_nu^T I R_nu with R_nu = R_y(-nu).
+    h_xx = cs * cs * ixx + 2 * cs * sn * ixz + sn * sn * izz
+    h_zz = sn * sn * ixx - 2 * cs * sn * ixz + cs * cs * izz
+    h_xz = cs * sn * (izz - ixx) + (cs * cs - sn * sn) * ixz
+    return ScooterParameters(
+        wheelbase=1.02, steer_axis_tilt=lam, reference_steer_axis_tilt=lam,
+        fork_offset=r_f * sn - c * cs,
+        rear_body_mass=85.0, rear_body_com=(0.3, 0.9),
+        rear_body_inertia=(9.2, 11.0, 2.8, -2.4),
+        handlebar_mass=4.0, handlebar_com=(0.9, 0.7), handlebar_inertia=(h_xx, iyy, h_zz, h_xz),
+        rear_wheel_radius=0.3, rear_wheel_mass=2.0, rear_wheel_inertia=(0.0603, 0.12),
+        front_wheel_radius=r_f, front_wheel_mass=3.0, front_wheel_inertia=(0.1405, 0.28),
+        rear_suspension_mass=0.0, front_suspension_mass=0.0, suspension_enabled=False,
+        gravity=9.81)
+
+
+PRESETS = {
+    'seat-exs-es2': ScooterParameters,
+    'seat-exs-es2-full': lambda: ScooterParameters(
+        rear_wheel_torus_aspect_ratio=0.3, rear_wheel_ellipse_aspect_ratio=1.0,
+        front_wheel_torus_aspect_ratio=0.3, front_wheel_ellipse_aspect_ratio=1.0,
+        suspension_enabled=True),
+    'meijaard2007-bicycle': _meijaard2007_bicycle,
+}
+"""Named parameter sets: ``seat-exs-es2`` (Table 1, hoop wheels, rigid: the paper's
+baseline), ``seat-exs-es2-full`` (toroidal wheels mu = 0.3, sigma = 1 and suspensions:
+the scenario of Fig. 17b and Appendix C) and ``meijaard2007-bicycle``."""
+
+
+def preset(name: str, **changes: Any) -> ScooterParameters:
+    """Return the named preset, with optional {dotted name: value} ``changes``."""
+    try:
+        base = PRESETS[name]()
+    except KeyError:
+        raise ParameterError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}") from None
+    return base.updated(changes) if changes else base
