@@ -1,4 +1,5 @@
-"""Setup script of the escooter_stability ROS 2 package (ament_python).
+"""
+Setup script of the escooter_stability ROS 2 package (ament_python).
 
 Used both by ``colcon build`` on a ROS 2 Jazzy install and by ``pip`` (see the
 Makefile). ``install_requires`` names only the PyPI-installable scientific

@@ -1,4 +1,5 @@
-"""ROS 2 node of escooter_stability and its ``stability_node`` entry point.
+"""
+ROS 2 node of escooter_stability and its ``stability_node`` entry point.
 
 For now the node only starts, logs and spins; the stability analysis and the
 ROS interface are added on top of :class:`StabilityNode` later.
@@ -41,7 +42,8 @@ class StabilityNode(Node):
 
 
 def _handle_sigterm(signum, frame):
-    """Turn SIGTERM into the clean shutdown path of :func:`main`.
+    """
+    Turn SIGTERM into the clean shutdown path of :func:`main`.
 
     Before ``rclpy.init`` this raises :class:`KeyboardInterrupt`, which
     :func:`main` treats like Ctrl-C. Afterwards rclpy's own handler runs first
@@ -54,7 +56,8 @@ def _handle_sigterm(signum, frame):
 
 
 def main(args=None):
-    """Run the node until SIGINT or SIGTERM; return the exit code (0).
+    """
+    Run the node until SIGINT or SIGTERM; return the exit code (0).
 
     :param args: command line arguments for rclpy (``--ros-args ...``);
         ``None`` means ``sys.argv``.

@@ -1,4 +1,5 @@
-"""Launch the escooter_stability node with the package's default parameters.
+"""
+Launch the escooter_stability node with the package's default parameters.
 
 Usage (on a ROS 2 Jazzy install, after ``source install/setup.bash``)::
 
