@@ -5,7 +5,7 @@ linearized equations of the 15-coordinate model to X' = J(v) X.
 """
 
 from .linearization import (LinearizedModel, ModelError, ReferenceMotion,
-                            numeric_parameters, reference_motion)
+                            numeric_parameters, reduce_linearized, reference_motion)
 
 __all__ = ['LinearizedModel', 'ModelError', 'ReferenceMotion', 'numeric_parameters',
-           'reference_motion']
+           'reduce_linearized', 'reference_motion']

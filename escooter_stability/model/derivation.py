@@ -334,3 +334,37 @@ def pitch_plane_terms(kin: Kinematics) -> Dict[str, sm.Expr]:
     out.update({'f2': f2, 'grad': grad,
                 'hess': [[gi.diff(v) for v in (th, ths)] for gi in grad]})
     return out
+
+
+def nonlinear_functions(rigid: bool):
+    """Return numeric callables of the nonlinear model, Eqs. (27)-(29), for checks.
+
+    Uses the exact elliptic profile of Eq. (7).  The callables take (q, u, a, p, sigma)
+    with p in PARAMETERS order and sigma = (sigma_R, sigma_F) and return, as numpy
+    arrays: ``residual`` F(x, u, a) = M a - Q, ``holonomic`` C(x), ``holonomic_jacobian``
+    C_x(x), ``contact_velocity`` B(x) u.  Slow to build (lambdify); tests only.
+    """
+    import numpy as np
+
+    kin = build_kinematics(rigid, exact_profile=True)
+    q, u = kin.q, kin.u
+    a = [sm.Symbol(s.name[:-2] + '_dd', real=True) for s in u]
+    am = sm.Matrix(a)
+    F = -kin.spring_force
+    for body, H, G, a_bias, alpha_bias in _acceleration_terms(kin):
+        w = body.angular_velocity
+        F += H.T * body.mass * (H * am + a_bias + P['g'] * E_Z)
+        if body.inertia != sm.zeros(3, 3):
+            F += G.T * (body.inertia * (G * am + alpha_bias)
+                        + w.cross(body.inertia * w))
+    params = [P[n] for n in PARAMETERS]
+    sig = [sm.Symbol('sigma_R', positive=True), sm.Symbol('sigma_F', positive=True)]
+    args = (q, u, a, params, sig)
+    out = {}
+    for name, expr in (('residual', F), ('holonomic', kin.holonomic),
+                       ('holonomic_jacobian', kin.holonomic.jacobian(q)),
+                       ('contact_velocity', kin.contact_velocity)):
+        f = sm.lambdify(args, expr, modules='numpy', cse=True)
+        out[name] = (lambda f: lambda *x: np.asarray(f(*x), dtype=float))(f)
+    out['coordinates'] = tuple(s.name for s in q)
+    return out
