@@ -147,44 +147,63 @@ def _build(p: ScooterParameters):
     return reference, values, coords, Cx, B, dynamic_terms
 
 
+class Partition:
+    """Coordinate partition of Eq. (50) on the reference motion.
+
+    Built from the constraint Jacobians, which do not depend on the speed: the
+    holonomic map x~ = P x~_a, J32 of Eq. (52) and the admissible velocities T
+    (D T = 0) that eliminate the multipliers.
+    """
+
+    def __init__(self, coords, Cx, B):
+        index = {name: i for i, name in enumerate(coords)}
+        ai = [n for n in _AI if n in index]
+        self.n_ai, self.n_ad = len(ai), len(_AD)
+        a_idx = [index[n] for n in ai + list(_AD)]
+        d_idx = [index[n] for n in _D]
+        P = np.zeros((len(coords), len(a_idx)))
+        P[a_idx, np.arange(len(a_idx))] = 1.0
+        P[d_idx, :] = -np.linalg.solve(Cx[:, d_idx], Cx[:, a_idx])
+        BP = B @ P
+        self.B_ad_inv = np.linalg.inv(BP[:, self.n_ai:])
+        self.J32 = -self.B_ad_inv @ BP[:, :self.n_ai]
+        self.P = P
+        self.T = P @ np.vstack([np.eye(self.n_ai), self.J32])
+
+    def reduce(self, M, C, K, N):
+        """Return (J, Mr, Cr, Kr) for M x'' + C x' + K x + D^T Lambda~ = 0, B x' + N x = 0.
+
+        K includes d(C_x^T Lambda^0)/dx.  Mr x_ai'' + Cr x_ai' + Kr x_ai + (x_ad terms)
+        = 0 is the projected second-order form on the independent coordinates.
+        """
+        n_ai, P, T, J32 = self.n_ai, self.P, self.T, self.J32
+        NP = N @ P
+        # x_ad' = J31 x_ai + J32 x_ai' + J33 x_ad (Eq. 52).
+        J31, J33 = -self.B_ad_inv @ NP[:, :n_ai], -self.B_ad_inv @ NP[:, n_ai:]
+        TM, TC, TK = T.T @ M, T.T @ C, T.T @ K
+        Mi, Md = TM @ P[:, :n_ai], TM @ P[:, n_ai:]
+        Ci, Cd = TC @ P[:, :n_ai], TC @ P[:, n_ai:]
+        Ki, Kd = TK @ P[:, :n_ai], TK @ P[:, n_ai:]
+        # x_ad'' follows from differentiating Eq. (52).
+        Mr = Mi + Md @ J32
+        Cr = Md @ (J31 + J33 @ J32) + Ci + Cd @ J32
+        Kr = Md @ J33 @ J31 + Cd @ J31 + Ki
+        Kad = Md @ J33 @ J33 + Cd @ J33 + Kd
+        J = np.zeros((2 * n_ai + self.n_ad,) * 2)
+        J[:n_ai, n_ai:2 * n_ai] = np.eye(n_ai)
+        J[n_ai:2 * n_ai] = -np.linalg.solve(Mr, np.hstack([Kr, Cr, Kad]))
+        J[2 * n_ai:] = np.hstack([J31, J32, J33])
+        return J, Mr, Cr, Kr
+
+
 def reduce_linearized(coords, M, C, K, Cx, B, N):
     """Reduce the linearized DAE to X' = J X by the partition of Eq. (50).
 
     Inputs are the linearized terms on the reference motion, in the coordinate order
     ``coords``: M x'' + C x' + K x + D^T Lambda~ = 0 (K including d(C_x^T Lambda^0)/dx),
-    Cx x = 0 and B x' + N x = 0.  Returns (J, Mr, Cr, Kr) with the projected
-    second-order form Mr x_ai'' + Cr x_ai' + Kr x_ai + (x_ad terms) = 0.
+    Cx x = 0 and B x' + N x = 0.  Returns (J, Mr, Cr, Kr), see :meth:`Partition.reduce`.
     """
-    index = {name: i for i, name in enumerate(coords)}
-    ai = [n for n in _AI if n in index]
-    n_ai, n_ad = len(ai), len(_AD)
-    a_idx = [index[n] for n in ai + list(_AD)]
-    d_idx = [index[n] for n in _D]
-    # Holonomic partition: x~ = P x~_a.
-    P = np.zeros((len(coords), len(a_idx)))
-    P[a_idx, np.arange(len(a_idx))] = 1.0
-    P[d_idx, :] = -np.linalg.solve(Cx[:, d_idx], Cx[:, a_idx])
-    # Nonholonomic partition: x_ad' = J31 x_ai + J32 x_ai' + J33 x_ad (Eq. 52).
-    BP, NP = B @ P, N @ P
-    B_ad_inv = np.linalg.inv(BP[:, n_ai:])
-    J31, J32, J33 = (-B_ad_inv @ NP[:, :n_ai], -B_ad_inv @ BP[:, :n_ai],
-                     -B_ad_inv @ NP[:, n_ai:])
-    # Project on the admissible velocities T (D T = 0) to drop the multipliers.
-    T = P @ np.vstack([np.eye(n_ai), J32])
-    MP, CP, KP = T.T @ M @ P, T.T @ C @ P, T.T @ K @ P
-    Mi, Md = MP[:, :n_ai], MP[:, n_ai:]
-    Ci, Cd = CP[:, :n_ai], CP[:, n_ai:]
-    Ki, Kd = KP[:, :n_ai], KP[:, n_ai:]
-    # x_ad'' follows from differentiating Eq. (52).
-    Mr = Mi + Md @ J32
-    Cr = Md @ (J31 + J33 @ J32) + Ci + Cd @ J32
-    Kr = Md @ J33 @ J31 + Cd @ J31 + Ki
-    Kad = Md @ J33 @ J33 + Cd @ J33 + Kd
-    J = np.zeros((2 * n_ai + n_ad,) * 2)
-    J[:n_ai, n_ai:2 * n_ai] = np.eye(n_ai)
-    J[n_ai:2 * n_ai] = -np.linalg.solve(Mr, np.hstack([Kr, Cr, Kad]))
-    J[2 * n_ai:] = np.hstack([J31, J32, J33])
-    return J, Mr, Cr, Kr
+    return Partition(coords, Cx, B).reduce(M, C, K, N)
 
 
 class LinearizedModel:
@@ -204,10 +223,9 @@ class LinearizedModel:
         self.states = tuple(ai) + tuple(_SPEED_NAMES[n] for n in ai) + _AD
         lam = self.reference.multipliers[:6]
         theta = (self.reference.theta_0, self.reference.theta_SR0, self.reference.s_0)
-        reduced = {}
-        for v in (0.0, 1.0, -1.0):
-            M, C, K, N = dynamic_terms(values, theta + (v,), lam)
-            reduced[v] = reduce_linearized(coords, M, C, K, Cx, B, N)
+        partition = Partition(coords, Cx, B)
+        reduced = {v: partition.reduce(*dynamic_terms(values, theta + (v,), lam))
+                   for v in (0.0, 1.0, -1.0)}
         (J0, M0, C0, K0), (Jp, _, Cp, Kp), (Jm, _, Cm, Km) = (
             reduced[0.0], reduced[1.0], reduced[-1.0])
         self.J0, self.J1, self.J2 = J0, (Jp - Jm) / 2, (Jp + Jm) / 2 - J0
