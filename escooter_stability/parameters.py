@@ -1,4 +1,5 @@
-"""Typed, validated parameter set of the e-scooter multibody model.
+"""
+Typed, validated parameter set of the e-scooter multibody model.
 
 Every number is in SI units (kg, m, rad, s, N); the paper's k_f = 122.05 N/mm
 is 122 050 N/m here.  Each parameter has one dotted name (``rear_body.mass``),
@@ -52,7 +53,8 @@ ALTERNATIVE_RIDER_INERTIA = (19.21, 19.21, 1.78, -0.037)
 
 @dataclass(frozen=True)
 class ScooterParameters:
-    """Parameters p of the e-scooter model (Table 1); defaults are the SEAT eXS ES2.
+    """
+    Parameters p of the e-scooter model (Table 1); defaults are the SEAT eXS ES2.
 
     The suspended masses are stored (m_B = 77, m_H = 7.5, m_SR = m_SF = 0.5 kg); the
     rigid case (``suspension.enabled`` false, k_r, k_f -> inf) merges m_SR into B and
@@ -168,7 +170,8 @@ class ScooterParameters:
         return getattr(self, _attribute(name))
 
     def updated(self, changes: Mapping[str, Any]) -> 'ScooterParameters':
-        """Return a validated copy with ``changes`` ({dotted name: value}) applied.
+        """
+        Return a validated copy with ``changes`` ({dotted name: value}) applied.
 
         All changes are applied at once: either the new set is valid or
         :class:`ParameterError` is raised and nothing changes.
@@ -185,7 +188,7 @@ class ScooterParameters:
 
     @property
     def is_rigid(self) -> bool:
-        """True for the rigid case (suspensions locked)."""
+        """Tell whether this is the rigid case (suspensions locked)."""
         return not self.suspension_enabled
 
     # -- derived quantities (Appendix A, Eqs. 6-10) ------------------------------------
@@ -231,7 +234,8 @@ class ScooterParameters:
 
 @dataclass(frozen=True)
 class WheelGeometry:
-    """Elliptic torus wheel: rho + a = R, mu = a / rho, sigma = b / a (Eqs. 6-10).
+    """
+    Elliptic torus wheel: rho + a = R, mu = a / rho, sigma = b / a (Eqs. 6-10).
 
     ``profile_curvature_ratio`` is kappa = r''(0) / a = 1 - 1/sigma^2 of the polar profile
     r(eta) of Eq. (7); the hoop (a = 0) has no profile and takes kappa = 0.
@@ -248,13 +252,14 @@ class WheelGeometry:
 
     @property
     def is_hoop(self) -> bool:
-        """True for the knife-edge hoop (mu = 0)."""
+        """Tell whether the wheel is the knife-edge hoop (mu = 0)."""
         return self.tube_radius == 0.0
 
 
 @dataclass(frozen=True)
 class DerivedGeometry:
-    """Appendix A quantities at the current steer axis tilt nu (Eqs. 74-79).
+    """
+    Appendix A quantities at the current steer axis tilt nu (Eqs. 74-79).
 
     Attributes are, in the paper's symbols: ``trail`` c, ``x_I`` x_I, ``b`` b (axial
     distance from I down to G_H), ``l`` l (axial distance from I down to G_F),

@@ -1,4 +1,5 @@
-"""The analytic linearization against a finite-difference one of the nonlinear model.
+"""
+The analytic linearization against a finite-difference one of the nonlinear model.
 
 The nonlinear equations of motion (27)-(29) are evaluated numerically (with the exact
 elliptic profile of Eq. 7); their Jacobians along the reference motion are taken by
@@ -7,13 +8,12 @@ must match the analytic J to 1e-6.  The reference motion itself must satisfy the
 nonlinear equations.
 """
 
-import numpy as np
-import pytest
-
 from escooter_stability.model import LinearizedModel, reduce_linearized
 from escooter_stability.model.derivation import nonlinear_functions
 from escooter_stability.model.linearization import numeric_parameters
 from escooter_stability.parameters import preset
+import numpy as np
+import pytest
 
 SPEED = 4.0
 

@@ -1,4 +1,5 @@
-"""The multibody model against Meijaard et al. (2007) and the paper's results.
+"""
+The multibody model against Meijaard et al. (2007) and the paper's results.
 
 With hoop wheels, rigid suspensions and no damping, the lean and steer equations of
 the 15-coordinate model must equal Meijaard's closed form (test/meijaard2007.py, an
@@ -8,17 +9,17 @@ numbers; the e-scooter must give the self-stable ranges the paper reports.
 
 import math
 
+from escooter_stability.model import LinearizedModel
+from escooter_stability.parameters import ParameterError, preset, ScooterParameters
+import meijaard2007 as mj
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from escooter_stability.model import LinearizedModel
-from escooter_stability.parameters import ParameterError, preset, ScooterParameters
-import meijaard2007 as mj
-
 
 def to_meijaard(p: ScooterParameters):
-    """Meijaard's 25 parameters of a rigid, hoop-wheeled parameter set at nu = nu*.
+    """
+    Meijaard's 25 parameters of a rigid, hoop-wheeled parameter set at nu = nu*.
 
     Written from the paper's definitions, not from the package's derived geometry:
     trail of a wheel centred f_o ahead of the steer axis, masses of S_R and S_F merged
@@ -59,7 +60,7 @@ def assert_matrices_match(model, p, rel=1e-10):
 
 
 def random_inertia(rng, scale):
-    """A random physical [Ixx, Iyy, Izz, Ixz] (positive definite, triangle inequality)."""
+    """Return a random physical [Ixx, Iyy, Izz, Ixz] (positive definite, triangle inequality)."""
     while True:
         principal = rng.uniform(0.05, 1.0, 3) * scale
         if principal[0] + principal[1] >= principal[2] * 1.05:
@@ -72,7 +73,7 @@ def random_inertia(rng, scale):
 
 
 def random_parameters(rng):
-    """A random, physically valid rigid hoop-wheeled vehicle (bicycle or scooter)."""
+    """Return a random, physically valid rigid hoop-wheeled vehicle (bicycle or scooter)."""
     while True:
         nu = rng.uniform(-0.2, 0.6)
         r_r, r_f = rng.uniform(0.08, 0.4, 2)

@@ -2,14 +2,13 @@
 
 import math
 
+from escooter_stability.model import _generated as gen
+from escooter_stability.model import LinearizedModel, ModelError, reduce_linearized
+from escooter_stability.model.linearization import numeric_parameters
+from escooter_stability.parameters import preset
 import numpy as np
 import pytest
 from scipy.optimize import fsolve
-
-from escooter_stability.model import LinearizedModel, ModelError, reduce_linearized
-from escooter_stability.model import _generated as gen
-from escooter_stability.model.linearization import numeric_parameters
-from escooter_stability.parameters import preset
 
 
 def test_rigid_reference_is_eqs_46_47_exactly():
@@ -32,7 +31,8 @@ def on_axis_suspended(**changes):
 
 
 def appendix_b_equilibrium(p):
-    """Solve Eqs. (80)-(86) of App. B as printed, except the sign of x_I sin(theta_0).
+    """
+    Solve Eqs. (80)-(86) of App. B as printed, except the sign of x_I sin(theta_0).
 
     Eq. (81) prints f_2 = (f_1 - R_F + x_I sin theta_0) / cos(nu - theta_0) - b, which
     contradicts Eq. (80) under either orientation of the pitch angle: pitching nose

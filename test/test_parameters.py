@@ -2,11 +2,10 @@
 
 import math
 
-import pytest
-
-from escooter_stability.parameters import (ALTERNATIVE_RIDER_INERTIA, ParameterError,
-                                           parameter_specs, preset, PRESETS,
+from escooter_stability.parameters import (ALTERNATIVE_RIDER_INERTIA, parameter_specs,
+                                           ParameterError, preset, PRESETS,
                                            ScooterParameters)
+import pytest
 
 REQUIRED_NAMES = [
     'geometry.wheelbase', 'geometry.steer_axis_tilt', 'rear_body.mass', 'rear_body.inertia',

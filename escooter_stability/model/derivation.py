@@ -1,4 +1,5 @@
-"""Symbolic derivation of the e-scooter multibody model (Sect. 2-3 of the paper).
+"""
+Symbolic derivation of the e-scooter multibody model (Sect. 2-3 of the paper).
 
 This module is used once, by :mod:`escooter_stability.model.codegen`, to produce the
 fast numeric code in ``_generated.py``; nothing on the runtime path imports it.
@@ -107,7 +108,8 @@ def _inertia(xx, yy, zz, xz):
 
 
 def build_kinematics(rigid: bool, exact_profile: bool = False) -> Kinematics:
-    """Return the kinematics of the 15-coordinate model (13 when ``rigid``).
+    """
+    Return the kinematics of the 15-coordinate model (13 when ``rigid``).
 
     In the rigid case s = s* and theta_SR = theta*_SR = 0 exactly and the bodies S_R,
     S_F carry no mass (the parameters merge it into B and H).
@@ -204,7 +206,8 @@ def build_kinematics(rigid: bool, exact_profile: bool = False) -> Kinematics:
 
 
 def reference_substitution(kin: Kinematics) -> Dict[sm.Symbol, sm.Expr]:
-    """Return the steady forward motion of Eq. (33) at t = 0, Eqs. (37)-(40).
+    """
+    Return the steady forward motion of Eq. (33) at t = 0, Eqs. (37)-(40).
 
     x_b, y_b and the wheel angles are ignorable: the equations depend on theta_i + xi_i
     only, so t = 0 represents every instant.  z_b never appears in the equations.
@@ -246,7 +249,8 @@ def _acceleration_terms(kin: Kinematics):
 
 
 def linear_terms(kin: Kinematics) -> Dict[str, sm.Matrix]:
-    """Linearize Eqs. (27)-(29) along the reference motion.
+    """
+    Linearize Eqs. (27)-(29) along the reference motion.
 
     Returns, evaluated on the reference motion (symbols of PARAMETERS and REFERENCE,
     and Lambda_1..6 for the holonomic multipliers):
@@ -301,7 +305,8 @@ def linear_terms(kin: Kinematics) -> Dict[str, sm.Matrix]:
 
 
 def pitch_plane_terms(kin: Kinematics) -> Dict[str, sm.Expr]:
-    """Closed forms of the upright configuration (Eqs. 37-40, 80-81 generalized).
+    """
+    Return closed forms of the upright configuration (Eqs. 37-40, 80-81 generalized).
 
     With both wheels on the ground in the upright position, z_0 = f_1(theta_0,
     theta_SR0) and s_0 = f_2(theta_0, theta_SR0) follow from the first two holonomic
@@ -337,7 +342,8 @@ def pitch_plane_terms(kin: Kinematics) -> Dict[str, sm.Expr]:
 
 
 def nonlinear_functions(rigid: bool):
-    """Return numeric callables of the nonlinear model, Eqs. (27)-(29), for checks.
+    """
+    Return numeric callables of the nonlinear model, Eqs. (27)-(29), for checks.
 
     Uses the exact elliptic profile of Eq. (7).  The callables take (q, u, a, p, sigma)
     with p in PARAMETERS order and sigma = (sigma_R, sigma_F) and return, as numpy

@@ -1,4 +1,5 @@
-"""Reference motion and reduced linearized equations (Sect. 3, App. B).
+"""
+Reference motion and reduced linearized equations (Sect. 3, App. B).
 
 Runtime path: evaluates the generated numeric terms (``_generated.py``) and reduces
 the linearized index-3 DAE by the coordinate partition of Eq. (50):
@@ -70,7 +71,8 @@ def numeric_parameters(p: ScooterParameters) -> Tuple[float, ...]:
 
 @dataclass(frozen=True)
 class ReferenceMotion:
-    """Constants of the steady forward motion, Eqs. (33), (37)-(43).
+    """
+    Constants of the steady forward motion, Eqs. (33), (37)-(43).
 
     ``multipliers`` are the 10 Lagrange multipliers Lambda^0 (6 holonomic, then 4
     nonholonomic); only the first two, the contact normal forces, are nonzero (Eq. 41).
@@ -148,7 +150,8 @@ def _build(p: ScooterParameters):
 
 
 class Partition:
-    """Coordinate partition of Eq. (50) on the reference motion.
+    """
+    Coordinate partition of Eq. (50) on the reference motion.
 
     Built from the constraint Jacobians, which do not depend on the speed: the
     holonomic map x~ = P x~_a, J32 of Eq. (52) and the admissible velocities T
@@ -171,7 +174,8 @@ class Partition:
         self.T = P @ np.vstack([np.eye(self.n_ai), self.J32])
 
     def reduce(self, M, C, K, N):
-        """Return (J, Mr, Cr, Kr) for M x'' + C x' + K x + D^T Lambda~ = 0, B x' + N x = 0.
+        """
+        Return (J, Mr, Cr, Kr) for M x'' + C x' + K x + D^T Lambda~ = 0, B x' + N x = 0.
 
         K includes d(C_x^T Lambda^0)/dx.  Mr x_ai'' + Cr x_ai' + Kr x_ai + (x_ad terms)
         = 0 is the projected second-order form on the independent coordinates.
@@ -197,7 +201,8 @@ class Partition:
 
 
 def reduce_linearized(coords, M, C, K, Cx, B, N):
-    """Reduce the linearized DAE to X' = J X by the partition of Eq. (50).
+    """
+    Reduce the linearized DAE to X' = J X by the partition of Eq. (50).
 
     Inputs are the linearized terms on the reference motion, in the coordinate order
     ``coords``: M x'' + C x' + K x + D^T Lambda~ = 0 (K including d(C_x^T Lambda^0)/dx),
@@ -207,7 +212,8 @@ def reduce_linearized(coords, M, C, K, Cx, B, N):
 
 
 class LinearizedModel:
-    """Reduced linearized equations of one parameter set, X' = J(v) X (Eqs. 53-68).
+    """
+    Reduced linearized equations of one parameter set, X' = J(v) X (Eqs. 53-68).
 
     Build once per parameter set (well under a millisecond); ``jacobian(v)`` then costs
     a few microseconds.  ``states`` names the state vector in the order of Eqs. (55)-(68).
@@ -244,7 +250,7 @@ class LinearizedModel:
 
     @property
     def size(self) -> int:
-        """Number of states (14 with suspensions, 10 rigid)."""
+        """Return the number of states (14 with suspensions, 10 rigid)."""
         return len(self.states)
 
     def jacobian(self, v: float) -> np.ndarray:
@@ -257,7 +263,8 @@ class LinearizedModel:
         return self.J0 + v * self.J1 + (v * v) * self.J2
 
     def lean_steer_matrices(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Return Meijaard's M, C1, K0, K2 (Eq. 69) of the lean/steer equations.
+        """
+        Return Meijaard's M, C1, K0, K2 (Eq. 69) of the lean/steer equations.
 
         In Meijaard et al.'s sign convention (lean and steer to the right positive),
         for comparison with bicycle tooling; here the steer angle delta turns left.
@@ -271,7 +278,8 @@ class LinearizedModel:
         return tuple(flip @ A @ flip for A in (M, C1, K0, K2))
 
     def coefficients(self) -> Dict[str, float]:
-        """Return rho_1..rho_22 and gamma_1..gamma_12 of Eqs. (60)-(68).
+        """
+        Return rho_1..rho_22 and gamma_1..gamma_12 of Eqs. (60)-(68).
 
         Coefficients of states the rigid model does not have are omitted.
         """
