@@ -4,9 +4,12 @@ import os
 import subprocess
 import sys
 
+import pytest
 
-def test_regenerating_reproduces_the_committed_code():
-    env = dict(os.environ, PYTHONHASHSEED='0')
+
+@pytest.mark.parametrize('hash_seed', ['0', '12345'])
+def test_regenerating_reproduces_the_committed_code(hash_seed):
+    env = dict(os.environ, PYTHONHASHSEED=hash_seed)
     result = subprocess.run(
         [sys.executable, '-m', 'escooter_stability.model.codegen', '--check'],
         env=env, capture_output=True, text=True, timeout=600)

@@ -2,16 +2,14 @@
 Generate ``_generated.py``: the symbolic model turned into plain numeric code.
 
 Run ``python -m escooter_stability.model.codegen`` (``make generate``) to regenerate;
-``--check`` exits 1 if the committed file differs.  The output is deterministic when
-run with ``PYTHONHASHSEED=0``, which the module arranges for itself by re-executing.
+``--check`` exits 1 if the committed file differs.  The output is deterministic (the
+same text for any PYTHONHASHSEED), which the test suite checks.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
-import subprocess
 import sys
 import time
 
@@ -120,11 +118,6 @@ def main(argv=None) -> int:
                         help='compare with the committed file instead of writing it')
     parser.add_argument('--output', type=Path, default=TARGET)
     args = parser.parse_args(argv)
-    if os.environ.get('PYTHONHASHSEED') != '0':
-        env = dict(os.environ, PYTHONHASHSEED='0')
-        return subprocess.call([sys.executable, '-m', __spec__.name, *sys.argv[1:]]
-                               if argv is None else
-                               [sys.executable, '-m', __spec__.name, *argv], env=env)
     start = time.perf_counter()
     text = generate()
     elapsed = time.perf_counter() - start

@@ -1,0 +1,73 @@
+"""
+Benchmark the model: build from parameters, J(v), and the symbolic generation.
+
+Prints each figure beside the machine's numpy eig of one 14 x 14 matrix measured in
+the same run, so the ratios survive a noisy machine.  Run: ``make bench`` or
+``.venv/bin/python benchmarks/bench_model.py [--skip-codegen]``.
+"""
+
+import argparse
+import os
+import statistics
+import time
+import timeit
+
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+import numpy as np  # noqa: E402
+
+from escooter_stability.model import LinearizedModel  # noqa: E402
+from escooter_stability.parameters import preset  # noqa: E402
+
+
+def per_call(fn, number, repeat=7):
+    """Return the median seconds per call of ``fn`` over ``repeat`` batches."""
+    return statistics.median(t / number for t in timeit.repeat(fn, number=number,
+                                                               repeat=repeat))
+
+
+def main():
+    """Print the model benchmark."""
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    parser.add_argument('--skip-codegen', action='store_true',
+                        help='do not time the symbolic generation (about 15 s)')
+    args = parser.parse_args()
+
+    full = preset('seat-exs-es2-full')
+    model = LinearizedModel(full)
+    J = model.jacobian(5.0)
+    eig = per_call(lambda: np.linalg.eig(J), 2000)
+    print(f'yardstick: numpy.linalg.eig of one 14x14 J      {eig * 1e6:9.1f} us')
+
+    rows = []
+    for name, params in (('seat-exs-es2 (rigid, 10 states)', preset('seat-exs-es2')),
+                         ('seat-exs-es2-full (suspended, 14)', full)):
+        rows.append((f'build model: {name}',
+                     per_call(lambda p=params: LinearizedModel(p), 200)))
+    alphas = iter(np.linspace(0.1, 1.0, 10 ** 6))
+
+    def update():
+        return LinearizedModel(full.updated(
+            {'handlebar.inertia_scale': next(alphas)})).jacobian(5.0)
+
+    rows.append(('parameter update -> new J (validate, build, J(v))', per_call(update, 200)))
+    rows.append(('J(v) at one speed', per_call(lambda: model.jacobian(5.0), 20000)))
+    rows.append(('J(v) for 1001 speeds', per_call(
+        lambda: model.jacobians(np.linspace(0, 10, 1001)), 200)))
+    for label, seconds in rows:
+        print(f'{label:52s} {seconds * 1e6:9.1f} us  = {seconds / eig:7.2f} x eig')
+    target = dict(rows)['parameter update -> new J (validate, build, J(v))']
+    print(f'target: parameter update -> new J under 1 ms: '
+          f'{"met" if target < 1e-3 else "NOT met"} ({target * 1e3:.3f} ms)')
+
+    if not args.skip_codegen:
+        from escooter_stability.model import codegen
+        start = time.perf_counter()
+        codegen.generate()
+        elapsed = time.perf_counter() - start
+        print(f'symbolic derivation + code generation (once)      {elapsed:9.1f} s   '
+              f'= {elapsed / eig:9.3g} x eig')
+
+
+if __name__ == '__main__':
+    main()
