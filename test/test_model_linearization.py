@@ -127,3 +127,41 @@ def test_finite_difference_linearization_matches_analytic_jacobian(nonlinear, ca
     J = model.jacobian(SPEED)
     scale = np.maximum(np.max(np.abs(J), axis=1, keepdims=True), 1.0)
     assert np.max(np.abs(J_fd - J) / scale) < 1e-6, np.max(np.abs(J_fd - J) / scale)
+
+
+@pytest.mark.parametrize('rigid', [True, False])
+def test_coordinates_constraints_and_degrees_of_freedom(nonlinear, rigid):
+    fns = nonlinear[rigid]
+    assert len(fns['coordinates']) == (13 if rigid else 15)
+    model = LinearizedModel(CASES['hoop-rigid' if rigid else 'torus-1.0-suspended'])
+    p, sig = numeric_parameters(model.parameters), sigmas(model.parameters)
+    q0, u0 = reference_point(model, SPEED)
+    zero = np.zeros_like(q0)
+    Cx = fns['holonomic_jacobian'](q0, u0, zero, p, sig)
+    B = central_jacobian(lambda u: fns['contact_velocity'](q0, u, zero, p, sig).ravel(),
+                         u0, 1e-3)
+    assert Cx.shape[0] == 6 and B.shape[0] == 4
+    assert np.linalg.matrix_rank(np.vstack([Cx, B])) == 10
+    assert len(q0) - 10 == (3 if rigid else 5)  # x_b, phi_b, delta (+ s, theta_SR)
+    M = fns['mass_matrix'](q0, u0, zero, p, sig)
+    np.testing.assert_allclose(M, M.T, atol=1e-12)
+
+
+def test_suspension_forces_equal_eqs_16_24(nonlinear):
+    """The springs and dampers enter as Eqs. (16)-(24) prescribe (G_H on the axis)."""
+    fns = nonlinear[False]
+    from test_model_reference import on_axis_suspended
+    params = on_axis_suspended()
+    p, sig = numeric_parameters(params), [1.0, 1.0]
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        q, u = rng.normal(0, 0.3, 15), rng.normal(0, 2.0, 15)
+        zero = np.zeros(15)
+        printed = fns['suspension_forces_eqs_16_24'](q, u, zero, p, sig).ravel()
+        q_s, q_t = q[7], q[8]
+        expected = np.zeros(15)
+        expected[7] = -params.front_suspension_stiffness * (
+            q_s - params.geometry.spring_natural_length) - params.front_suspension_damping * u[7]
+        expected[8] = (-params.rear_suspension_stiffness * q_t
+                       - params.rear_suspension_damping * u[8])
+        np.testing.assert_allclose(printed, expected, atol=1e-9 * np.max(np.abs(expected)))

@@ -347,8 +347,10 @@ def nonlinear_functions(rigid: bool):
 
     Uses the exact elliptic profile of Eq. (7).  The callables take (q, u, a, p, sigma)
     with p in PARAMETERS order and sigma = (sigma_R, sigma_F) and return, as numpy
-    arrays: ``residual`` F(x, u, a) = M a - Q, ``holonomic`` C(x), ``holonomic_jacobian``
-    C_x(x), ``contact_velocity`` B(x) u.  Slow to build (lambdify); tests only.
+    arrays: ``residual`` F(x, u, a) = M a - Q, ``mass_matrix`` M(x), ``holonomic`` C(x),
+    ``holonomic_jacobian`` C_x(x), ``contact_velocity`` B(x) u and, with suspensions,
+    ``suspension_forces_eqs_16_24`` (Q_B + Q_SR + Q_H + Q_SF as the paper writes them).
+    Slow to build (lambdify); tests only.
     """
     import numpy as np
 
@@ -366,11 +368,37 @@ def nonlinear_functions(rigid: bool):
     params = [P[n] for n in PARAMETERS]
     sig = [sm.Symbol('sigma_R', positive=True), sm.Symbol('sigma_F', positive=True)]
     args = (q, u, a, params, sig)
+    exprs = [('residual', F), ('mass_matrix', F.jacobian(a)),
+             ('holonomic', kin.holonomic), ('holonomic_jacobian', kin.holonomic.jacobian(q)),
+             ('contact_velocity', kin.contact_velocity)]
+    if not rigid:
+        exprs.append(('suspension_forces_eqs_16_24', _suspension_forces_as_printed(kin)))
     out = {}
-    for name, expr in (('residual', F), ('holonomic', kin.holonomic),
-                       ('holonomic_jacobian', kin.holonomic.jacobian(q)),
-                       ('contact_velocity', kin.contact_velocity)):
+    for name, expr in exprs:
         f = sm.lambdify(args, expr, modules='numpy', cse=True)
         out[name] = (lambda f: lambda *x: np.asarray(f(*x), dtype=float))(f)
     out['coordinates'] = tuple(s.name for s in q)
     return out
+
+
+def _suspension_forces_as_printed(kin: Kinematics) -> sm.Matrix:
+    """
+    Return Q_B + Q_SR + Q_H + Q_SF of Eqs. (16)-(24), term by term as printed.
+
+    Equals the coordinate form used by the model when G_H lies on the steer axis, as in
+    the e-scooter; with an offset the printed pair of forces at G_H and G_SF would also
+    make a couple on the front frame, which an internal spring does not.
+    """
+    bodies = {b.name: b for b in kin.bodies}
+    x = {s.name: s for s in kin.q}
+    xd = {s.name[:-2]: s for s in kin.u}
+    torque_B = sm.Matrix([0, P['k_r'] * x['theta_SR'] + P['d_r'] * xd['theta_SR'], 0])
+    G_B = bodies['B'].angular_velocity.jacobian(kin.u)
+    G_SR = bodies['SR'].angular_velocity.jacobian(kin.u)
+    # Orientation of H from its angular velocity is not stored; rebuild R_H.
+    R_H = (rot_z(x['psi_b']) * rot_x(x['phi_b']) * rot_y(x['theta_b']) * rot_y(-P['nu'])
+           * rot_z(x['delta']))
+    F_H = R_H * sm.Matrix([0, 0, -P['k_f'] * (x['s'] - P['s_star']) - P['d_f'] * xd['s']])
+    H_H = bodies['H'].position.jacobian(kin.q)
+    H_SF = bodies['SF'].position.jacobian(kin.q)
+    return G_B.T * torque_B - G_SR.T * torque_B + H_H.T * F_H - H_SF.T * F_H
