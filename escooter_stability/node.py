@@ -1,29 +1,118 @@
 """
 ROS 2 node of escooter_stability and its ``stability_node`` entry point.
 
-For now the node only starts, logs and spins; the stability analysis and the
-ROS interface are added on top of :class:`StabilityNode` later.
+The node ``escooter_stability`` holds the linearized multibody model of the
+e-scooter (:class:`~escooter_stability.model.LinearizedModel`) for its current
+parameters, and turns the measured forward speed into eigenvalues, a
+stability verdict and the self-stable speed ranges. It is a thin layer: the
+science is in :mod:`escooter_stability.model` and
+:mod:`escooter_stability.analysis`, the parameter descriptors in
+:mod:`escooter_stability.ros_parameters`. The README's "ROS interface"
+section documents every parameter, topic and service.
+
+Parameter updates go through rclpy's three callbacks:
+
+* pre-set (:meth:`StabilityNode._pre_set_parameters`): integers become
+  doubles, and a change of ``preset`` is expanded into every model parameter
+  of that preset (explicit values in the same request win);
+* on-set (:meth:`StabilityNode._validate_parameters`): builds the candidate
+  parameter set, model and stable ranges without touching the node; any
+  error refuses the whole request with a reason;
+* post-set (:meth:`StabilityNode._apply_parameters`): swaps the candidate in
+  (one model build per request, atomic or not) and republishes the stable
+  ranges, the results at the current speed and the diagnostics.
+
+Threads: a :class:`~rclpy.executors.MultiThreadedExecutor` runs three
+mutually exclusive callback groups: parameters (the parameter services and
+``~/reset_parameters``), speed (the speed subscription and the diagnostics
+timer) and sweep (``~/sweep``), so a long sweep never blocks speed handling
+or the parameter services. The current analysis is one immutable
+:class:`_Analysis` object, swapped by reference; a lock keeps the swap and
+the publication of results in order.
 
 Shutdown contract of :func:`main`: SIGINT (Ctrl-C) and SIGTERM both end the
 process cleanly with exit code 0. ``rclpy.init`` installs rclpy's own SIGINT
-and SIGTERM handlers; they shut the default context down, which makes
-``rclpy.spin`` raise :class:`~rclpy.executors.ExternalShutdownException` (or a
-:class:`KeyboardInterrupt` for SIGINT). Both are caught, the node is destroyed
-and ``rclpy.try_shutdown`` is called. A SIGTERM that arrives before rclpy has
-installed its handlers is turned into the same clean path by
+and SIGTERM handlers; they shut the default context down, which ends the
+executor's spin (or raises :class:`~rclpy.executors.ExternalShutdownException`
+or a :class:`KeyboardInterrupt` for SIGINT). All are caught, the node is
+destroyed and ``rclpy.try_shutdown`` is called. A SIGTERM that arrives before
+rclpy has installed its handlers is turned into the same clean path by
 :func:`_handle_sigterm`.
 """
 
+import array
+import math
 import signal
 import sys
+import threading
+import time
 
+from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import KeyValue
 from escooter_stability import __version__
+from escooter_stability import analysis
+from escooter_stability import ros_parameters as rp
+from escooter_stability.model import LinearizedModel
+from escooter_stability.model import ModelError
+from escooter_stability.parameters import ParameterError
+from escooter_stability.parameters import preset as make_preset
+from escooter_stability.parameters import PRESETS
+from escooter_stability.parameters import ScooterParameters
+from geometry_msgs.msg import TwistStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
 import rclpy
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.exceptions import InvalidParameterTypeException
+from rclpy.exceptions import InvalidParameterValueException
+from rclpy.exceptions import InvalidTopicNameException
 from rclpy.executors import ExternalShutdownException
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.expand_topic_name import expand_topic_name
 from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy
+from rclpy.qos import HistoryPolicy
+from rclpy.qos import QoSProfile
+from rclpy.qos import ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.validate_full_topic_name import validate_full_topic_name
+from std_msgs.msg import Bool
+from std_msgs.msg import Float64
+from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import MultiArrayDimension
+from std_msgs.msg import MultiArrayLayout
+from std_srvs.srv import Trigger
 
 NODE_NAME = 'escooter_stability'
+
+#: The stable speed ranges are found on the sweep grid coarsened to at most
+#: this many speeds; every boundary is then refined by root finding.
+RANGE_GRID_POINTS = 2001
+#: History depth of the speed subscription (100 ms of input at 1 kHz).
+SPEED_QUEUE_DEPTH = 100
+#: Period of the diagnostics (s); they are also published on every change.
+DIAGNOSTICS_PERIOD = 1.0
+#: Minimum time between two warnings about dropped speed messages (s).
+WARN_THROTTLE = 5.0
+
+#: QoS of the results that describe the current model: the latest one is kept
+#: for late subscribers.
+LATCHED_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+_SPEED_TYPES = {
+    'TwistStamped': (TwistStamped, lambda msg: msg.twist.linear.x),
+    'Odometry': (Odometry, lambda msg: msg.twist.twist.linear.x),
+    'Float64': (Float64, lambda msg: msg.data),
+}
+_MODEL_NAMES = frozenset(rp.model_parameter_names())
+_ANALYSIS_NAMES = frozenset(rp.analysis_parameter_names())
+_SPEED_NAMES = frozenset(('speed.topic', 'speed.message_type', 'speed.reliability'))
+_SWEEP_NAMES = frozenset(('sweep.v_min', 'sweep.v_max', 'sweep.step'))
 
 # True once rclpy.init() has installed rclpy's signal handlers. It stays True
 # after shutdown, so that a late SIGTERM during interpreter exit is ignored
@@ -31,14 +120,566 @@ NODE_NAME = 'escooter_stability'
 _rclpy_handles_signals = False
 
 
-class StabilityNode(Node):
-    """The ``escooter_stability`` node (minimal: it starts, logs and spins)."""
+class StartupError(RuntimeError):
+    """The node cannot start with the parameters it was given (wrong types)."""
 
-    def __init__(self):
-        """Create the node under the name :data:`NODE_NAME`."""
-        super().__init__(NODE_NAME)
+
+def _dimension(label, size, stride):
+    return MultiArrayDimension(label=label, size=size, stride=stride)
+
+
+def _labelled(kind, names):
+    """Return a dimension label ``kind:name,name,...`` (``kind`` alone without names)."""
+    return kind + ':' + ','.join(names) if names else kind
+
+
+def _as_doubles(values):
+    """Return a contiguous float64 numpy array as the array.array a message takes."""
+    return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
+
+
+def ranges_message(ranges):
+    """Return the ``~/stable_speed_ranges`` message: [k, 2] = (low, high) in m/s."""
+    k = len(ranges)
+    msg = Float64MultiArray()
+    msg.layout = MultiArrayLayout(dim=[
+        _dimension('range', k, 2 * k), _dimension('bound:low,high', 2, 2)])
+    msg.data = array.array('d', [float(x) for pair in ranges for x in pair])
+    return msg
+
+
+def format_ranges(ranges):
+    """Return the stable ranges as text, e.g. ``4.5601-9.1799 m/s`` or ``none``."""
+    if not ranges:
+        return 'none'
+    return ', '.join('%.4f-%.4f m/s' % (lo, hi) for lo, hi in ranges)
+
+
+def _format_speed(value):
+    return 'none' if value is None else '%.6f' % value
+
+
+class _Config:
+    """The analysis and interface parameters, validated (see ros_parameters)."""
+
+    __slots__ = ('v_min', 'v_max', 'step', 'max_points', 'topic', 'message_type',
+                 'reliability', 'timeout')
+
+    def __init__(self, values, node_name, namespace):
+        self.v_min = _finite(values, 'sweep.v_min')
+        self.v_max = _finite(values, 'sweep.v_max')
+        self.step = _finite(values, 'sweep.step')
+        self.max_points = int(values['sweep.max_points'])
+        self.timeout = _finite(values, 'speed.timeout')
+        if self.v_max <= self.v_min:
+            raise ValueError('sweep.v_max (%g m/s) must be above sweep.v_min (%g m/s)'
+                             % (self.v_max, self.v_min))
+        if self.step <= 0.0:
+            raise ValueError('sweep.step must be positive, got %g m/s' % self.step)
+        if self.timeout < 0.0:
+            raise ValueError('speed.timeout must be >= 0 s (0 disables it), got %g'
+                             % self.timeout)
+        self.message_type = values['speed.message_type']
+        if self.message_type not in _SPEED_TYPES:
+            raise ValueError('speed.message_type must be one of %s, got %r'
+                             % (', '.join(_SPEED_TYPES), self.message_type))
+        self.reliability = values['speed.reliability']
+        if self.reliability not in rp.SPEED_RELIABILITIES:
+            raise ValueError('speed.reliability must be one of %s, got %r'
+                             % (', '.join(rp.SPEED_RELIABILITIES), self.reliability))
+        topic = values['speed.topic']
+        try:
+            validate_full_topic_name(expand_topic_name(topic, node_name, namespace))
+        except (InvalidTopicNameException, ValueError, TypeError) as e:
+            raise ValueError('speed.topic %r is not a valid topic name: %s'
+                             % (topic, str(e).splitlines()[0])) from None
+        self.topic = topic
+
+    def sweep_points(self):
+        """Return the number of speeds of the full sweep grid (v_max included)."""
+        n = int(math.floor((self.v_max - self.v_min) / self.step + 1e-9)) + 1
+        if self.v_max - (self.v_min + self.step * (n - 1)) > 1e-9 * self.step:
+            n += 1
+        return n
+
+    def range_step(self):
+        """Return the grid step used for the stable speed ranges."""
+        return max(self.step, (self.v_max - self.v_min) / (RANGE_GRID_POINTS - 1))
+
+    def sweep_key(self):
+        return (self.v_min, self.v_max, self.step)
+
+    def speed_key(self):
+        return (self.topic, self.message_type, self.reliability)
+
+
+def _finite(values, name):
+    value = values[name]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError('%s must be a number, got %r' % (name, value))
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError('%s must be finite, got %r' % (name, value))
+    return value
+
+
+class _Analysis:
+    """One model with its stable ranges and ready-made message parts (immutable)."""
+
+    def __init__(self, parameters, model, stability, config):
+        self.parameters = parameters
+        self.model = model
+        self.stability = stability
+        self.config = config
+        self.ranges = [(float(lo), float(hi)) for lo, hi in stability.stable_ranges]
+        self.ranges_msg = ranges_message(self.ranges)
+        n = model.size
+        self.jacobian_layout = MultiArrayLayout(dim=[
+            _dimension(_labelled('row', model.states), n, n * n),
+            _dimension(_labelled('column', model.states), n, n)])
+        self._layouts = {}
+
+    def eigen_layout(self, modes):
+        """Return the [n, 2] layout of ``~/eigenvalues`` for these mode names (cached)."""
+        layout = self._layouts.get(modes)
+        if layout is None:
+            n = len(modes)
+            layout = MultiArrayLayout(dim=[
+                _dimension(_labelled('mode', modes), n, 2 * n),
+                _dimension('part:re,im', 2, 2)])
+            if len(self._layouts) < 64:
+                self._layouts[modes] = layout
+        return layout
+
+
+class _Candidate:
+    """What the on-set callback validated and the post-set callback applies."""
+
+    __slots__ = ('key', 'values', 'config', 'analysis', 'model_error')
+
+    def __init__(self, key, values, config, analysis_, model_error):
+        self.key = key
+        self.values = values
+        self.config = config
+        self.analysis = analysis_
+        self.model_error = model_error
+
+
+def _parameters_key(parameters):
+    key = []
+    for p in parameters:
+        value = p.value
+        if isinstance(value, (list, array.array)):
+            value = tuple(value)
+        key.append((p.name, p.type_, value))
+    return tuple(key)
+
+
+class StabilityNode(Node):
+    """The ``escooter_stability`` node: live model parameters in, stability out."""
+
+    def __init__(self, **kwargs):
+        """Declare the parameters, build the model and create the ROS interface."""
+        super().__init__(NODE_NAME, **kwargs)
+        self._lock = threading.RLock()
+        self._parameter_group = self.default_callback_group
+        self._speed_group = MutuallyExclusiveCallbackGroup()
+        self._sweep_group = MutuallyExclusiveCallbackGroup()
+        self._pending = None
+        self._speed = None
+        self._speed_stamp = None
+        self._result = None
+        self._counts = {'speed_messages': 0, 'dropped_non_finite': 0,
+                        'dropped_unusable': 0, 'dropped_no_model': 0,
+                        'parameter_updates': 0, 'parameters_refused': 0, 'sweeps': 0}
+        self._last_status = None
+        self._warned = {}
+
+        self._types = {}
+        self._values = self._declare_parameters()
+        candidate = self._build_candidate({}, force=True)
+        self._config = candidate.config
+        self._analysis = candidate.analysis
+        self._model_error = candidate.model_error
+        if self._model_error:
+            self.get_logger().error('no valid model at start: %s' % self._model_error)
+
+        self._pub_eigenvalues = self.create_publisher(
+            Float64MultiArray, '~/eigenvalues', LATCHED_QOS)
+        self._pub_is_stable = self.create_publisher(Bool, '~/is_stable', LATCHED_QOS)
+        self._pub_margin = self.create_publisher(Float64, '~/stability_margin', LATCHED_QOS)
+        self._pub_jacobian = self.create_publisher(
+            Float64MultiArray, '~/jacobian', LATCHED_QOS)
+        self._pub_ranges = self.create_publisher(
+            Float64MultiArray, '~/stable_speed_ranges', LATCHED_QOS)
+        self._pub_sweep = self.create_publisher(
+            Float64MultiArray, '~/sweep/eigenvalues', LATCHED_QOS)
+        self._pub_sweep_speeds = self.create_publisher(
+            Float64MultiArray, '~/sweep/speeds', LATCHED_QOS)
+        self._pub_diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._msg_eigenvalues = Float64MultiArray()
+        self._msg_jacobian = Float64MultiArray()
+        self._msg_is_stable = Bool()
+        self._msg_margin = Float64()
+
+        self._subscription = None
+        self._extract = None
+        self._subscribe(self._config)
+        self.create_service(Trigger, '~/sweep', self._on_sweep,
+                            callback_group=self._sweep_group)
+        self.create_service(Trigger, '~/reset_parameters', self._on_reset,
+                            callback_group=self._parameter_group)
+        self.create_timer(DIAGNOSTICS_PERIOD, self._on_diagnostics_timer,
+                          callback_group=self._speed_group)
+
+        # Parameters are declared above; only now the callbacks come in.
+        self.add_pre_set_parameters_callback(self._pre_set_parameters)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        with self._lock:
+            if self._analysis is not None:
+                self._pub_ranges.publish(self._analysis.ranges_msg)
+            self._publish_diagnostics(force=True)
         self.get_logger().info(
-            'escooter_stability %s started; waiting for requests' % __version__)
+            'escooter_stability %s started: preset %s, %s; stable speed ranges %s; '
+            'speed from %s (%s)' % (
+                __version__, self._values[rp.PRESET],
+                'suspensions' if self._values['suspension.enabled'] else 'rigid',
+                format_ranges(self._analysis.ranges) if self._analysis else 'unknown',
+                self.resolve_topic_name(self._config.topic), self._config.message_type))
+
+    # -- parameters: declaration ------------------------------------------------------
+    def _declare_parameters(self):
+        """Declare every parameter (overrides from the command line and files apply)."""
+        name, default, descriptor = rp.preset_declaration()
+        self._types[name] = descriptor.type
+        chosen = self._declare(name, default, descriptor)
+        if chosen not in PRESETS:
+            raise StartupError('unknown preset %r; known: %s' % (chosen, ', '.join(PRESETS)))
+        base = make_preset(chosen)
+        declarations = rp.model_declarations(base) + rp.analysis_declarations()
+        values = {rp.PRESET: chosen}
+        for name, default, descriptor in declarations:
+            self._types[name] = descriptor.type
+            values[name] = self._declare(name, default, descriptor)
+        return values
+
+    def _declare(self, name, default, descriptor):
+        overrides = self._parameter_overrides
+        if name in overrides:
+            overrides[name] = rp.coerce_parameter(overrides[name], descriptor.type)
+        try:
+            if isinstance(default, list):
+                # An empty list has no type of its own: declare the type, then the value.
+                value = self.declare_parameter(
+                    name, Parameter.Type.DOUBLE_ARRAY, descriptor).value
+                if value is None:
+                    # Unset: the params file said [] (derived), or nothing was given.
+                    value = [] if name in overrides else default
+                    self.set_parameters([rp.ros_parameter(name, value)])
+                return tuple(value)
+            return self.declare_parameter(name, default, descriptor).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as e:
+            raise StartupError('parameter %s: %s' % (name, e)) from None
+
+    # -- parameters: pre-set, on-set (validate), post-set (apply) ---------------------
+    def _pre_set_parameters(self, parameters):
+        """Coerce integers to doubles; expand a ``preset`` change into its values."""
+        out = [rp.coerce_parameter(p, self._types[p.name]) if p.name in self._types else p
+               for p in parameters]
+        chosen = [p.value for p in out if p.name == rp.PRESET]
+        if chosen and isinstance(chosen[-1], str) and chosen[-1] in PRESETS:
+            explicit = {p.name for p in out}
+            base = make_preset(chosen[-1]).as_dict()
+            out = [rp.ros_parameter(name, value) for name, value in base.items()
+                   if name not in explicit] + out
+        return out
+
+    def _validate_parameters(self, parameters):
+        """Validate a request without side effects: build the candidate model or refuse."""
+        changes = {}
+        for p in parameters:
+            if p.name in self._types:
+                changes[p.name] = rp.parameter_value(p)
+        if not changes:
+            return SetParametersResult(successful=True)
+        try:
+            candidate = self._build_candidate(changes)
+        except (ParameterError, ModelError, ValueError, ArithmeticError,
+                np.linalg.LinAlgError) as e:
+            return self._refuse(str(e))
+        except Exception as e:  # a bug must refuse the update, not crash the service
+            self.get_logger().error('validation failed: %r' % (e,))
+            return self._refuse('internal error while validating: %s' % (e,))
+        candidate.key = _parameters_key(parameters)
+        self._pending = candidate
+        return SetParametersResult(successful=True)
+
+    def _refuse(self, reason):
+        reason = ' '.join(reason.split())
+        self._counts['parameters_refused'] += 1
+        self._warn_throttled('refused', 'parameter update refused: %s' % reason)
+        return SetParametersResult(successful=False, reason=reason)
+
+    def _build_candidate(self, changes, force=False):
+        """Return the :class:`_Candidate` for the current values with ``changes``."""
+        values = dict(self._values)
+        values.update(changes)
+        if rp.PRESET in changes and changes[rp.PRESET] not in PRESETS:
+            raise ParameterError('unknown preset %r; known: %s'
+                                 % (changes[rp.PRESET], ', '.join(PRESETS)))
+        try:
+            config = _Config(values, self.get_name(), self.get_namespace())
+        except ValueError as e:
+            if force:
+                raise StartupError(str(e)) from None
+            raise
+        model_changed = force or any(name in _MODEL_NAMES for name in changes)
+        sweep_changed = force or any(name in _SWEEP_NAMES for name in changes)
+        current = None if force else self._analysis
+        model_error = None if force else self._model_error
+        if model_changed:
+            model_values = {name: values[name] for name in _MODEL_NAMES}
+            try:
+                parameters = ScooterParameters().updated(model_values)
+                model = LinearizedModel(parameters)
+                stability = analysis.stability(
+                    model, config.v_min, config.v_max, config.range_step())
+            except (ParameterError, ModelError, ValueError, ArithmeticError,
+                    np.linalg.LinAlgError) as e:
+                if not force:
+                    raise
+                return _Candidate(None, values, config, None, ' '.join(str(e).split()))
+            return _Candidate(None, values, config,
+                              _Analysis(parameters, model, stability, config), None)
+        if sweep_changed and current is not None:
+            stability = analysis.stability(
+                current.model, config.v_min, config.v_max, config.range_step())
+            current = _Analysis(current.parameters, current.model, stability, config)
+        return _Candidate(None, values, config, current, model_error)
+
+    def _apply_parameters(self, parameters):
+        """Apply an accepted request: swap the candidate in and republish."""
+        names = {p.name for p in parameters} & set(self._types)
+        if not names:
+            return
+        candidate, self._pending = self._pending, None
+        if candidate is None or candidate.key != _parameters_key(parameters):
+            changes = {p.name: rp.parameter_value(p) for p in parameters
+                       if p.name in self._types}
+            try:
+                candidate = self._build_candidate(changes)
+            except Exception as e:  # accepted by the on-set callback, so not expected
+                self.get_logger().error('could not apply accepted parameters: %r' % (e,))
+                return
+        old_config = self._config
+        with self._lock:
+            self._values = candidate.values
+            self._config = candidate.config
+            model_changed = candidate.analysis is not self._analysis
+            self._analysis = candidate.analysis
+            self._model_error = candidate.model_error
+            self._counts['parameter_updates'] += 1
+            if model_changed and self._analysis is not None:
+                self._pub_ranges.publish(self._analysis.ranges_msg)
+                if self._speed is not None:
+                    self._publish_results(self._analysis, self._speed)
+            self._publish_diagnostics(force=True)
+        if candidate.config.speed_key() != old_config.speed_key():
+            self._subscribe(candidate.config)
+        if model_changed and self._analysis is not None:
+            self.get_logger().info('parameters updated (%s); stable speed ranges: %s' % (
+                ', '.join(sorted(names))
+                if len(names) <= 4 else '%d parameters' % len(names),
+                format_ranges(self._analysis.ranges)))
+
+    def _on_reset(self, request, response):
+        """Reset every model parameter to the current preset's values."""
+        result = self.set_parameters_atomically(
+            [Parameter(rp.PRESET, Parameter.Type.STRING, self._values[rp.PRESET])])
+        response.success = result.successful
+        response.message = ('model parameters reset to preset %s; stable speed ranges: %s'
+                            % (self._values[rp.PRESET], self._ranges_text())
+                            if result.successful else result.reason)
+        return response
+
+    # -- speed input -------------------------------------------------------------------
+    def _subscribe(self, config):
+        """(Re)create the speed subscription for the configured topic and type."""
+        msg_type, extract = _SPEED_TYPES[config.message_type]
+        qos = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=SPEED_QUEUE_DEPTH,
+            reliability=(ReliabilityPolicy.RELIABLE if config.reliability == 'reliable'
+                         else ReliabilityPolicy.BEST_EFFORT))
+        old = self._subscription
+        self._extract = extract
+        self._subscription = self.create_subscription(
+            msg_type, config.topic, self._on_speed, qos, callback_group=self._speed_group)
+        if old is not None:
+            self.destroy_subscription(old)
+
+    def _on_speed(self, msg):
+        """Turn one speed message into eigenvalues, verdict, margin and Jacobian."""
+        self._counts['speed_messages'] += 1
+        try:
+            v = float(self._extract(msg))
+        except (AttributeError, TypeError, ValueError):
+            self._drop('dropped_unusable', 'speed message without a usable speed')
+            return
+        if not math.isfinite(v):
+            self._drop('dropped_non_finite', 'non-finite speed %r dropped' % v)
+            return
+        with self._lock:
+            state = self._analysis
+            if state is None:
+                self._drop('dropped_no_model', 'speed dropped: no valid model (%s)'
+                           % self._model_error)
+                return
+            try:
+                self._publish_results(state, v)
+            except (ArithmeticError, ValueError, np.linalg.LinAlgError) as e:
+                self._drop('dropped_unusable', 'speed %r dropped: %s' % (v, e))
+                return
+            self._speed = v
+            self._speed_stamp = time.monotonic()
+            self._publish_diagnostics()
+
+    def _publish_results(self, state, v):
+        """Publish the results at speed ``v`` for the analysis ``state`` (lock held)."""
+        result = analysis.eigenvalues(state.model, v)
+        eig = np.asarray(result.eigenvalues, dtype=np.complex128)
+        if not np.all(np.isfinite(eig)):
+            raise ArithmeticError('eigenvalues are not finite')
+        jacobian = state.model.jacobian(v)
+        msg = self._msg_eigenvalues
+        msg.layout = state.eigen_layout(tuple(result.modes))
+        msg.data = _as_doubles(eig.view(np.float64))
+        self._pub_eigenvalues.publish(msg)
+        self._msg_is_stable.data = bool(result.is_stable)
+        self._pub_is_stable.publish(self._msg_is_stable)
+        self._msg_margin.data = float(result.margin)
+        self._pub_margin.publish(self._msg_margin)
+        jmsg = self._msg_jacobian
+        jmsg.layout = state.jacobian_layout
+        jmsg.data = _as_doubles(jacobian)
+        self._pub_jacobian.publish(jmsg)
+        self._result = result
+
+    def _drop(self, counter, text):
+        self._counts[counter] += 1
+        self._warn_throttled(counter, '%s (%d so far)' % (text, self._counts[counter]))
+
+    def _warn_throttled(self, key, text):
+        now = time.monotonic()
+        if now - self._warned.get(key, -math.inf) >= WARN_THROTTLE:
+            self._warned[key] = now
+            self.get_logger().warning(text)
+
+    # -- sweep -------------------------------------------------------------------------
+    def _on_sweep(self, request, response):
+        """Sweep the current model over the configured speeds and publish it."""
+        state, config = self._analysis, self._config
+        if state is None:
+            response.success = False
+            response.message = 'no valid model: %s' % self._model_error
+            return response
+        points = config.sweep_points()
+        if points > config.max_points:
+            response.success = False
+            response.message = (
+                'refused: %d speeds (%g to %g m/s in steps of %g m/s) exceed the cap '
+                'sweep.max_points = %d; raise sweep.step or narrow the range'
+                % (points, config.v_min, config.v_max, config.step, config.max_points))
+            return response
+        started = time.perf_counter()
+        try:
+            result = analysis.stability(state.model, config.v_min, config.v_max, config.step)
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as e:
+            response.success = False
+            response.message = 'sweep failed: %s' % (e,)
+            return response
+        sweep = result.sweep
+        speeds = np.asarray(sweep.speeds, dtype=np.float64)
+        eig = np.ascontiguousarray(sweep.eigenvalues, dtype=np.complex128)
+        count, n = eig.shape
+        msg = Float64MultiArray()
+        msg.layout = MultiArrayLayout(dim=[
+            _dimension('speed', count, count * n * 2),
+            _dimension(_labelled('mode', tuple(sweep.modes)), n, n * 2),
+            _dimension('part:re,im', 2, 2)])
+        msg.data = _as_doubles(eig.view(np.float64))
+        speeds_msg = Float64MultiArray()
+        speeds_msg.layout = MultiArrayLayout(dim=[_dimension('speed', count, count)])
+        speeds_msg.data = _as_doubles(speeds)
+        self._pub_sweep.publish(msg)
+        self._pub_sweep_speeds.publish(speeds_msg)
+        self._counts['sweeps'] += 1
+        elapsed = time.perf_counter() - started
+        ranges = [(float(lo), float(hi)) for lo, hi in result.stable_ranges]
+        response.success = True
+        response.message = (
+            'stable speed ranges: %s; weave speed %s, capsize speed %s; %d speeds '
+            '%g-%g m/s, %d modes, %.3f s' % (
+                format_ranges(ranges), _format_speed(result.weave_speed),
+                _format_speed(result.capsize_speed), count, speeds[0], speeds[-1], n,
+                elapsed))
+        return response
+
+    # -- diagnostics -------------------------------------------------------------------
+    def _ranges_text(self):
+        state = self._analysis
+        return format_ranges(state.ranges) if state is not None else 'unknown'
+
+    def _status(self):
+        """Return (level, message) of the diagnostics now."""
+        if self._analysis is None:
+            return DiagnosticStatus.ERROR, 'no valid model: %s' % self._model_error
+        if self._speed is None:
+            return DiagnosticStatus.ERROR, 'no speed received yet on %s' % (
+                self.resolve_topic_name(self._config.topic))
+        timeout = self._config.timeout
+        if timeout > 0.0 and time.monotonic() - self._speed_stamp > timeout:
+            return DiagnosticStatus.ERROR, 'speed is stale (older than %g s)' % timeout
+        if self._result.is_stable:
+            return DiagnosticStatus.OK, 'self-stable at the measured speed'
+        return (DiagnosticStatus.WARN, 'not self-stable at the measured speed (%s mode '
+                'unstable)' % self._result.dominant_mode)
+
+    def _publish_diagnostics(self, force=False):
+        """Publish the diagnostics if forced or if the level or message changed."""
+        status = self._status()
+        if not force and status == self._last_status:
+            return
+        self._last_status = status
+        level, message = status
+        state, result = self._analysis, self._result
+        values = [('speed', _format_speed(self._speed)),
+                  ('preset', str(self._values[rp.PRESET])),
+                  ('stable_speed_ranges', self._ranges_text())]
+        if state is not None:
+            values += [('weave_speed', _format_speed(state.stability.weave_speed)),
+                       ('capsize_speed', _format_speed(state.stability.capsize_speed)),
+                       ('states', str(state.model.size))]
+        if state is not None and result is not None and self._speed is not None:
+            values += [('stability_margin', '%.6g' % result.margin),
+                       ('is_stable', str(bool(result.is_stable)).lower()),
+                       ('dominant_unstable_mode',
+                        result.dominant_mode if not result.is_stable else 'none')]
+        if self._model_error:
+            values.append(('model_error', self._model_error))
+        values += [(key, str(count)) for key, count in sorted(self._counts.items())]
+        msg = DiagnosticArray()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.status = [DiagnosticStatus(
+            level=level, name='%s: self-stability' % self.get_name(), message=message,
+            hardware_id='e-scooter model (%s)' % self._values[rp.PRESET],
+            values=[KeyValue(key=k, value=v) for k, v in values])]
+        self._pub_diagnostics.publish(msg)
+
+    def _on_diagnostics_timer(self):
+        with self._lock:
+            self._publish_diagnostics(force=True)
 
 
 def _handle_sigterm(signum, frame):
@@ -48,8 +689,7 @@ def _handle_sigterm(signum, frame):
     Before ``rclpy.init`` this raises :class:`KeyboardInterrupt`, which
     :func:`main` treats like Ctrl-C. Afterwards rclpy's own handler runs first
     (and then chains to this one): it has already shut the context down, so
-    ``rclpy.spin`` returns through ``ExternalShutdownException`` and nothing is
-    left to do here.
+    the executor's spin returns and nothing is left to do here.
     """
     if not _rclpy_handles_signals:
         raise KeyboardInterrupt
@@ -57,26 +697,42 @@ def _handle_sigterm(signum, frame):
 
 def main(args=None):
     """
-    Run the node until SIGINT or SIGTERM; return the exit code (0).
+    Run the node until SIGINT or SIGTERM; return the exit code.
+
+    0 after SIGINT or SIGTERM; 2 when the parameters given at start cannot be
+    used at all (a wrong type or an unknown preset; physically invalid values
+    only put the node in its "no valid model" state).
 
     :param args: command line arguments for rclpy (``--ros-args ...``);
         ``None`` means ``sys.argv``.
     """
     global _rclpy_handles_signals
     signal.signal(signal.SIGTERM, _handle_sigterm)
+    # Short GIL time slices: a sweep in its own thread then delays the speed
+    # callbacks by well under a millisecond.
+    sys.setswitchinterval(0.0005)
     node = None
+    executor = None
+    code = 0
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
         _rclpy_handles_signals = True
         node = StabilityNode()
-        rclpy.spin(node)
+        executor = MultiThreadedExecutor(num_threads=3)
+        executor.add_node(node)
+        executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except StartupError as e:
+        print('%s: cannot start: %s' % (NODE_NAME, e), file=sys.stderr)
+        code = 2
     finally:
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return code
 
 
 if __name__ == '__main__':
