@@ -54,7 +54,12 @@ run: install
 test: export ROS_AUTOMATIC_DISCOVERY_RANGE = LOCALHOST
 test: export ROS_DOMAIN_ID = $(TEST_ROS_DOMAIN_ID)
 test: install
-	$(VPY) -m pytest test $(PYTEST_ARGS)
+	@echo '$(VPY) -m pytest test $(PYTEST_ARGS)'; \
+	$(VPY) -m pytest test $(PYTEST_ARGS); status=$$?; \
+	if [ $$status -eq 5 ]; then \
+		echo 'make test: pytest collected no tests (exit code 5): failing' >&2; \
+	fi; \
+	exit $$status
 
 bench: export ROS_AUTOMATIC_DISCOVERY_RANGE = LOCALHOST
 bench: export ROS_DOMAIN_ID = $(TEST_ROS_DOMAIN_ID)
