@@ -23,6 +23,7 @@ from typing import Any, Dict, Iterable, Mapping, Optional, Tuple
 
 __all__ = [
     'ALTERNATIVE_RIDER_INERTIA',
+    'TABLE_1_HANDLEBAR_COM',
     'DerivedGeometry',
     'ParameterError',
     'PRESETS',
@@ -49,6 +50,23 @@ _INF = math.inf
 #: does not give I'_Byy (it does not affect the lateral modes); we take Ixx, which is what a
 #: standing body roughly has and keeps the tensor physical.
 ALTERNATIVE_RIDER_INERTIA = (19.21, 19.21, 1.78, -0.037)
+
+
+#: Table 1's G_H, (x_H, z_H) in m, rounded to the mm in the paper.
+TABLE_1_HANDLEBAR_COM = (0.733, 0.696)
+
+
+def _on_steer_axis(point, nu=math.pi / 10, w=0.925, x_b=0.406, z_b=0.912, r_f=0.105):
+    """
+    Return ``point`` projected on the ES2 steer axis (Eqs. 5, 74-78).
+
+    The paper's model puts G_H on the steer axis a distance b below I, with b from
+    Eq. (78); Table 1 rounds that point to the mm, which leaves it 26 um off the axis.
+    """
+    l = (z_b - r_f) / math.cos(nu)  # noqa: E741 - Eq. (79)
+    i_x = w - l * math.sin(nu)
+    b = (point[0] - i_x) * math.sin(nu) - (point[1] - z_b) * math.cos(nu)
+    return (i_x + b * math.sin(nu), z_b - b * math.cos(nu))
 
 
 @dataclass(frozen=True)
@@ -89,9 +107,11 @@ class ScooterParameters:
     handlebar_mass: float = field(default=7.5, metadata=_spec(
         'handlebar.mass', 'kg', 'Mass m_H of the handlebar (front frame), without the '
         'front suspension body.', minimum=0.0))
-    handlebar_com: Tuple[float, float] = field(default=(0.733, 0.696), metadata=_spec(
-        'handlebar.com', 'm', 'Centre of mass G_H as [x_H, z_H] from the rear contact '
-        'point, at the reference steer axis tilt.'))
+    handlebar_com: Tuple[float, float] = field(
+        default=_on_steer_axis(TABLE_1_HANDLEBAR_COM), metadata=_spec(
+            'handlebar.com', 'm', 'Centre of mass G_H as [x_H, z_H] from the rear contact '
+            'point, at the reference steer axis tilt (ES2: Table 1 (0.733, 0.696) placed '
+            'on the steer axis, as Eqs. 5 and 78 do).'))
     handlebar_inertia: Tuple[float, float, float, float] = field(
         default=(0.42, 0.63, 0.23, -0.3), metadata=_spec(
             'handlebar.inertia', 'kg m^2', 'Inertia tensor of body H about G_H in the '

@@ -78,9 +78,15 @@ def test_derived_geometry_follows_appendix_a(degrees):
     assert g.l == pytest.approx(ref['l'], abs=1e-12)
     assert g.b == pytest.approx(ref['b'], abs=1e-12)
     assert g.spring_natural_length == pytest.approx(ref['s_star'], abs=1e-12)
-    # Table 1's G_H is 26 um off the steer axis; the paper's Eqs. (76)-(77) drop that.
-    assert g.handlebar_com[0] == pytest.approx(ref['x_H'], abs=3e-5)
-    assert g.handlebar_com[1] == pytest.approx(ref['z_H'], abs=3e-5)
+    assert g.handlebar_com[0] == pytest.approx(ref['x_H'], abs=1e-12)
+    assert g.handlebar_com[1] == pytest.approx(ref['z_H'], abs=1e-12)
+    assert g.handlebar_axis_offset == pytest.approx(0.0, abs=1e-15)
+
+
+def test_es2_handlebar_is_table_1_placed_on_the_steer_axis():
+    x_h, z_h = ScooterParameters().handlebar_com
+    assert (x_h, z_h) == pytest.approx((0.733, 0.696), abs=5e-4)  # Table 1, to the mm
+    assert (x_h, z_h) != (0.733, 0.696)
 
 
 def test_torus_wheel_geometry_and_inertia():

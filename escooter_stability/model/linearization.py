@@ -138,7 +138,11 @@ def _build(p: ScooterParameters):
     D = np.vstack([Cx, B])
     lam, *_ = np.linalg.lstsq(D.T, -F0[:, 0], rcond=None)
     residual = float(np.linalg.norm(D.T @ lam + F0[:, 0]))
-    if residual > 1e-8 * p.total_mass * max(p.gravity, 1.0):
+    # Force resolution: the weight, and what the springs make of a rounding error in s_0.
+    tolerance = 1e-8 * p.total_mass * max(p.gravity, 1.0)
+    if p.suspension_enabled:
+        tolerance += 1e-12 * (p.front_suspension_stiffness * s_0 + p.rear_suspension_stiffness)
+    if residual > tolerance:
         raise ModelError(f'the reference motion is not an equilibrium (residual '
                          f'{residual:.3g} N); the geometry is inconsistent')
     reference = ReferenceMotion(
