@@ -163,7 +163,8 @@ class PacketGuard:
         """Watch ``interfaces`` (names) for DDS traffic of ``domain_id`` or any RTPS."""
         self.interfaces = list(interfaces)
         self.domain_id = domain_id
-        self.packets = []  # (interface, description), outgoing DDS packets only
+        # Outgoing DDS packets only: (interface, description, seconds since start).
+        self.packets = []
         self.frames_seen = 0
         self.error = None
         self.started_at = self.stopped_at = None
@@ -197,7 +198,8 @@ class PacketGuard:
                     continue
                 description = describe_dds_frame(frame, self.domain_id)
                 if description is not None:
-                    self.packets.append((address[0], description))
+                    self.packets.append(
+                        (address[0], description, round(time.monotonic() - self.started_at, 1)))
 
     def stop(self):
         """Stop capturing (reading what is still queued) and close the sockets."""
