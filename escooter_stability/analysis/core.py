@@ -1,4 +1,5 @@
-"""Eigenvalues, tracked sweeps and exact self-stability boundaries (paper Sect. 4).
+"""
+Eigenvalues, tracked sweeps and exact self-stability boundaries (paper Sect. 4).
 
 The reduced Jacobian J(v) = J0 + v J1 + v^2 J2 of :class:`LinearizedModel` is block
 lower-triangular: the states x_b, v_xb, y_b, psi_b, theta_R, theta_F (the ignorable and
@@ -29,6 +30,13 @@ weave, capsize, castering.  The suspension eigenvalues are named by their
 participation factors: the two with the larger share in (s, v_s) are
 **front_suspension**, the others **rear_suspension**.  The ignorable and kinematic
 states give **trivial** zeros.
+
+A branch can change character along the speed: for some designs the weave pair turns
+real again at high speed and one of its real branches then heads for zero.  Zero
+crossings (``Boundary.mode``) are therefore named by what crosses: a complex pair
+through the imaginary axis is a weave crossing (a Hopf point), a real eigenvalue of a
+weave branch through zero is a **capsize** crossing (a divergence, the field's name for
+the real lean instability); crossings of other branches take the branch's name.
 
 The names are a property of the model, so :func:`eigenvalues` at one speed names the
 eigenvalues by matching them to the model's tracked reference sweep over 0-10 m/s
@@ -77,7 +85,8 @@ class AnalysisError(ValueError):
 # -- results ------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class EigenResult:
-    """All eigenvalues of J(v) at one speed, named.
+    """
+    All eigenvalues of J(v) at one speed, named.
 
     ``eigenvalues`` holds one complex value per state (n = 14 with suspensions, 10
     rigid): the physical ones first in the order of :data:`MODES` (a complex pair with
@@ -97,7 +106,7 @@ class EigenResult:
 
     @property
     def is_stable(self) -> bool:
-        """True when every physical eigenvalue has a negative real part."""
+        """Return True when every physical eigenvalue has a negative real part."""
         return self.margin < 0.0
 
     @property
@@ -114,7 +123,8 @@ class EigenResult:
 
 @dataclass(frozen=True)
 class Sweep:
-    """Eigenvalues over a speed range, tracked: column j is one continuous branch.
+    """
+    Eigenvalues over a speed range, tracked: column j is one continuous branch.
 
     ``eigenvalues`` is (N, n) complex, ``modes`` names each column (see the module
     docstring for the naming rule), ``trivial`` flags the trivial columns and
@@ -144,7 +154,8 @@ class Sweep:
 
 @dataclass(frozen=True)
 class Boundary:
-    """A speed where a mode's real part crosses zero.
+    """
+    A speed where a mode's real part crosses zero.
 
     ``direction`` is 'stabilizing' when the real part goes from positive to negative as
     the speed increases, 'destabilizing' otherwise.
@@ -161,7 +172,8 @@ class Boundary:
 
 @dataclass(frozen=True)
 class StabilityResult:
-    """Self-stable speed ranges, refined by root finding on the margin.
+    """
+    Self-stable speed ranges, refined by root finding on the margin.
 
     ``stable_ranges`` lists (v_low, v_high) in m/s (empty when there is none; an end is
     v_min or v_max when the scooter is stable up to the edge of the range).
@@ -195,25 +207,20 @@ class StabilityResult:
 
 
 # -- per-model structure (cached) ---------------------------------------------------------
-_PERMS = {m: np.array(list(itertools.permutations(range(m)))) for m in (2, 3, 4)}
-
-
-def _composition_table(m):
-    perms = _PERMS[m]
-    index = {tuple(p): i for i, p in enumerate(perms)}
-    return [[index[tuple(perms[a][perms[b]])] for b in range(len(perms))]
-            for a in range(len(perms))]
-
-
-_COMPOSE = {m: _composition_table(m) for m in _PERMS}
-_LATERAL_ASSIGNMENTS = sorted(set(itertools.permutations(range(4))))
+_PERMS = np.array(list(itertools.permutations(range(4))))
+_PERM_INDEX = {tuple(p): i for i, p in enumerate(_PERMS.tolist())}
+_COMPOSE = [[_PERM_INDEX[tuple(_PERMS[a][_PERMS[b]])] for b in range(24)] for a in range(24)]
+_CODE_TO_PERM = np.full(256, -1, dtype=np.intp)
+for _i, _p in enumerate(_PERMS.tolist()):
+    _CODE_TO_PERM[64 * _p[0] + 16 * _p[1] + 4 * _p[2] + _p[3]] = _i
+_LATERAL_ASSIGNMENTS = sorted(set(itertools.permutations((0, 0, 1, 2))))
+_PAIR_ORDER = sorted(((i, j) for i in range(4) for j in range(4)))
 
 
 class _Blocks:
     """Blocks of J(v) for one model, their characteristic polynomials and names."""
 
     def __init__(self, model):
-        self.model = weakref.ref(model)
         self.n = model.size
         lat = list(model.lateral_indices)
         sus = list(model.suspension_indices)
@@ -226,35 +233,35 @@ class _Blocks:
         J = (model.J0, model.J1, model.J2)
         scale = max(float(np.max(np.abs(A))) for A in J) or 1.0
         phys = lat + sus
-        couplings = [np.ix_(phys, triv), np.ix_(lat, sus), np.ix_(sus, lat)]
         for A in J:
-            for sel in couplings:
-                if A[sel].size and float(np.max(np.abs(A[sel]))) > 1e-9 * scale:
-                    raise AnalysisError('J(v) is not block triangular: the trivial states '
-                                        'or the suspension feed into other modes')
-        for v in (1.0, 7.0):
-            T = (J[0] + v * J[1] + v * v * J[2])[np.ix_(triv, triv)]
-            if triv and float(np.max(np.abs(np.linalg.matrix_power(T, len(triv))))) > \
-                    1e-9 * scale ** len(triv):
-                raise AnalysisError('the block of the trivial states is not nilpotent')
+            for rows, cols in ((phys, triv), (lat, sus), (sus, lat)):
+                if rows and cols and float(np.max(np.abs(A[np.ix_(rows, cols)]))) > \
+                        1e-9 * scale:
+                    raise AnalysisError('J(v) is not block triangular: the trivial '
+                                        'states or the suspension feed into other modes')
+        T = (J[0] + 3.0 * J[1] + 9.0 * J[2])[np.ix_(triv, triv)]
+        if triv and float(np.max(np.abs(np.linalg.matrix_power(T, len(triv))))) > \
+                1e-9 * max(1.0, scale) ** len(triv):
+            raise AnalysisError('the block of the trivial states is not nilpotent')
         self.L = tuple(np.ascontiguousarray(A[np.ix_(lat, lat)]) for A in J)
         self.S = tuple(np.ascontiguousarray(A[np.ix_(sus, sus)]) for A in J) if sus else ()
         self.sus_constant = bool(sus) and not (np.any(self.S[1]) or np.any(self.S[2]))
         self.sus_front_rows = [sus.index(model.states.index(n)) for n in ('s', 'v_s')] \
             if sus else []
-        # Physical eigenvalues first, then the trivial zeros.
         self.n_phys = len(phys)
         self.trivial = np.zeros(self.n, dtype=bool)
         self.trivial[self.n_phys:] = True
+        self.trivial.setflags(write=False)
         if self.sus_constant:
             self.sus_values, self.sus_names = _name_suspension(self.S[0], self.sus_front_rows)
             self.sus_max = float(np.max(self.sus_values.real))
-        self.charpoly = _charpoly(self.L)
+        self.charpoly = _charpoly(self.L)  # (4, D): a3, a2, a1, a0, lowest degree first
         a3, a2, a1, a0 = self.charpoly
-        self.hurwitz = npoly.polysub(npoly.polysub(
-            npoly.polymul(npoly.polymul(a3, a2), a1), npoly.polymul(a1, a1)),
-            npoly.polymul(npoly.polymul(a3, a3), a0))
-        self.reference = None  # (speeds, tracked (M, 4), names (4,))
+        conv = np.convolve
+        self.hurwitz = _trim(_sub(_sub(conv(conv(a3, a2), a1), conv(a1, a1)),
+                                  conv(conv(a3, a3), a0)))
+        self.det = _trim(a0)
+        self.reference = None
 
     # -- lateral block ---------------------------------------------------------------------
     def lateral(self, v):
@@ -265,6 +272,21 @@ class _Blocks:
         L0, L1, L2 = self.L
         v = speeds[:, None, None]
         return L0 + v * L1 + (v * v) * L2
+
+    def lateral_values(self, speeds):
+        """
+        Eigenvalues (N, 4) of the lateral block at each speed.
+
+        Roots of the characteristic quartic, whose coefficients are polynomials in v
+        (closed form, real arithmetic; a real root has an imaginary part of exactly 0);
+        LAPACK's eigenvalues where the closed form is degenerate.
+        """
+        V = speeds[:, None] ** np.arange(self.charpoly.shape[1])
+        a3, a2, a1, a0 = (V @ self.charpoly.T).T
+        values, bad = _quartic_roots(a3, a2, a1, a0)
+        if np.any(bad):
+            values[bad] = np.linalg.eigvals(self.lateral_stack(speeds[bad]))
+        return values
 
     def suspension_stack(self, speeds):
         """Return ((N, 4) values, (N, 4) names) of the suspension modes."""
@@ -282,7 +304,7 @@ class _Blocks:
         return np.array(values), np.array(names, object)
 
     def margin(self, v):
-        """Largest real part of the physical eigenvalues at speed v."""
+        """Largest real part of the physical eigenvalues at speed v (LAPACK)."""
         m = float(np.max(np.linalg.eigvals(self.lateral(v)).real))
         if self.sus:
             if self.sus_constant:
@@ -292,25 +314,25 @@ class _Blocks:
         return m
 
     def margins(self, speeds):
-        m = np.max(np.linalg.eigvals(self.lateral_stack(speeds)).real, axis=1)
+        m = np.max(self.lateral_values(speeds).real, axis=1)
         if self.sus:
             sus_values, _ = self.suspension_stack(speeds)
             m = np.maximum(m, np.max(sus_values.real, axis=1))
         return m
 
     def candidate_roots(self, lo, hi):
-        """Real roots in (lo, hi) of det L(v) and of the Hurwitz determinant H3(v).
+        """
+        Real roots in (lo, hi) of det L(v) and of the Hurwitz determinant H3(v).
 
         The margin of the lateral block can change sign only at these speeds (a real
         eigenvalue through zero, or a pair through the imaginary axis).
         """
-        out = []
-        for c in (self.charpoly[3], self.hurwitz):
-            out.extend(_real_roots(c, lo, hi))
-        return np.array(sorted(out))
+        return np.array(sorted(_real_roots(self.det, lo, hi)
+                               + _real_roots(self.hurwitz, lo, hi)))
 
     # -- names -----------------------------------------------------------------------------
     def reference_for(self, lo, hi):
+        """Tracked, named lateral sweep covering [lo, hi] and 0-10 m/s (cached)."""
         ref = self.reference
         lo, hi = min(lo, _NAMING_RANGE[0]), max(hi, _NAMING_RANGE[1])
         if ref is not None and ref[0][0] <= lo and ref[0][-1] >= hi:
@@ -319,35 +341,52 @@ class _Blocks:
             lo, hi = min(lo, ref[0][0]), max(hi, ref[0][-1])
         count = int(math.ceil((hi - lo) / _REFERENCE_STEP)) + 1
         speeds = np.linspace(lo, hi, min(max(count, 2), _MAX_TRACK_POINTS))
-        raw = np.linalg.eigvals(self.lateral_stack(speeds))
-        tracked = _apply_order(raw, _track(raw))
-        self.reference = (speeds, tracked, _vote_names(speeds, tracked))
+        tracked = _track(self.lateral_values(speeds))
+        self._set_reference(speeds, tracked, _vote_names(speeds, tracked))
         return self.reference
+
+    def _set_reference(self, speeds, tracked, names):
+        self.reference = (speeds, tracked, names)
+        self._ref_lo, self._ref_hi = float(speeds[0]), float(speeds[-1])
+        self._ref_uniform = len(speeds) > 1 and bool(
+            np.allclose(np.diff(speeds), speeds[1] - speeds[0], rtol=1e-9, atol=0.0))
+        self._ref_h = float(speeds[1] - speeds[0]) if len(speeds) > 1 else 1.0
 
     def names_for_columns(self, speeds, tracked):
         """Name tracked lateral columns: by votes if they cover 0-10 m/s, else by ref."""
         if speeds[0] <= _NAMING_RANGE[0] + 1e-12 and speeds[-1] >= _NAMING_RANGE[1] - 1e-12 \
-                and np.max(np.diff(speeds), initial=0.0) <= _TRACK_STEP * (1 + 1e-9):
+                and (len(speeds) < 2 or np.max(np.diff(speeds)) <= _TRACK_STEP * (1 + 1e-9)):
             names = _vote_names(speeds, tracked)
             if self.reference is None:
-                self.reference = (speeds, tracked, names)
+                self._set_reference(speeds, tracked, names)
             return names
         ref_speeds, ref_tracked, ref_names = self.reference_for(speeds[0], speeds[-1])
         R = _interp_columns(ref_speeds, ref_tracked, speeds)
-        cost = np.abs(tracked[:, :, None] - R[:, None, :]) ** 2  # (N, col, ref)
-        cost = cost.sum(axis=0)
-        perms = _PERMS[4]
-        best = perms[np.argmin(cost[np.arange(4)[None, :], perms].sum(axis=1))]
+        cost = (np.abs(tracked[:, :, None] - R[:, None, :]) ** 2).sum(axis=0)  # col x ref
+        best = _PERMS[np.argmin(cost[np.arange(4)[None, :], _PERMS].sum(axis=1))]
         return tuple(ref_names[best[j]] for j in range(4))
+
+    def reference_row(self, v):
+        """Return the reference sweep's four branch values at v (linear interpolation)."""
+        if self.reference is None or not self._ref_lo <= v <= self._ref_hi:
+            self.reference_for(v, v)
+        speeds, tracked, _ = self.reference
+        if self._ref_uniform:
+            x = (v - self._ref_lo) / self._ref_h
+            k = min(max(int(x), 0), len(speeds) - 2)
+        else:
+            k = min(max(int(np.searchsorted(speeds, v)) - 1, 0), len(speeds) - 2)
+            x = k + (v - speeds[k]) / (speeds[k + 1] - speeds[k])
+        t = x - k
+        r0, r1 = tracked[k].tolist(), tracked[k + 1].tolist()
+        return [(1.0 - t) * a + t * b for a, b in zip(r0, r1)]
 
     def names_at(self, v, values):
         """Name four lateral eigenvalues at speed v by the reference sweep."""
-        ref_speeds, ref_tracked, ref_names = self.reference_for(v, v)
-        R = _interp_columns(ref_speeds, ref_tracked, np.array([v]))[0]
-        D = np.abs(values[:, None] - R[None, :]) ** 2
-        perms = _PERMS[4]
-        best = perms[np.argmin(D[np.arange(4)[None, :], perms].sum(axis=1))]
-        return [ref_names[best[j]] for j in range(4)]
+        row = self.reference_row(v)
+        names = self.reference[2]
+        match = _greedy_match(values.tolist(), row)
+        return [names[match[i]] for i in range(4)]
 
 
 _BLOCKS: 'weakref.WeakKeyDictionary' = weakref.WeakKeyDictionary()
@@ -362,33 +401,111 @@ def _blocks(model) -> _Blocks:
 
 
 # -- helpers ------------------------------------------------------------------------------
-def _pmatmul(A, B):
-    """Product of matrix polynomials in v, coefficient arrays (deg + 1, n, n)."""
-    out = np.zeros((len(A) + len(B) - 1,) + A.shape[1:])
+def _sub(a, b):
+    n = max(len(a), len(b))
+    out = np.zeros(n)
+    out[:len(a)] += a
+    out[:len(b)] -= b
+    return out
+
+
+def _add(a, b):
+    return _sub(a, -np.asarray(b))
+
+
+def _trim(c):
+    c = np.asarray(c, float)
+    nz = np.nonzero(c)[0]
+    return c[:nz[-1] + 1] if nz.size else c[:1]
+
+
+def _poly_trace_product(A, B):
+    """tr(A(v) B(v)) for matrix polynomials (da, n, n), (db, n, n): coefficients."""
+    T = np.einsum('iab,jba->ij', A, B)
+    out = np.zeros(len(A) + len(B) - 1)
     for i in range(len(A)):
-        for j in range(len(B)):
-            out[i + j] += A[i] @ B[j]
+        out[i:i + len(B)] += T[i]
     return out
 
 
 def _charpoly(L):
-    """Return (a3, a2, a1, a0), det(lambda I - L(v)) = lambda^4 + a3 lambda^3 + ... + a0.
+    """
+    Return (4, 9) coefficients of det(lambda I - L(v)) = lambda^4 + a3 lambda^3 + ... + a0.
 
-    Each a_k is a polynomial in v (coefficients lowest degree first), from the traces
+    Row k holds a3, a2, a1, a0 as polynomials in v, lowest degree first, from the traces
     of the powers of the matrix polynomial L(v) = L0 + v L1 + v^2 L2 and Newton's
     identities: exact up to rounding.
     """
     P = np.stack(L)
-    powers = [P]
-    for _ in range(3):
-        powers.append(_pmatmul(powers[-1], P))
-    p1, p2, p3, p4 = (np.trace(Q, axis1=1, axis2=2) for Q in powers)
-    mul, add, sub = npoly.polymul, npoly.polyadd, npoly.polysub
+    P2 = np.zeros((5,) + P.shape[1:])
+    for i in range(3):
+        for j in range(3):
+            P2[i + j] += P[i] @ P[j]
+    p1 = np.trace(P, axis1=1, axis2=2)
+    p2 = np.trace(P2, axis1=1, axis2=2)
+    p3 = _poly_trace_product(P2, P)
+    p4 = _poly_trace_product(P2, P2)
+    conv = np.convolve
     e1 = p1
-    e2 = sub(mul(e1, p1), p2) / 2
-    e3 = add(sub(mul(e2, p1), mul(e1, p2)), p3) / 3
-    e4 = sub(add(sub(mul(e3, p1), mul(e2, p2)), mul(e1, p3)), p4) / 4
-    return -e1, e2, -e3, e4
+    e2 = _sub(conv(e1, p1), p2) / 2
+    e3 = _add(_sub(conv(e2, p1), conv(e1, p2)), p3) / 3
+    e4 = _sub(_add(_sub(conv(e3, p1), conv(e2, p2)), conv(e1, p3)), p4) / 4
+    out = np.zeros((4, 9))
+    for k, e in enumerate((-e1, e2, -e3, e4)):
+        out[k, :len(e)] = e[:9]
+    return out
+
+
+def _quartic_roots(a, b, c, d):
+    """
+    Roots (N, 4) of x^4 + a x^3 + b x^2 + c x + d, and a flag per degenerate row.
+
+    Ferrari's method with the largest real root of the resolvent cubic, so both
+    quadratic factors have real coefficients: real roots come out with an imaginary
+    part of exactly zero and complex ones in conjugate pairs.
+    """
+    a4 = a * 0.25
+    a2 = a4 * a4
+    p = b - 6.0 * a2
+    q = c - 2.0 * a4 * b + 8.0 * a2 * a4
+    r = d - a4 * c + a2 * b - 3.0 * a2 * a2
+    A3 = p / 3.0
+    B = 0.25 * p * p - r
+    P = B - p * A3
+    Q = 2.0 * A3 * A3 * A3 - A3 * B - 0.125 * q * q
+    D = 0.25 * Q * Q + P * P * P / 27.0
+    with np.errstate(invalid='ignore', divide='ignore', over='ignore'):
+        sqD = np.sqrt(np.maximum(D, 0.0))
+        t1 = np.cbrt(-0.5 * Q + sqD) + np.cbrt(-0.5 * Q - sqD)
+        rad = np.sqrt(-np.minimum(P, 0.0) / 3.0)
+        pos = rad > 0
+        arg = np.clip(np.where(pos, -0.5 * Q / np.where(pos, rad, 1.0) ** 3, 0.0), -1.0, 1.0)
+        t3 = 2.0 * rad * np.cos(np.arccos(arg) / 3.0)
+        m = np.where(D > 0, t1, t3) - A3
+        f = ((m + p) * m + B) * m - 0.125 * q * q
+        fp = (3.0 * m + 2.0 * p) * m + B
+        m = np.where(fp != 0, m - f / np.where(fp != 0, fp, 1.0), m)
+        s = np.sqrt(2.0 * m)
+        h = q / (2.0 * s)
+        base = 0.5 * p + m
+        out = np.empty(a.shape + (4,), complex)
+        for k, (Bq, Cq) in enumerate(((-s, base + h), (s, base - h))):
+            disc = Bq * Bq - 4.0 * Cq
+            real = disc >= 0
+            sq = np.sqrt(np.abs(disc))
+            z = -(Bq + np.copysign(sq, Bq))
+            y1 = np.where(real, 0.5 * z, -0.5 * Bq)
+            y2 = np.where(real, np.where(z != 0, 2.0 * Cq / np.where(z != 0, z, 1.0), 0.0),
+                          -0.5 * Bq)
+            im = np.where(real, 0.0, 0.5 * sq)
+            out[..., 2 * k].real = y1
+            out[..., 2 * k].imag = im
+            out[..., 2 * k + 1].real = y2
+            out[..., 2 * k + 1].imag = -im
+    out -= a4[..., None]
+    bad = ~(m > 1e-300) | ~np.isfinite(out.real).all(axis=-1) | \
+        ~np.isfinite(out.imag).all(axis=-1)
+    return out, bad
 
 
 def _real_roots(c, lo, hi):
@@ -403,30 +520,39 @@ def _real_roots(c, lo, hi):
         return []
     roots = npoly.polyroots(c)
     real = roots[np.abs(roots.imag) <= 1e-6 * (1.0 + np.abs(roots.real))].real
-    return [float(r) for r in real if lo < r < hi]
+    return [float(x) for x in real if lo < x < hi]
 
 
 def _track(raw):
-    """Return the column order (N, m) that makes raw eigenvalues (N, m) continuous."""
-    N, m = raw.shape
-    order = np.empty((N, m), dtype=np.intp)
-    order[:] = np.arange(m)
-    if N < 2 or m < 2:
-        return order
-    perms = _PERMS[m]
-    diff = raw[1:, perms] - raw[:-1, None, :]  # (N-1, P, m)
-    cost = (diff.real ** 2 + diff.imag ** 2).sum(axis=2)
-    best = np.argmin(cost, axis=1).tolist()
-    compose = _COMPOSE[m]
+    """
+    Reorder the columns of raw eigenvalues (N, 4) so that each is continuous.
+
+    Between neighbouring speeds the four values are matched by the assignment of least
+    total squared distance (nearest neighbours where those are a one-to-one match, all
+    24 assignments otherwise); the relative orders are then composed along the sweep.
+    """
+    N = raw.shape[0]
+    if N < 2:
+        return raw.copy()
+    diff = raw[1:, :, None] - raw[:-1, None, :]  # [k, new i, old j]
+    D = diff.real ** 2 + diff.imag ** 2
+    nn = np.argmin(D, axis=1)  # for each old j, the nearest new i
+    code = 64 * nn[:, 0] + 16 * nn[:, 1] + 4 * nn[:, 2] + nn[:, 3]
+    rel = _CODE_TO_PERM[code]
+    bad = np.nonzero(rel < 0)[0]
+    if bad.size:
+        Db = D[bad]
+        cost = Db[:, _PERMS, np.arange(4)].sum(axis=2)  # perms[p][j] = new for old j
+        rel[bad] = np.argmin(cost, axis=1)
+    compose = _COMPOSE
     idx = [0] * N
     current = 0
-    for k, b in enumerate(best, start=1):
+    k = 1
+    for b in rel.tolist():
         current = compose[b][current]
         idx[k] = current
-    return perms[np.array(idx)]
-
-
-def _apply_order(raw, order):
+        k += 1
+    order = _PERMS[np.array(idx)]
     return np.take_along_axis(raw, order, axis=1)
 
 
@@ -438,34 +564,45 @@ def _vote_names(speeds, tracked):
     rows = complex_.sum(axis=1) == 2
     votes = np.zeros((4, 3))  # columns x (weave, capsize, castering)
     if np.any(rows):
-        Tr, Cr = T[rows], complex_[rows]
-        key = np.where(Cr, np.inf, Tr.real)
+        key = np.where(complex_[rows], np.inf, T[rows].real)
         order = np.argsort(key, axis=1)
-        for label, cols in ((2, order[:, 0]), (1, order[:, 1]), (0, order[:, 2]),
-                            (0, order[:, 3])):
-            np.add.at(votes, (cols, label), 1.0)
+        votes[:, 2] = np.bincount(order[:, 0], minlength=4)
+        votes[:, 1] = np.bincount(order[:, 1], minlength=4)
+        votes[:, 0] = np.bincount(order[:, 2:].ravel(), minlength=4)
     if not np.any(votes):
-        top = tracked[-1]
-        order = np.argsort(-top.real, kind='stable')
+        order = np.argsort(-tracked[-1].real, kind='stable')
         names = [None] * 4
         for rank, col in enumerate(order):
             names[col] = _LATERAL_NAMES[rank]
         return tuple(names)
-    labels = (0, 0, 1, 2)
     best, best_score = None, -1.0
-    for assign in _LATERAL_ASSIGNMENTS:  # column j gets labels[assign[j]]
-        score = sum(votes[j, labels[assign[j]]] for j in range(4))
+    for assign in _LATERAL_ASSIGNMENTS:  # column j gets label assign[j]
+        score = sum(votes[j, assign[j]] for j in range(4))
         if score > best_score + 1e-9:
             best, best_score = assign, score
-    return tuple(_LATERAL_NAMES[best[j]] for j in range(4))
+    return tuple((WEAVE, CAPSIZE, CASTERING)[best[j]] for j in range(4))
 
 
 def _interp_columns(speeds, tracked, at):
     out = np.empty((len(at), tracked.shape[1]), complex)
     for j in range(tracked.shape[1]):
-        out[:, j] = (np.interp(at, speeds, tracked[:, j].real)
-                     + 1j * np.interp(at, speeds, tracked[:, j].imag))
+        out[:, j].real = np.interp(at, speeds, tracked[:, j].real)
+        out[:, j].imag = np.interp(at, speeds, tracked[:, j].imag)
     return out
+
+
+def _greedy_match(values, targets):
+    """Match values[i] to distinct targets: pairs taken by increasing distance."""
+    dist = sorted([(abs(x - y), i, j) for i, x in enumerate(values)
+                   for j, y in enumerate(targets)])
+    match, used = {}, set()
+    for _, i, j in dist:
+        if i not in match and j not in used:
+            match[i] = j
+            used.add(j)
+            if len(match) == len(values):
+                break
+    return match
 
 
 def _name_suspension(S, front_rows):
@@ -478,11 +615,6 @@ def _name_suspension(S, front_rows):
     names = [FRONT_SUSPENSION if i in front else REAR_SUSPENSION for i in range(4)]
     order = sorted(range(4), key=lambda i: (MODES.index(names[i]), -values[i].imag))
     return values[order], tuple(names[i] for i in order)
-
-
-def _canonical_order(names, values):
-    """Order columns by MODES, a pair's positive imaginary part first."""
-    return sorted(range(len(names)), key=lambda j: (MODES.index(names[j]), -values[j].imag))
 
 
 def _check_model(model):
@@ -502,27 +634,32 @@ def _check_speed(v):
 
 # -- public API ---------------------------------------------------------------------------
 def eigenvalues(model, v: float) -> EigenResult:
-    """Return the n eigenvalues of J(v), named, with the trivial zeros flagged.
+    """
+    Return the n eigenvalues of J(v), named, with the trivial zeros flagged.
 
-    Cost: J(v) on the 4 x 4 lateral block and one 4 x 4 eigenvalue problem (the
-    suspension block does not depend on v and is solved once per model).
+    Cost: the 4 x 4 lateral block of J(v) and its eigenvalues (LAPACK); the suspension
+    block does not depend on v and is solved once per model.
     """
     _check_model(model)
     v = _check_speed(v)
     b = _blocks(model)
     lat = np.linalg.eigvals(b.lateral(v))
     names = b.names_at(v, lat)
-    order = sorted(range(4), key=lambda j: (MODES.index(names[j]), -lat[j].imag))
+    rank = MODES.index
+    order = sorted(range(4), key=lambda j: (rank(names[j]), -lat[j].imag))
     values = np.zeros(b.n, complex)
     values[:4] = lat[order]
     modes = [names[j] for j in order]
     if b.sus:
-        sus_values, sus_names = b.suspension_stack(np.array([v]))
-        values[4:8] = sus_values[0]
-        modes.extend(sus_names[0])
+        if b.sus_constant:
+            values[4:8] = b.sus_values
+            modes.extend(b.sus_names)
+        else:
+            sus_values, sus_names = b.suspension_stack(np.array([v]))
+            values[4:8] = sus_values[0]
+            modes.extend(sus_names[0])
     modes.extend([TRIVIAL] * (b.n - b.n_phys))
-    return EigenResult(speed=v, eigenvalues=values, modes=tuple(modes),
-                       trivial=b.trivial.copy())
+    return EigenResult(speed=v, eigenvalues=values, modes=tuple(modes), trivial=b.trivial)
 
 
 def stability_margin(model, v: float) -> float:
@@ -535,6 +672,8 @@ def speed_grid(v_min: float = 0.0, v_max: float = 10.0, step: float = 0.01) -> n
     """Return v_min, v_min + step, ..., v_max (v_max always included), m/s."""
     values = []
     for name, x in (('v_min', v_min), ('v_max', v_max), ('step', step)):
+        if isinstance(x, bool):
+            raise AnalysisError(f'{name} must be a number, got {x!r}')
         try:
             x = float(x)
         except (TypeError, ValueError):
@@ -548,10 +687,10 @@ def speed_grid(v_min: float = 0.0, v_max: float = 10.0, step: float = 0.01) -> n
                             f'v_min ({v_min:g})')
     if not step > 0.0:
         raise AnalysisError(f'step must be positive, got {step:g}')
-    count = (v_max - v_min) / step
-    n = int(math.floor(count + 1e-9))
-    if n + 1 > 10_000_000:
-        raise AnalysisError(f'too many speeds ({n + 1}); use a larger step')
+    n = int(math.floor((v_max - v_min) / step + 1e-9))
+    if n + 1 > MAX_SPEEDS:
+        raise AnalysisError(f'too many speeds ({n + 1}, at most {MAX_SPEEDS}); use a larger '
+                            'step or a smaller range')
     grid = v_min + step * np.arange(n + 1)
     if v_max - grid[-1] > 1e-9 * step:
         grid = np.append(grid, v_max)
@@ -560,9 +699,13 @@ def speed_grid(v_min: float = 0.0, v_max: float = 10.0, step: float = 0.01) -> n
     return grid
 
 
+#: Largest number of speeds :func:`speed_grid` makes.
+MAX_SPEEDS = 1_000_001
+
+
 def _check_speeds(speeds):
     try:
-        s = np.asarray(speeds, dtype=float)
+        s = np.array(speeds, dtype=float)
     except (TypeError, ValueError):
         raise AnalysisError('speeds must be numbers') from None
     if s.ndim == 0:
@@ -580,19 +723,15 @@ def _tracked_lateral(b, speeds):
     """Return tracked lateral eigenvalues (N, 4) on ``speeds`` and the column names."""
     gaps = np.diff(speeds)
     if gaps.size and gaps.max() > _TRACK_STEP * (1 + 1e-9):
-        pieces = np.maximum(np.ceil(gaps / _TRACK_STEP).astype(int), 1)
+        pieces = np.maximum(np.ceil(gaps / _TRACK_STEP - 1e-9).astype(int), 1)
         if pieces.sum() + 1 <= _MAX_TRACK_POINTS:
-            fine = [speeds[:1]]
-            for k, p in enumerate(pieces):
-                fine.append(speeds[k] + gaps[k] * np.arange(1, p + 1) / p)
-            fine = np.concatenate(fine)
-            fine[np.concatenate([[0], np.cumsum(pieces)])] = speeds
-            raw = np.linalg.eigvals(b.lateral_stack(fine))
-            tracked = _apply_order(raw, _track(raw))
-            names = b.names_for_columns(fine, tracked)
-            return tracked[np.concatenate([[0], np.cumsum(pieces)])], names
-    raw = np.linalg.eigvals(b.lateral_stack(speeds))
-    tracked = _apply_order(raw, _track(raw))
+            at = np.concatenate([[0], np.cumsum(pieces)])
+            fine = np.concatenate([speeds[:1]] + [
+                speeds[k] + gaps[k] * np.arange(1, p + 1) / p for k, p in enumerate(pieces)])
+            fine[at] = speeds
+            tracked = _track(b.lateral_values(fine))
+            return tracked[at], b.names_for_columns(fine, tracked)
+    tracked = _track(b.lateral_values(speeds))
     return tracked, b.names_for_columns(speeds, tracked)
 
 
@@ -603,8 +742,7 @@ def sweep(model, speeds: Sequence[float]) -> Sweep:
     b = _blocks(model)
     lat, lat_names = _tracked_lateral(b, s)
     values = np.zeros((len(s), b.n), complex)
-    # Column order by MODES; a pair's columns ordered by the sign of Im where complex.
-    mean_imag = np.where(lat.imag != 0, lat.imag, 0).mean(axis=0)
+    mean_imag = lat.imag.mean(axis=0)
     order = sorted(range(4), key=lambda j: (MODES.index(lat_names[j]), -mean_imag[j]))
     values[:, :4] = lat[:, order]
     modes = [lat_names[j] for j in order]
@@ -614,32 +752,67 @@ def sweep(model, speeds: Sequence[float]) -> Sweep:
         modes.extend(sus_names[0])
     modes.extend([TRIVIAL] * (b.n - b.n_phys))
     margin = np.max(values.real[:, :b.n_phys], axis=1)
-    return Sweep(speeds=s, eigenvalues=values, modes=tuple(modes), trivial=b.trivial.copy(),
+    return Sweep(speeds=s, eigenvalues=values, modes=tuple(modes), trivial=b.trivial,
                  margin=margin)
 
 
-def _refine(f: Callable[[float], float], a: float, b: float) -> float:
-    fa, fb = f(a), f(b)
+def _brent(f: Callable[[float], float], a: float, b: float, fa: float, fb: float) -> float:
     if fa == 0.0:
         return a
     if fb == 0.0:
         return b
+    if (fa < 0) == (fb < 0):  # rounding disagreement at a bracket end
+        return a if abs(fa) <= abs(fb) else b
     return float(brentq(f, a, b, xtol=_ROOT_XTOL, rtol=4 * np.finfo(float).eps,
                         maxiter=200))
 
 
-def _mode_crossing_at(b, sw, v, unstable_side):
-    """Name of the mode with the largest real part just on the unstable side of v."""
+def _refine_margin(b, a, c, hints):
+    """
+    Return the root of the margin in [a, c].
+
+    First in a tight bracket around a hint (a root of det L or H3), else in the whole
+    bracket; Brent's method on the margin either way.
+    """
+    f = b.margin
+    for r in hints:
+        if a < r < c:
+            d = max(1e-9, 1e-10 * abs(r))
+            lo, hi = max(a, r - d), min(c, r + d)
+            flo, fhi = f(lo), f(hi)
+            if (flo < 0) != (fhi < 0):
+                return _brent(f, lo, hi, flo, fhi)
+    return _brent(f, a, c, f(a), f(c))
+
+
+def _horner(c):
+    coeffs = [float(x) for x in c[::-1]]
+
+    def f(v):
+        acc = 0.0
+        for x in coeffs:
+            acc = acc * v + x
+        return acc
+    return f
+
+
+def _crossing_name(branch, real):
+    """Name of a zero crossing: the branch's, but a real weave crossing is a capsize."""
+    return CAPSIZE if branch == WEAVE and real else branch
+
+
+def _mode_on_unstable_side(b, sw, v, unstable_above):
+    """Name of the physical mode with the largest real part just on the unstable side."""
     delta = max(1e-7, 1e-9 * abs(v))
-    u = v + delta if unstable_side > 0 else v - delta
+    u = v + delta if unstable_above else v - delta
     lat = np.linalg.eigvals(b.lateral(u))
-    R = _interp_columns(sw.speeds, sw.eigenvalues[:, :4], np.array([u]))[0] \
-        if len(sw.speeds) > 1 else sw.eigenvalues[0, :4]
-    D = np.abs(lat[:, None] - R[None, :]) ** 2
-    perms = _PERMS[4]
-    best = perms[np.argmin(D[np.arange(4)[None, :], perms].sum(axis=1))]
+    if len(sw.speeds) > 1:
+        row = _interp_columns(sw.speeds, sw.eigenvalues[:, :4], np.array([u]))[0].tolist()
+    else:
+        row = sw.eigenvalues[0, :4].tolist()
+    match = _greedy_match(lat.tolist(), row)
     j = int(np.argmax(lat.real))
-    name, re = sw.modes[best[j]], lat.real[j]
+    name, re = _crossing_name(sw.modes[match[j]], lat[j].imag == 0.0), lat.real[j]
     if b.sus:
         sus_values, sus_names = b.suspension_stack(np.array([u]))
         k = int(np.argmax(sus_values[0].real))
@@ -650,20 +823,20 @@ def _mode_crossing_at(b, sw, v, unstable_side):
 
 def stability(model, v_min: float = 0.0, v_max: float = 10.0,
               step: float = 0.01) -> StabilityResult:
-    """Return the self-stable speed ranges in [v_min, v_max], exact to ~1e-12 m/s.
+    """
+    Return the self-stable speed ranges in [v_min, v_max], exact to ~1e-12 m/s.
 
     The margin (largest real part of the physical eigenvalues) is sampled on the grid
     and, in addition, on both sides of every real root of det L(v) and of the Hurwitz
-    determinant of the lateral block (the only speeds where it can change sign), so a
-    stable window narrower than the grid step is found too.  Each sign change is then
-    refined by Brent's method on the margin itself.
+    determinant H3(v) of the lateral block (the only speeds where it can change sign),
+    so a stable window narrower than the grid step is found too.  Each sign change is
+    then refined by Brent's method on the margin itself.
     """
     _check_model(model)
     grid = speed_grid(v_min, v_max, step)
     v_min, v_max = float(grid[0]), float(grid[-1])
     b = _blocks(model)
     sw = sweep(model, grid)
-    # Extra samples next to the candidate roots.
     cand = b.candidate_roots(v_min, v_max)
     if cand.size:
         pts = np.unique(np.concatenate([grid, cand]))
@@ -680,11 +853,13 @@ def stability(model, v_min: float = 0.0, v_max: float = 10.0,
         sv, sm = grid, sw.margin
     stable = sm < 0.0
     boundaries = []
-    for k in np.nonzero(stable[1:] != stable[:-1])[0]:
-        root = _refine(b.margin, float(sv[k]), float(sv[k + 1]))
-        direction = 'stabilizing' if stable[k + 1] else 'destabilizing'
-        mode = _mode_crossing_at(b, sw, root, -1 if stable[k + 1] else 1)
-        boundaries.append(Boundary(speed=root, mode=mode, direction=direction))
+    for k in np.nonzero(stable[1:] != stable[:-1])[0].tolist():
+        root = _refine_margin(b, float(sv[k]), float(sv[k + 1]), cand.tolist())
+        becomes_stable = bool(stable[k + 1])
+        mode = _mode_on_unstable_side(b, sw, root, unstable_above=not becomes_stable)
+        boundaries.append(Boundary(speed=root, mode=mode,
+                                   direction='stabilizing' if becomes_stable
+                                   else 'destabilizing'))
     ranges = []
     start = v_min if stable[0] else None
     for bd in boundaries:
@@ -706,34 +881,49 @@ def stability(model, v_min: float = 0.0, v_max: float = 10.0,
 
 
 def _mode_crossings(b, sw):
-    """Zero crossings of each tracked lateral column's real part, refined."""
+    """
+    Zero crossings of each tracked lateral column's real part, refined.
+
+    A real branch crosses zero where det L(v) does, a complex pair where the Hurwitz
+    determinant does: Brent's method on that polynomial in the grid bracket, or on the
+    branch's real part itself when the branch changes type inside the bracket.
+    """
     out = []
     speeds = sw.speeds
-    seen = []
+    det, hurwitz = _horner(b.det), _horner(b.hurwitz)
     for j in range(4):
+        if j == 1 and sw.modes[0] == sw.modes[1]:
+            col0, col1 = sw.eigenvalues[:, 0], sw.eigenvalues[:, 1]
+            pair = (col0.imag != 0) & (col1.imag != 0)
+        else:
+            pair = None
         re = sw.eigenvalues[:, j].real
         neg = re < 0.0
-        for k in np.nonzero(neg[1:] != neg[:-1])[0]:
+        for k in np.nonzero(neg[1:] != neg[:-1])[0].tolist():
+            if pair is not None and pair[k] and pair[k + 1]:
+                continue  # the conjugate of column 0 crosses at the same speed
             a, c = float(speeds[k]), float(speeds[k + 1])
-            target = sw.eigenvalues[k:k + 2, j]
-
-            def f(v, a=a, c=c, target=target):
-                t = (v - a) / (c - a)
-                guess = (1 - t) * target[0] + t * target[1]
-                lat = np.linalg.eigvals(b.lateral(v))
-                return float(lat[np.argmin(np.abs(lat - guess))].real)
-
-            try:
-                root = _refine(f, a, c)
-            except ValueError:  # no sign change of the matched branch: keep the bracket
-                root = 0.5 * (a + c)
+            ends = sw.eigenvalues[k:k + 2, j]
+            if ends[0].imag == 0 and ends[1].imag == 0:
+                f = det
+            elif ends[0].imag != 0 and ends[1].imag != 0:
+                f = hurwitz
+            else:
+                f = None
+            fa = fc = None
+            if f is not None:
+                fa, fc = f(a), f(c)
+            if f is None or (fa < 0) == (fc < 0):
+                def f(v, a=a, c=c, ends=ends):
+                    t = (v - a) / (c - a)
+                    guess = (1 - t) * ends[0] + t * ends[1]
+                    lat = np.linalg.eigvals(b.lateral(v))
+                    return float(lat[np.argmin(np.abs(lat - guess))].real)
+                fa, fc = f(a), f(c)
+            root = _brent(f, a, c, fa, fc)
             direction = 'stabilizing' if neg[k + 1] else 'destabilizing'
-            key = (sw.modes[j], direction)
-            if any(key == s[0] and abs(root - s[1]) < 1e-9 * max(1.0, abs(root))
-                   for s in seen):
-                continue
-            seen.append((key, root))
-            out.append(Boundary(speed=root, mode=sw.modes[j], direction=direction))
+            real = bool(ends[0].imag == 0 and ends[1].imag == 0)
+            out.append(Boundary(speed=root, mode=_crossing_name(sw.modes[j], real),
+                                direction=direction))
     out.sort(key=lambda c: c.speed)
     return out
-
