@@ -5,6 +5,7 @@
 #   make install  set up .venv only: pinned ROS 2 Jazzy wheels, numpy, scipy,
 #                 sympy, the test tools and this package (editable)
 #   make bench    run the scripts in benchmarks/ (if any)
+#   make generate re-derive the model symbolically and rewrite model/_generated.py
 #   make clean    remove .venv and colcon/pytest leftovers
 #
 # The set-up is idempotent: a stamp file in .venv records that it is done and
@@ -31,7 +32,7 @@ TEST_ROS_DOMAIN_ID ?= 42
 ARGS ?=
 PYTEST_ARGS ?=
 
-.PHONY: install run test bench clean
+.PHONY: install run test bench generate clean
 
 install: $(STAMP)
 
@@ -70,6 +71,9 @@ bench: install
 		echo "== $$script"; \
 		$(VPY) "$$script" || exit 1; \
 	done
+
+generate: install
+	$(VPY) -m escooter_stability.model.codegen
 
 clean:
 	rm -rf $(VENV) build install log .pytest_cache *.egg-info
