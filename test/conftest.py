@@ -217,14 +217,34 @@ class PacketGuard:
         self._sockets = []
 
 
+_PACKET_GUARD = pytest.StashKey()
+
+
 @pytest.fixture(scope='session', autouse=True)
-def packet_guard():
+def packet_guard(request):
     """Watch all non-loopback interfaces that are up, for the whole session."""
     guard = PacketGuard(interfaces_up(), int(os.environ['ROS_DOMAIN_ID']))
     if guard.interfaces:
         guard.start()
+    request.config.stash[_PACKET_GUARD] = guard
     yield guard
     guard.stop()
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    """Say what the session-wide packet guard saw."""
+    guard = config.stash.get(_PACKET_GUARD, None)
+    if guard is None:
+        return
+    if not guard.interfaces:
+        line = 'no non-loopback interface is up'
+    elif guard.error:
+        line = guard.error
+    else:
+        line = 'watched %s for %.0f s: %d frames, %d DDS packets left' % (
+            ', '.join(guard.interfaces), (guard.stopped_at or time.monotonic()) -
+            guard.started_at, guard.frames_seen, len(guard.packets))
+    terminalreporter.write_line('packet guard: ' + line)
 
 
 def pytest_collection_modifyitems(config, items):
