@@ -1,7 +1,7 @@
 """
 The paper's stability studies (Sect. 4, Figs. 9-17), one callable each.
 
-``STUDIES[name](v_min=0, v_max=10, step=0.01)`` returns a :class:`Study`: panels (the
+``STUDIES[name](v_min=0, v_max=10, step=0.01, **options)`` returns a :class:`Study`: panels (the
 paper's sub-figures) of curves (one parameter set each, with its tracked sweep and
 exact stable ranges).  ``escooter-stability study NAME --plot FILE.png`` draws one.
 
@@ -88,103 +88,113 @@ _ALT = {'rear_body.inertia': list(ALTERNATIVE_RIDER_INERTIA)}
 _ES2 = 'seat-exs-es2'
 
 
-def _curve(label, name, changes, speeds):
-    params = preset(name, **changes)
-    result = stability(LinearizedModel(params), *speeds)
-    return Curve(label=label, preset=name, changes=dict(changes), parameters=params,
-                 result=result)
-
-
-def _panel(title, specs, speeds):
-    return Panel(title=title, curves=tuple(_curve(label, name, changes, speeds)
-                                           for label, name, changes in specs))
-
-
 def _torus(sigma=1.0):
     out = dict(_TORUS)
     out['rear_wheel.ellipse_aspect_ratio'] = out['front_wheel.ellipse_aspect_ratio'] = sigma
     return out
 
 
-def bicycle_vs_escooter(v_min=0.0, v_max=10.0, step=0.01) -> Study:
+def _build(name, title, figures, panels, v_min, v_max, step, base_preset=_ES2,
+           base_changes=None, progress=None) -> Study:
+    """Run every curve of ``panels`` = [(title, [(label, preset, changes), ...]), ...].
+
+    ``base_preset`` replaces the ES2 preset of the e-scooter curves and ``base_changes``
+    ({dotted name: value}) is applied to every curve before the curve's own changes.
+    ``progress(done, total)`` is called after each curve.
+    """
+    base_changes = dict(base_changes or {})
+    total = sum(len(curves) for _, curves in panels)
+    done = 0
+    out = []
+    for panel_title, curves in panels:
+        built = []
+        for label, preset_name, changes in curves:
+            preset_name = base_preset if preset_name == _ES2 else preset_name
+            merged = dict(base_changes, **changes)
+            params = preset(preset_name, **merged)
+            result = stability(LinearizedModel(params), v_min, v_max, step)
+            built.append(Curve(label=label, preset=preset_name, changes=merged,
+                               parameters=params, result=result))
+            done += 1
+            if progress is not None:
+                progress(done, total)
+        out.append(Panel(title=panel_title, curves=tuple(built)))
+    return Study(name=name, title=title, figures=figures, panels=tuple(out))
+
+
+def bicycle_vs_escooter(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
     """Fig. 9: the benchmark bicycle is self-stable for v_w < v < v_c, the ES2 nowhere."""
-    s = (v_min, v_max, step)
-    return Study('bicycle-vs-escooter', 'Bicycle and e-scooter benchmarks', 'Fig. 9', (
-        _panel('(a) Meijaard et al. (2007) bicycle',
-               [('bicycle', 'meijaard2007-bicycle', {})], s),
-        _panel('(b) SEAT eXS ES2 e-scooter', [('e-scooter', _ES2, {})], s)))
+    return _build('bicycle-vs-escooter', 'Bicycle and e-scooter benchmarks', 'Fig. 9', [
+        ('(a) Meijaard et al. (2007) bicycle', [('bicycle', 'meijaard2007-bicycle', {})]),
+        ('(b) SEAT eXS ES2 e-scooter', [('e-scooter', _ES2, {})]),
+    ], v_min, v_max, step, **options)
 
 
-def handlebar_inertia(v_min=0.0, v_max=10.0, step=0.01) -> Study:
+def handlebar_inertia(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
     """Fig. 10: scaling the handlebar inertia by alpha (Eq. 72)."""
-    s = (v_min, v_max, step)
-    return Study('handlebar-inertia', 'Influence of the handlebar inertia (alpha)',
-                 'Fig. 10', (
-                     _panel("ES2, I'_H = alpha I_H", [
-                         (f'alpha = {a:g}', _ES2, {'handlebar.inertia_scale': a})
-                         for a in (1.0, 0.5, 0.1)], s),))
+    return _build('handlebar-inertia', 'Influence of the handlebar inertia (alpha)',
+                  'Fig. 10', [
+                      ("ES2, I'_H = alpha I_H", [
+                          (f'alpha = {a:g}', _ES2, {'handlebar.inertia_scale': a})
+                          for a in (1.0, 0.5, 0.1)]),
+                  ], v_min, v_max, step, **options)
 
 
-def rider_inertia(v_min=0.0, v_max=10.0, step=0.01) -> Study:
+def rider_inertia(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
     """Fig. 11: the benchmark rider (Bm) vs the standing rider of Eq. 73 (Alt)."""
-    s = (v_min, v_max, step)
     panels = []
     for tag, alpha in (('(a)', 1.0), ('(b)', 0.1)):
         a = {'handlebar.inertia_scale': alpha}
-        panels.append(_panel(f'{tag} alpha = {alpha:g}', [
-            ('Bm', _ES2, a), ('Alt', _ES2, dict(a, **_ALT))], s))
-    return Study('rider-inertia', 'Influence of the rider inertia tensor (body B)',
-                 'Fig. 11', tuple(panels))
+        panels.append((f'{tag} alpha = {alpha:g}', [('Bm', _ES2, a),
+                                                     ('Alt', _ES2, dict(a, **_ALT))]))
+    return _build('rider-inertia', 'Influence of the rider inertia tensor (body B)',
+                  'Fig. 11', panels, v_min, v_max, step, **options)
 
 
-def torus_aspect_ratio(v_min=0.0, v_max=10.0, step=0.01) -> Study:
+def torus_aspect_ratio(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
     """Figs. 12-13: hoop wheels vs toroidal wheels mu = 0.3 (sigma = 1)."""
-    s = (v_min, v_max, step)
     panels = []
     for title, base in (('Fig. 12: Bm rider, alpha = 1', {}),
                         ('Fig. 13 (a): Alt rider, alpha = 1', dict(_ALT)),
                         ('Fig. 13 (b): Alt rider, alpha = 0.1',
                          dict(_ALT, **{'handlebar.inertia_scale': 0.1}))):
-        panels.append(_panel(title, [('hoop', _ES2, base),
-                                     ('torus mu = 0.3', _ES2, dict(base, **_torus()))], s))
-    return Study('torus-aspect-ratio', 'Influence of the tori aspect ratios mu',
-                 'Figs. 12-13', tuple(panels))
+        panels.append((title, [('hoop', _ES2, base),
+                               ('torus mu = 0.3', _ES2, dict(base, **_torus()))]))
+    return _build('torus-aspect-ratio', 'Influence of the tori aspect ratios mu',
+                  'Figs. 12-13', panels, v_min, v_max, step, **options)
 
 
-def ellipse_aspect_ratio(v_min=0.0, v_max=10.0, step=0.01) -> Study:
+def ellipse_aspect_ratio(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
     """Fig. 14: elliptic tube cross-section sigma = 0.9, 1, 1.1 at mu = 0.3."""
-    s = (v_min, v_max, step)
-    return Study('ellipse-aspect-ratio', 'Influence of the ellipse aspect ratios sigma',
-                 'Fig. 14', (_panel('mu = 0.3', [
-                     (f'sigma = {sg:g}', _ES2, _torus(sg)) for sg in (0.9, 1.0, 1.1)], s),))
+    return _build('ellipse-aspect-ratio', 'Influence of the ellipse aspect ratios sigma',
+                  'Fig. 14', [('mu = 0.3', [(f'sigma = {sg:g}', _ES2, _torus(sg))
+                                            for sg in (0.9, 1.0, 1.1)])],
+                  v_min, v_max, step, **options)
 
 
-def steer_axis_tilt(v_min=0.0, v_max=10.0, step=0.01) -> Study:
+def steer_axis_tilt(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
     """Fig. 16: steer axis tilt nu = 16, 18 (reference), 20 deg, with Appendix A."""
-    s = (v_min, v_max, step)
     panels = []
     for title, base in (('(a) hoop wheels', {}), ('(b) toroidal wheels mu = 0.3', _torus())):
-        panels.append(_panel(title, [
+        panels.append((title, [
             (f'nu = {deg:g} deg', _ES2, dict(base, **{
                 'geometry.steer_axis_tilt': math.radians(deg)}))
-            for deg in (16.0, 18.0, 20.0)], s))
-    return Study('steer-axis-tilt', 'Influence of the steer axis tilt nu', 'Fig. 16',
-                 tuple(panels))
+            for deg in (16.0, 18.0, 20.0)]))
+    return _build('steer-axis-tilt', 'Influence of the steer axis tilt nu', 'Fig. 16',
+                  panels, v_min, v_max, step, **options)
 
 
-def suspension(v_min=0.0, v_max=10.0, step=0.01) -> Study:
+def suspension(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
     """Fig. 17: rear and front suspensions (Eqs. 25-26) vs the rigid case."""
-    s = (v_min, v_max, step)
     panels = []
     for title, base in (('(a) hoop wheels', {}), ('(b) toroidal wheels mu = 0.3', _torus())):
-        panels.append(_panel(title, [
-            ('Rigid', _ES2, base),
-            ('Susp', _ES2, dict(base, **{'suspension.enabled': True}))], s))
-    return Study('suspension', 'Influence of the rear and front suspensions', 'Fig. 17',
-                 tuple(panels))
+        panels.append((title, [('Rigid', _ES2, base),
+                               ('Susp', _ES2, dict(base, **{'suspension.enabled': True}))]))
+    return _build('suspension', 'Influence of the rear and front suspensions', 'Fig. 17',
+                  panels, v_min, v_max, step, **options)
 
 
-#: Study name -> callable(v_min=0, v_max=10, step=0.01) returning a :class:`Study`.
+#: Study name -> callable(v_min=0, v_max=10, step=0.01, **options) returning a :class:`Study`.
 STUDIES: Dict[str, Callable[..., Study]] = {
     'bicycle-vs-escooter': bicycle_vs_escooter,
     'handlebar-inertia': handlebar_inertia,
@@ -196,11 +206,15 @@ STUDIES: Dict[str, Callable[..., Study]] = {
 }
 
 
-def run_study(name: str, v_min: float = 0.0, v_max: float = 10.0,
-              step: float = 0.01) -> Study:
-    """Run the study ``name`` of :data:`STUDIES` over [v_min, v_max]."""
+def run_study(name: str, v_min: float = 0.0, v_max: float = 10.0, step: float = 0.01,
+              **options) -> Study:
+    """
+    Run the study ``name`` of :data:`STUDIES` over [v_min, v_max].
+
+    ``options``: ``base_preset``, ``base_changes``, ``progress`` (see ``_build``).
+    """
     try:
         func = STUDIES[name]
     except KeyError:
         raise KeyError(f"unknown study {name!r}; known: {', '.join(STUDIES)}") from None
-    return func(v_min, v_max, step)
+    return func(v_min, v_max, step, **options)
