@@ -1,4 +1,5 @@
-"""The ``escooter-stability`` command line: sweeps, boundaries, studies and design maps.
+"""
+The ``escooter-stability`` command line: sweeps, boundaries, studies and design maps.
 
 Every subcommand takes ``--preset NAME`` (default ``seat-exs-es2``) and any number of
 ``--set name=value`` (the dotted parameter names of :mod:`escooter_stability.parameters`;
@@ -35,7 +36,7 @@ from . import __version__
 from .analysis import (AnalysisError, design_map, eigenvalues, speed_grid, stability,
                        STUDIES, sweep)
 from .model import LinearizedModel, ModelError
-from .parameters import ParameterError, PRESETS, preset
+from .parameters import ParameterError, preset, PRESETS
 
 __all__ = ['main']
 
@@ -434,7 +435,7 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument('--quiet', action='store_true', help='no progress on stderr')
     parser = argparse.ArgumentParser(
         prog=PROG, description='Linear stability of the e-scooter multibody model: '
-        'eigenvalues, self-stable speed ranges, the paper\'s studies and design maps.')
+        "eigenvalues, self-stable speed ranges, the paper's studies and design maps.")
     parser.add_argument('--version', action='version', version=f'%(prog)s {__version__}')
     sub = parser.add_subparsers(dest='command', metavar='COMMAND')
     sub.required = True

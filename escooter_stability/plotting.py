@@ -1,4 +1,5 @@
-"""PNG plots in the paper's style: Re(lambda) and Im(lambda) against the speed v.
+"""
+PNG plots in the paper's style: Re(lambda) and Im(lambda) against the speed v.
 
 matplotlib is an optional extra (``pip install escooter_stability[plot]``); it is
 imported only when a plot is drawn, with the non-interactive Agg backend.  Modes keep
@@ -162,9 +163,9 @@ def plot_study(study, path: str, re_clip: Tuple[float, float] = (-10.0, 10.0),
     return path
 
 
-def plot_design_map(dmap, path: str, quantities: Sequence[str] = ('lower', 'upper',
-                                                                   'width')) -> str:
-    """Heat maps of a :class:`DesignMap`: stable interval bounds and width (m/s)."""
+def plot_design_map(dmap, path: str,
+                    quantities: Sequence[str] = ('lower', 'upper', 'width')) -> str:
+    """Draw heat maps of a :class:`DesignMap`: stable interval bounds and width (m/s)."""
     plt = _pyplot()
     titles = {'lower': 'lower bound [m/s]', 'upper': 'upper bound [m/s]',
               'width': 'width [m/s]', 'total_width': 'total stable width [m/s]'}

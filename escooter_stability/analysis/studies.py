@@ -96,7 +96,8 @@ def _torus(sigma=1.0):
 
 def _build(name, title, figures, panels, v_min, v_max, step, base_preset=_ES2,
            base_changes=None, progress=None) -> Study:
-    """Run every curve of ``panels`` = [(title, [(label, preset, changes), ...]), ...].
+    """
+    Run every curve of ``panels`` = [(title, [(label, preset, changes), ...]), ...].
 
     ``base_preset`` replaces the ES2 preset of the e-scooter curves and ``base_changes``
     ({dotted name: value}) is applied to every curve before the curve's own changes.
@@ -145,8 +146,8 @@ def rider_inertia(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
     panels = []
     for tag, alpha in (('(a)', 1.0), ('(b)', 0.1)):
         a = {'handlebar.inertia_scale': alpha}
-        panels.append((f'{tag} alpha = {alpha:g}', [('Bm', _ES2, a),
-                                                     ('Alt', _ES2, dict(a, **_ALT))]))
+        curves = [('Bm', _ES2, a), ('Alt', _ES2, dict(a, **_ALT))]
+        panels.append((f'{tag} alpha = {alpha:g}', curves))
     return _build('rider-inertia', 'Influence of the rider inertia tensor (body B)',
                   'Fig. 11', panels, v_min, v_max, step, **options)
 
