@@ -14,10 +14,9 @@ import timeit
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
-import numpy as np  # noqa: E402
-
 from escooter_stability.model import LinearizedModel  # noqa: E402
 from escooter_stability.parameters import preset  # noqa: E402
+import numpy as np  # noqa: E402
 
 
 def per_call(fn, number, repeat=7):

@@ -1,4 +1,5 @@
-"""Independent oracle for the Meijaard et al. (2007) benchmark bicycle.
+"""
+Independent oracle for the Meijaard et al. (2007) benchmark bicycle.
 
 Implements the closed-form linearized lean and steer equations of the Whipple
 bicycle from Appendix A of
@@ -149,7 +150,8 @@ PUBLISHED = {
 
 
 def published_eigenvalues(v):
-    """Return the four published Table 2 eigenvalues at integer speed v.
+    """
+    Return the four published Table 2 eigenvalues at integer speed v.
 
     Parameters
     ----------
@@ -173,7 +175,8 @@ def published_eigenvalues(v):
 
 
 def benchmark_matrices(p):
-    """Return M, C1, K0, K2 from the 25 benchmark parameters (Appendix A).
+    """
+    Return M, C1, K0, K2 from the 25 benchmark parameters (Appendix A).
 
     Parameters
     ----------
@@ -264,7 +267,8 @@ def benchmark_matrices(p):
 
 
 def state_matrix(M, C1, K0, K2, v, g):
-    """Return the 4x4 state matrix A of x' = A x for x = [phi, delta, phi', delta'].
+    """
+    Return the 4x4 state matrix A of x' = A x for x = [phi, delta, phi', delta'].
 
     Parameters
     ----------
@@ -290,7 +294,8 @@ def state_matrix(M, C1, K0, K2, v, g):
 
 
 def eigenvalues(M, C1, K0, K2, v, g):
-    """Return the 4 eigenvalues of the first-order lean and steer equations.
+    """
+    Return the 4 eigenvalues of the first-order lean and steer equations.
 
     Parameters
     ----------
@@ -312,7 +317,8 @@ def eigenvalues(M, C1, K0, K2, v, g):
 
 
 def characteristic_polynomial(M, C1, K0, K2, v, g):
-    """Return the coefficients of det(M s**2 + v C1 s + g K0 + v**2 K2).
+    """
+    Return the coefficients of det(M s**2 + v C1 s + g K0 + v**2 K2).
 
     Parameters
     ----------
@@ -346,7 +352,8 @@ def characteristic_polynomial(M, C1, K0, K2, v, g):
 
 
 def spectral_abscissa(M, C1, K0, K2, v, g):
-    """Return the largest real part of the four eigenvalues at speed v.
+    """
+    Return the largest real part of the four eigenvalues at speed v.
 
     Parameters
     ----------
@@ -369,7 +376,8 @@ def spectral_abscissa(M, C1, K0, K2, v, g):
 def weave_capsize_speeds(M, C1, K0, K2, g, method='eigenvalues',
                          weave_bracket=(1.0, 5.0), capsize_bracket=(5.0, 8.0),
                          xtol=1e-15):
-    """Return the weave and capsize speeds (v_w, v_c) by root finding.
+    """
+    Return the weave and capsize speeds (v_w, v_c) by root finding.
 
     Two independent methods are offered.  ``'eigenvalues'`` finds the sign
     changes of the spectral abscissa (largest real part) with brentq.
@@ -417,7 +425,8 @@ def weave_capsize_speeds(M, C1, K0, K2, g, method='eigenvalues',
 
 
 def capsize_speed_closed_form(K0, K2, g):
-    """Return the capsize speed from det(g K0 + v**2 K2) = 0 in closed form.
+    """
+    Return the capsize speed from det(g K0 + v**2 K2) = 0 in closed form.
 
     With K2[0, 0] = K2[1, 0] = 0 the determinant is linear in v**2:
     ``g**2 det(K0) + g v**2 (K0[0, 0] K2[1, 1] - K0[1, 0] K2[0, 1])``.
@@ -442,7 +451,8 @@ def capsize_speed_closed_form(K0, K2, g):
 
 
 def weave_double_root(M, C1, K0, K2, g, bracket=(0.3, 1.0)):
-    """Return (v_d, lambda_d): where the real weave pair merges into a complex pair.
+    """
+    Return (v_d, lambda_d): where the real weave pair merges into a complex pair.
 
     The speed is the root of the discriminant of the quartic characteristic
     polynomial (the resultant of p and p'), and the double eigenvalue is the
