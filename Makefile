@@ -65,6 +65,7 @@ test: install
 bench: export ROS_AUTOMATIC_DISCOVERY_RANGE = LOCALHOST
 bench: export ROS_DOMAIN_ID = $(TEST_ROS_DOMAIN_ID)
 bench: install
+	$(VPY) -m pip install --disable-pip-version-check -q -r requirements-bench.txt
 	@shopt -s nullglob; scripts=(benchmarks/*.py); \
 	if [ $${#scripts[@]} -eq 0 ]; then echo 'make bench: no benchmarks/*.py yet'; fi; \
 	for script in "$${scripts[@]}"; do \

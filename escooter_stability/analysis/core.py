@@ -71,6 +71,7 @@ FRONT_SUSPENSION = 'front_suspension'
 MODES = (WEAVE, CAPSIZE, CASTERING, REAR_SUSPENSION, FRONT_SUSPENSION)
 
 _LATERAL_NAMES = (WEAVE, WEAVE, CAPSIZE, CASTERING)
+_RANK = {name: k for k, name in enumerate(MODES)}
 _NAMING_RANGE = (0.0, 10.0)
 _TRACK_STEP = 0.02
 _REFERENCE_STEP = 0.01
@@ -385,7 +386,24 @@ class _Blocks:
         """Name four lateral eigenvalues at speed v by the reference sweep."""
         row = self.reference_row(v)
         names = self.reference[2]
-        match = _greedy_match(values.tolist(), row)
+        vals = values.tolist()
+        # Fast path: the branches that are not weave pick their nearest eigenvalue; the
+        # other two are the weave pair.  The greedy assignment when they collide.
+        out = [WEAVE] * 4
+        taken = set()
+        for j, name in enumerate(names):
+            if name != WEAVE:
+                r = row[j]
+                d = [abs(x - r) for x in vals]
+                i = d.index(min(d))
+                if i in taken:
+                    break
+                taken.add(i)
+                out[i] = name
+        else:
+            if names.count(WEAVE) == 2:
+                return out
+        match = _greedy_match(vals, row)
         return [names[match[i]] for i in range(4)]
 
 
@@ -645,8 +663,8 @@ def eigenvalues(model, v: float) -> EigenResult:
     b = _blocks(model)
     lat = np.linalg.eigvals(b.lateral(v))
     names = b.names_at(v, lat)
-    rank = MODES.index
-    order = sorted(range(4), key=lambda j: (rank(names[j]), -lat[j].imag))
+    imag = lat.imag.tolist()
+    order = sorted(range(4), key=lambda j: (_RANK[names[j]], -imag[j]))
     values = np.zeros(b.n, complex)
     values[:4] = lat[order]
     modes = [names[j] for j in order]
