@@ -333,25 +333,31 @@ class _Blocks:
 
     # -- names -----------------------------------------------------------------------------
     def reference_for(self, lo, hi):
-        """Tracked, named lateral sweep covering [lo, hi] and 0-10 m/s (cached)."""
+        """
+        Return the tracked, named lateral sweep covering [lo, hi] and 0-10 m/s (cached).
+
+        The cache is one tuple (speeds, tracked, names, lo, hi, uniform, step), replaced
+        whole, so threads that share a model always see a consistent reference.
+        """
         ref = self.reference
         lo, hi = min(lo, _NAMING_RANGE[0]), max(hi, _NAMING_RANGE[1])
-        if ref is not None and ref[0][0] <= lo and ref[0][-1] >= hi:
+        if ref is not None and ref[3] <= lo and ref[4] >= hi:
             return ref
         if ref is not None:
-            lo, hi = min(lo, ref[0][0]), max(hi, ref[0][-1])
+            lo, hi = min(lo, ref[3]), max(hi, ref[4])
         count = int(math.ceil((hi - lo) / _REFERENCE_STEP)) + 1
         speeds = np.linspace(lo, hi, min(max(count, 2), _MAX_TRACK_POINTS))
         tracked = _track(self.lateral_values(speeds))
-        self._set_reference(speeds, tracked, _vote_names(speeds, tracked))
-        return self.reference
+        return self._set_reference(speeds, tracked, _vote_names(speeds, tracked))
 
     def _set_reference(self, speeds, tracked, names):
-        self.reference = (speeds, tracked, names)
-        self._ref_lo, self._ref_hi = float(speeds[0]), float(speeds[-1])
-        self._ref_uniform = len(speeds) > 1 and bool(
+        uniform = len(speeds) > 1 and bool(
             np.allclose(np.diff(speeds), speeds[1] - speeds[0], rtol=1e-9, atol=0.0))
-        self._ref_h = float(speeds[1] - speeds[0]) if len(speeds) > 1 else 1.0
+        h = float(speeds[1] - speeds[0]) if len(speeds) > 1 else 1.0
+        ref = (speeds, tracked, tuple(names), float(speeds[0]), float(speeds[-1]), uniform,
+               h)
+        self.reference = ref
+        return ref
 
     def names_for_columns(self, speeds, tracked):
         """Name tracked lateral columns: by votes if they cover 0-10 m/s, else by ref."""
@@ -361,31 +367,31 @@ class _Blocks:
             if self.reference is None:
                 self._set_reference(speeds, tracked, names)
             return names
-        ref_speeds, ref_tracked, ref_names = self.reference_for(speeds[0], speeds[-1])
+        ref_speeds, ref_tracked, ref_names = self.reference_for(speeds[0], speeds[-1])[:3]
         R = _interp_columns(ref_speeds, ref_tracked, speeds)
         cost = (np.abs(tracked[:, :, None] - R[:, None, :]) ** 2).sum(axis=0)  # col x ref
         best = _PERMS[np.argmin(cost[np.arange(4)[None, :], _PERMS].sum(axis=1))]
         return tuple(ref_names[best[j]] for j in range(4))
 
     def reference_row(self, v):
-        """Return the reference sweep's four branch values at v (linear interpolation)."""
-        if self.reference is None or not self._ref_lo <= v <= self._ref_hi:
-            self.reference_for(v, v)
-        speeds, tracked, _ = self.reference
-        if self._ref_uniform:
-            x = (v - self._ref_lo) / self._ref_h
+        """Return (the reference's four branch values at v, interpolated; their names)."""
+        ref = self.reference
+        if ref is None or not ref[3] <= v <= ref[4]:
+            ref = self.reference_for(v, v)
+        speeds, tracked, names, lo, _, uniform, h = ref
+        if uniform:
+            x = (v - lo) / h
             k = min(max(int(x), 0), len(speeds) - 2)
         else:
             k = min(max(int(np.searchsorted(speeds, v)) - 1, 0), len(speeds) - 2)
             x = k + (v - speeds[k]) / (speeds[k + 1] - speeds[k])
         t = x - k
         r0, r1 = tracked[k].tolist(), tracked[k + 1].tolist()
-        return [(1.0 - t) * a + t * b for a, b in zip(r0, r1)]
+        return [(1.0 - t) * a + t * b for a, b in zip(r0, r1)], names
 
     def names_at(self, v, values):
         """Name four lateral eigenvalues at speed v by the reference sweep."""
-        row = self.reference_row(v)
-        names = self.reference[2]
+        row, names = self.reference_row(v)
         vals = values.tolist()
         # Fast path: the branches that are not weave pick their nearest eigenvalue; the
         # other two are the weave pair.  The greedy assignment when they collide.
