@@ -136,7 +136,7 @@ def main():
     for label, t, loop in (
             ('bicycle, first analysis of a new model', fresh_b, loop10),
             ('bicycle, model analysed before', warm_b, loop10),
-            ('bicycle, incl. building the model (0.4 ms)', fresh_b + build, loop10),
+            ('bicycle, incl. building the model', fresh_b + build, loop10),
             ('e-scooter 14 states, first analysis', fresh_f, loop14),
             ('e-scooter 14 states, analysed before', warm_f, loop14)):
         vs_bp = f'{bp / t:6.1f}x vs bicycleparameters' if bp else ''
