@@ -352,3 +352,18 @@ def test_studies_reproduce_the_paper_ranges():
                     np.testing.assert_allclose(ranges, [published[key]], atol=0.01)
                 else:
                     assert ranges == [], (name, panel.title, curve.label)
+
+
+@pytest.mark.parametrize('changes', [
+    {}, TORUS, {'handlebar.inertia_scale': 0.1,
+                'rear_body.inertia': list(ALTERNATIVE_RIDER_INERTIA)},
+])
+def test_one_speed_names_agree_with_the_sweep(changes):
+    model = model_of(**changes)
+    sw = sweep(model, np.linspace(0, 10, 1001))
+    for v in (0.0, 0.55, 1.0, 3.3, 5.0, 7.77, 10.0):
+        e = eigenvalues(model, v)
+        k = int(round(v * 100))
+        for z, mode in zip(e.eigenvalues[:4], e.modes[:4]):
+            j = int(np.argmin(np.abs(sw.eigenvalues[k, :4] - z)))
+            assert sw.modes[j] == mode, (v, z, mode)

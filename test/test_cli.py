@@ -175,3 +175,24 @@ def test_console_script_runs_as_a_process():
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and 'Traceback' not in bad.stderr
     assert bad.stderr.strip().count('\n') == 0
+
+
+def test_the_core_and_the_cli_do_not_import_matplotlib():
+    code = ('import sys; import escooter_stability.analysis, escooter_stability.cli; '
+            'from escooter_stability.cli import main; '
+            "main(['boundaries', '--format', 'json']); "
+            "sys.exit(1 if 'matplotlib' in sys.modules else 0)")
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+
+
+def test_study_csv_and_set_apply_to_every_scenario(capsys, tmp_path):
+    path = tmp_path / 'study.csv'
+    doc = run_json(capsys, 'study', 'rider-inertia', '--set', 'gravity=9.81',
+                   '--speeds', '0:10:0.1', '--csv', str(path), '--format', 'json',
+                   '--quiet')
+    assert all(c['changes']['gravity'] == 9.81 for c in doc['curves'])
+    rows = list(csv.reader(open(path)))
+    assert rows[0][:3] == ['panel', 'scenario', 'speed [m/s]']
+    assert len(rows) == 1 + 4 * 101
