@@ -22,13 +22,17 @@ Parameter updates go through rclpy's three callbacks:
   (one model build per request, atomic or not) and republishes the stable
   ranges, the results at the current speed and the diagnostics.
 
-Threads: a :class:`~rclpy.executors.MultiThreadedExecutor` runs three
-mutually exclusive callback groups: parameters (the parameter services and
-``~/reset_parameters``), speed (the speed subscription and the diagnostics
-timer) and sweep (``~/sweep``), so a long sweep never blocks speed handling
-or the parameter services. The current analysis is one immutable
-:class:`_Analysis` object, swapped by reference; a lock keeps the swap and
-the publication of results in order.
+Threads: :func:`main` spins the node in a
+:class:`~rclpy.executors.SingleThreadedExecutor` (rclpy's multi-threaded
+executor costs milliseconds per callback; the single-threaded one keeps the
+speed-to-eigenvalues path well under one). ``~/sweep`` is a coroutine that
+hands the sweep to a worker thread and awaits it, so a long sweep never blocks
+speed handling or the parameter services. The speed callback also takes the
+messages already queued behind the one it was called for, so bursts do not
+overflow the queue. The current analysis is one immutable :class:`_Analysis`
+object, swapped by reference; a lock keeps the swap and the publication of
+results in order. Callback groups (parameters, speed, sweep) keep the node
+correct under a multi-threaded executor too.
 
 Shutdown contract of :func:`main`: SIGINT (Ctrl-C) and SIGTERM both end the
 process cleanly with exit code 0. ``rclpy.init`` installs rclpy's own SIGINT
@@ -41,6 +45,7 @@ rclpy has installed its handlers is turned into the same clean path by
 """
 
 import array
+import functools
 import math
 import signal
 import sys
@@ -69,7 +74,7 @@ from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.exceptions import InvalidParameterValueException
 from rclpy.exceptions import InvalidTopicNameException
 from rclpy.executors import ExternalShutdownException
-from rclpy.executors import MultiThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.expand_topic_name import expand_topic_name
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -78,6 +83,7 @@ from rclpy.qos import HistoryPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from rclpy.validate_full_topic_name import validate_full_topic_name
 from std_msgs.msg import Bool
 from std_msgs.msg import Float64
@@ -93,6 +99,8 @@ NODE_NAME = 'escooter_stability'
 RANGE_GRID_POINTS = 2001
 #: History depth of the speed subscription (100 ms of input at 1 kHz).
 SPEED_QUEUE_DEPTH = 100
+#: Most queued speed messages handled in one callback (see ``_on_speed``).
+SPEED_DRAIN = 1000
 #: Period of the diagnostics (s); they are also published on every change.
 DIAGNOSTICS_PERIOD = 1.0
 #: Minimum time between two warnings about dropped speed messages (s).
@@ -275,6 +283,31 @@ def _parameters_key(parameters):
     return tuple(key)
 
 
+def _guarded(method):
+    """Log and count an unexpected exception of a callback instead of ending the node."""
+    @functools.wraps(method)
+    def wrapper(self, *args):
+        try:
+            return method(self, *args)
+        except Exception as e:
+            self._internal_error(method.__name__, e)
+    return wrapper
+
+
+def _guarded_service(method):
+    """Answer a service call with success false when its callback fails unexpectedly."""
+    @functools.wraps(method)
+    def wrapper(self, request, response):
+        try:
+            return method(self, request, response)
+        except Exception as e:
+            self._internal_error(method.__name__, e)
+            response.success = False
+            response.message = 'internal error: %s' % (e,)
+            return response
+    return wrapper
+
+
 class StabilityNode(Node):
     """The ``escooter_stability`` node: live model parameters in, stability out."""
 
@@ -286,12 +319,15 @@ class StabilityNode(Node):
         self._speed_group = MutuallyExclusiveCallbackGroup()
         self._sweep_group = MutuallyExclusiveCallbackGroup()
         self._pending = None
+        self._sweep_lock = threading.Lock()
+        self._margin = math.nan
         self._speed = None
         self._speed_stamp = None
         self._result = None
         self._counts = {'speed_messages': 0, 'dropped_non_finite': 0,
                         'dropped_unusable': 0, 'dropped_no_model': 0,
-                        'parameter_updates': 0, 'parameters_refused': 0, 'sweeps': 0}
+                        'parameter_updates': 0, 'parameters_refused': 0, 'sweeps': 0,
+                        'internal_errors': 0}
         self._last_status = None
         self._warned = {}
 
@@ -323,7 +359,7 @@ class StabilityNode(Node):
         self._msg_margin = Float64()
 
         self._subscription = None
-        self._extract = None
+        self._subscription_error = None
         self._subscribe(self._config)
         self.create_service(Trigger, '~/sweep', self._on_sweep,
                             callback_group=self._sweep_group)
@@ -386,6 +422,13 @@ class StabilityNode(Node):
     # -- parameters: pre-set, on-set (validate), post-set (apply) ---------------------
     def _pre_set_parameters(self, parameters):
         """Coerce integers to doubles; expand a ``preset`` change into its values."""
+        try:
+            return self._expand_parameters(parameters)
+        except Exception as e:  # leave the request as it came; on-set judges it
+            self._internal_error('_pre_set_parameters', e)
+            return parameters
+
+    def _expand_parameters(self, parameters):
         out = [rp.coerce_parameter(p, self._types[p.name]) if p.name in self._types else p
                for p in parameters]
         chosen = [p.value for p in out if p.name == rp.PRESET]
@@ -459,6 +502,11 @@ class StabilityNode(Node):
             current = _Analysis(current.parameters, current.model, stability, config)
         return _Candidate(None, values, config, current, model_error)
 
+    def _internal_error(self, where, error):
+        self._counts['internal_errors'] += 1
+        self._warn_throttled('internal:' + where, 'unexpected error in %s: %r' % (where, error))
+
+    @_guarded
     def _apply_parameters(self, parameters):
         """Apply an accepted request: swap the candidate in and republish."""
         names = {p.name for p in parameters} & set(self._types)
@@ -494,6 +542,7 @@ class StabilityNode(Node):
                 if len(names) <= 4 else '%d parameters' % len(names),
                 format_ranges(self._analysis.ranges)))
 
+    @_guarded_service
     def _on_reset(self, request, response):
         """Reset every model parameter to the current preset's values."""
         result = self.set_parameters_atomically(
@@ -506,24 +555,62 @@ class StabilityNode(Node):
 
     # -- speed input -------------------------------------------------------------------
     def _subscribe(self, config):
-        """(Re)create the speed subscription for the configured topic and type."""
+        """
+        (Re)create the speed subscription for the configured topic, type and QoS.
+
+        The old subscription goes first: DDS refuses a second reader of the same
+        topic name with another type in one participant. Its destruction waits
+        for the executor to release it, hence the short retry.
+        """
         msg_type, extract = _SPEED_TYPES[config.message_type]
         qos = QoSProfile(
             history=HistoryPolicy.KEEP_LAST, depth=SPEED_QUEUE_DEPTH,
             reliability=(ReliabilityPolicy.RELIABLE if config.reliability == 'reliable'
                          else ReliabilityPolicy.BEST_EFFORT))
-        old = self._subscription
-        self._extract = extract
-        self._subscription = self.create_subscription(
-            msg_type, config.topic, self._on_speed, qos, callback_group=self._speed_group)
-        if old is not None:
-            self.destroy_subscription(old)
+        if self._subscription is not None:
+            self.destroy_subscription(self._subscription)
+            self._subscription = None
+        deadline = time.monotonic() + 2.0
+        while True:
+            try:
+                self._subscription = self.create_subscription(
+                    msg_type, config.topic, functools.partial(self._on_speed, extract),
+                    qos, callback_group=self._speed_group)
+                self._subscription_error = None
+                return
+            except Exception as e:  # rclpy's RCLError: the old reader is not gone yet
+                if time.monotonic() > deadline:
+                    self._subscription_error = ' '.join(str(e).split())
+                    self.get_logger().error('cannot subscribe to %s (%s): %s' % (
+                        config.topic, config.message_type, self._subscription_error))
+                    return
+                time.sleep(0.01)
 
-    def _on_speed(self, msg):
+    @_guarded
+    def _on_speed(self, extract, msg):
+        """
+        Handle a speed message, then every further one already queued.
+
+        Taking the queued messages here (up to :data:`SPEED_DRAIN`) spares an
+        executor round per message: at high rates the node keeps up instead of
+        letting the queue overflow. Each message is still answered on its own.
+        """
+        self._handle_speed(extract, msg)
+        subscription = self._subscription
+        if subscription is None:
+            return
+        for _ in range(SPEED_DRAIN):
+            with subscription.handle:
+                taken = subscription.handle.take_message(subscription.msg_type, False)
+            if taken is None:
+                return
+            self._handle_speed(extract, taken[0])
+
+    def _handle_speed(self, extract, msg):
         """Turn one speed message into eigenvalues, verdict, margin and Jacobian."""
         self._counts['speed_messages'] += 1
         try:
-            v = float(self._extract(msg))
+            v = float(extract(msg))
         except (AttributeError, TypeError, ValueError):
             self._drop('dropped_unusable', 'speed message without a usable speed')
             return
@@ -556,15 +643,17 @@ class StabilityNode(Node):
         msg.layout = state.eigen_layout(tuple(result.modes))
         msg.data = _as_doubles(eig.view(np.float64))
         self._pub_eigenvalues.publish(msg)
-        self._msg_is_stable.data = bool(result.is_stable)
+        margin = result.margin
+        self._msg_is_stable.data = margin < 0.0
         self._pub_is_stable.publish(self._msg_is_stable)
-        self._msg_margin.data = float(result.margin)
+        self._msg_margin.data = margin
         self._pub_margin.publish(self._msg_margin)
         jmsg = self._msg_jacobian
         jmsg.layout = state.jacobian_layout
         jmsg.data = _as_doubles(jacobian)
         self._pub_jacobian.publish(jmsg)
         self._result = result
+        self._margin = margin
 
     def _drop(self, counter, text):
         self._counts[counter] += 1
@@ -577,28 +666,58 @@ class StabilityNode(Node):
             self.get_logger().warning(text)
 
     # -- sweep -------------------------------------------------------------------------
-    def _on_sweep(self, request, response):
-        """Sweep the current model over the configured speeds and publish it."""
-        state, config = self._analysis, self._config
-        if state is None:
+    async def _on_sweep(self, request, response):
+        """
+        Sweep the current model over the configured speeds and publish it.
+
+        The sweep runs in a worker thread; this coroutine waits for it without
+        holding the executor, so speeds and parameter requests are served
+        meanwhile. Sweeps run one at a time, in the order they were asked for.
+        """
+        try:
+            state, config = self._analysis, self._config
+            if state is None:
+                response.success = False
+                response.message = 'no valid model: %s' % self._model_error
+                return response
+            points = config.sweep_points()
+            if points > config.max_points:
+                response.success = False
+                response.message = (
+                    'refused: %d speeds (%g to %g m/s in steps of %g m/s) exceed the cap '
+                    'sweep.max_points = %d; raise sweep.step or narrow the range'
+                    % (points, config.v_min, config.v_max, config.step, config.max_points))
+                return response
+            executor = self.executor
+            future = Future(executor=executor)
+            threading.Thread(target=self._sweep_worker, args=(state, config, future, executor),
+                             name='sweep', daemon=True).start()
+            response.success, response.message = await future
+        except Exception as e:
+            self._internal_error('_on_sweep', e)
             response.success = False
-            response.message = 'no valid model: %s' % self._model_error
-            return response
-        points = config.sweep_points()
-        if points > config.max_points:
-            response.success = False
-            response.message = (
-                'refused: %d speeds (%g to %g m/s in steps of %g m/s) exceed the cap '
-                'sweep.max_points = %d; raise sweep.step or narrow the range'
-                % (points, config.v_min, config.v_max, config.step, config.max_points))
-            return response
+            response.message = 'internal error: %s' % (e,)
+        return response
+
+    def _sweep_worker(self, state, config, future, executor):
+        """Compute and publish one sweep; set ``future`` to (success, message)."""
+        try:
+            with self._sweep_lock:
+                outcome = self._sweep(state, config)
+        except Exception as e:
+            self._internal_error('_sweep', e)
+            outcome = (False, 'internal error: %s' % (e,))
+        future.set_result(outcome)
+        if executor is not None:
+            executor.wake()
+
+    def _sweep(self, state, config):
+        """Return (success, one-line summary) of a sweep, after publishing it."""
         started = time.perf_counter()
         try:
             result = analysis.stability(state.model, config.v_min, config.v_max, config.step)
-        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as e:
-            response.success = False
-            response.message = 'sweep failed: %s' % (e,)
-            return response
+        except (ValueError, ArithmeticError) as e:
+            return False, 'sweep failed: %s' % (e,)
         sweep = result.sweep
         speeds = np.asarray(sweep.speeds, dtype=np.float64)
         eig = np.ascontiguousarray(sweep.eigenvalues, dtype=np.complex128)
@@ -617,14 +736,12 @@ class StabilityNode(Node):
         self._counts['sweeps'] += 1
         elapsed = time.perf_counter() - started
         ranges = [(float(lo), float(hi)) for lo, hi in result.stable_ranges]
-        response.success = True
-        response.message = (
+        return True, (
             'stable speed ranges: %s; weave speed %s, capsize speed %s; %d speeds '
             '%g-%g m/s, %d modes, %.3f s' % (
                 format_ranges(ranges), _format_speed(result.weave_speed),
                 _format_speed(result.capsize_speed), count, speeds[0], speeds[-1], n,
                 elapsed))
-        return response
 
     # -- diagnostics -------------------------------------------------------------------
     def _ranges_text(self):
@@ -635,13 +752,16 @@ class StabilityNode(Node):
         """Return (level, message) of the diagnostics now."""
         if self._analysis is None:
             return DiagnosticStatus.ERROR, 'no valid model: %s' % self._model_error
+        if self._subscription is None:
+            return DiagnosticStatus.ERROR, 'no speed subscription: %s' % (
+                self._subscription_error)
         if self._speed is None:
             return DiagnosticStatus.ERROR, 'no speed received yet on %s' % (
                 self.resolve_topic_name(self._config.topic))
         timeout = self._config.timeout
         if timeout > 0.0 and time.monotonic() - self._speed_stamp > timeout:
             return DiagnosticStatus.ERROR, 'speed is stale (older than %g s)' % timeout
-        if self._result.is_stable:
+        if self._margin < 0.0:
             return DiagnosticStatus.OK, 'self-stable at the measured speed'
         return (DiagnosticStatus.WARN, 'not self-stable at the measured speed (%s mode '
                 'unstable)' % self._result.dominant_mode)
@@ -677,6 +797,7 @@ class StabilityNode(Node):
             values=[KeyValue(key=k, value=v) for k, v in values])]
         self._pub_diagnostics.publish(msg)
 
+    @_guarded
     def _on_diagnostics_timer(self):
         with self._lock:
             self._publish_diagnostics(force=True)
@@ -718,7 +839,7 @@ def main(args=None):
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
         _rclpy_handles_signals = True
         node = StabilityNode()
-        executor = MultiThreadedExecutor(num_threads=3)
+        executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):

@@ -1,0 +1,321 @@
+"""
+Benchmark of the ``escooter_stability`` node over loopback DDS (not a test).
+
+Three processes: the node (its ``stability_node`` console script), a speed
+publisher (this script with ``--publisher``, a child process) and the
+receiver (this process). It measures
+
+* the latency from a speed message (``geometry_msgs/TwistStamped`` on
+  ``/speed``) to the matching ``~/eigenvalues`` message, at 100 Hz and 1 kHz
+  input: median, p99, max, and the messages that got no answer (drops). A
+  reply is matched to its speed by content: every speed is distinct and the
+  receiver knows the eigenvalues each speed must give (analysis API,
+  in-process), so a drop cannot shift the pairing;
+* the latency from an accepted parameter update (the standard
+  ``set_parameters`` service, as ``ros2 param set`` calls it) to the new
+  ``~/stable_speed_ranges``, and the service round trip.
+
+Timestamps are CLOCK_MONOTONIC in every process (one clock on one machine).
+Targets (issue 5): median < 1 ms and p99 < 5 ms at 100 Hz, no drops at 1 kHz.
+
+Usage::
+
+    .venv/bin/python benchmarks/bench_node.py [--count-100 1000] [--count-1k 5000]
+    make bench
+
+DDS stays on this host: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a domain id
+of its own (73) unless the environment already sets them.
+"""
+
+import os
+
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+os.environ.setdefault('ROS_DOMAIN_ID', '73')
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import platform  # noqa: E402
+import shutil  # noqa: E402
+import signal  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import threading  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+NODE = '/escooter_stability'
+ALPHA = 0.1
+
+
+def speeds_for(count, offset):
+    """Return ``count`` distinct speeds in 1-9.9 m/s, starting at index ``offset``."""
+    k = np.arange(offset, offset + count)
+    return 1.0 + (k % 8900) * 0.001 + (k // 8900) * 1e-7
+
+
+def key_of(values):
+    """Return a hashable key of an eigenvalue list (the physical ones, rounded)."""
+    return tuple(np.round(np.asarray(values[:8], dtype=float), 7))
+
+
+# -- the publisher process --------------------------------------------------------------
+def run_publisher(rate, count, offset):
+    """Publish ``count`` speeds at ``rate`` Hz; print the send times as JSON."""
+    import rclpy
+    from geometry_msgs.msg import TwistStamped
+    from rclpy.qos import QoSProfile
+    from rclpy.signals import SignalHandlerOptions
+
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    node = rclpy.create_node('bench_speed_publisher')
+    publisher = node.create_publisher(TwistStamped, '/speed', QoSProfile(depth=1000))
+    deadline = time.monotonic() + 20
+    while publisher.get_subscription_count() == 0:
+        assert time.monotonic() < deadline, 'the node does not subscribe to /speed'
+        time.sleep(0.01)
+    time.sleep(0.5)  # let discovery settle both ways
+    speeds = speeds_for(count, offset)
+    msg = TwistStamped()
+    sent = []
+    period = 1.0 / rate
+    start = time.monotonic() + 0.05
+    for i, v in enumerate(speeds):
+        target = start + i * period
+        while True:
+            remaining = target - time.monotonic()
+            if remaining <= 0:
+                break
+            if remaining > 0.0003:
+                time.sleep(remaining - 0.0002)
+        msg.twist.linear.x = float(v)
+        now = time.monotonic()
+        publisher.publish(msg)
+        sent.append(now)
+    time.sleep(0.5)
+    node.destroy_node()
+    rclpy.try_shutdown()
+    json.dump({'sent': sent}, sys.stdout)
+
+
+# -- the receiver (this process) --------------------------------------------------------
+class Receiver:
+    """Records ``~/eigenvalues`` and ``~/stable_speed_ranges`` with arrival times."""
+
+    def __init__(self):
+        """Create the context, the node and its subscriptions; spin in a thread."""
+        import rclpy
+        from rcl_interfaces.srv import SetParameters
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import DurabilityPolicy
+        from rclpy.qos import QoSProfile
+        from rclpy.qos import ReliabilityPolicy
+        from rclpy.signals import SignalHandlerOptions
+        from std_msgs.msg import Float64MultiArray
+
+        self.rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = rclpy.create_node('bench_receiver', context=self.context)
+        qos = QoSProfile(depth=20000, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.eigen = []
+        self.ranges = []
+        self.lock = threading.Lock()
+        self.node.create_subscription(Float64MultiArray, NODE + '/eigenvalues',
+                                      self._on_eigen, qos)
+        self.node.create_subscription(Float64MultiArray, NODE + '/stable_speed_ranges',
+                                      self._on_ranges, qos)
+        self.set_client = self.node.create_client(SetParameters, NODE + '/set_parameters')
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def _on_eigen(self, msg):
+        now = time.monotonic()
+        with self.lock:
+            self.eigen.append((now, msg.data))
+
+    def _on_ranges(self, msg):
+        now = time.monotonic()
+        with self.lock:
+            self.ranges.append((now, list(msg.data)))
+
+    def set_parameter(self, name, value):
+        """Set one double parameter; return (send time, response time, result)."""
+        from rcl_interfaces.srv import SetParameters
+        from rclpy.parameter import Parameter
+        request = SetParameters.Request(
+            parameters=[Parameter(name, value=float(value)).to_parameter_msg()])
+        done = threading.Event()
+        sent = time.monotonic()
+        future = self.set_client.call_async(request)
+        future.add_done_callback(lambda _: done.set())
+        assert done.wait(10), 'no answer from set_parameters'
+        return sent, time.monotonic(), future.result().results[0]
+
+    def close(self):
+        """Shut the receiver down."""
+        self.executor.shutdown(timeout_sec=2)
+        self.node.destroy_node()
+        self.rclpy.try_shutdown(context=self.context)
+
+
+def wait_until(predicate, timeout, what):
+    """Wait for ``predicate()``; raise with ``what`` after ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise RuntimeError('timed out waiting for ' + what)
+        time.sleep(0.01)
+
+
+def latency_run(receiver, model, rate, count, offset):
+    """Publish ``count`` speeds at ``rate`` Hz; return the latency statistics."""
+    from escooter_stability import analysis
+    speeds = speeds_for(count, offset)
+    expected = {}
+    for k, v in enumerate(speeds):
+        values = analysis.eigenvalues(model, float(v)).eigenvalues
+        expected.setdefault(key_of(np.column_stack([values.real, values.imag]).ravel()),
+                            k)
+    with receiver.lock:
+        first = len(receiver.eigen)
+    publisher = subprocess.run(
+        [sys.executable, os.path.abspath(__file__), '--publisher', str(rate), str(count),
+         str(offset)], capture_output=True, text=True, timeout=count / rate + 60)
+    if publisher.returncode != 0:
+        raise RuntimeError('publisher failed:\n' + publisher.stderr)
+    sent = json.loads(publisher.stdout)['sent']
+    # Wait for the stragglers (at most 2 s of silence).
+    last = -1
+    while True:
+        time.sleep(0.5)
+        with receiver.lock:
+            n = len(receiver.eigen)
+        if n == last:
+            break
+        last = n
+    with receiver.lock:
+        received = receiver.eigen[first:]
+    latencies = {}
+    unknown = 0
+    for t, data in received:
+        k = expected.get(key_of(data))
+        if k is None:
+            unknown += 1
+        elif k not in latencies:
+            latencies[k] = t - sent[k]
+    values = np.array(sorted(latencies.values())) * 1e3
+    return {
+        'rate_hz': rate, 'sent': len(sent), 'answered': len(latencies),
+        'drops': len(sent) - len(latencies), 'unmatched_replies': unknown,
+        'median_ms': float(np.median(values)) if values.size else float('nan'),
+        'p99_ms': float(np.percentile(values, 99)) if values.size else float('nan'),
+        'max_ms': float(values.max()) if values.size else float('nan'),
+        'duplicate_keys': count - len(expected),
+    }
+
+
+def parameter_run(receiver, repeats):
+    """Return latency stats from accepted set_parameters to the new ranges message."""
+    to_ranges, round_trip = [], []
+    for i in range(repeats):
+        alpha = 0.1 + 0.002 * (i % 50) if i % 2 == 0 else 1.0
+        with receiver.lock:
+            before = len(receiver.ranges)
+        sent, answered, result = receiver.set_parameter('handlebar.inertia_scale', alpha)
+        assert result.successful, result.reason
+        wait_until(lambda: len(receiver.ranges) > before, 10, 'new stable ranges')
+        with receiver.lock:
+            arrived = receiver.ranges[before][0]
+        to_ranges.append((arrived - sent) * 1e3)
+        round_trip.append((answered - sent) * 1e3)
+    return {
+        'updates': repeats,
+        'to_ranges_median_ms': float(np.median(to_ranges)),
+        'to_ranges_p99_ms': float(np.percentile(to_ranges, 99)),
+        'to_ranges_max_ms': float(np.max(to_ranges)),
+        'service_round_trip_median_ms': float(np.median(round_trip)),
+    }
+
+
+def main(argv=None):
+    """Run the benchmark and print its report."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--count-100', type=int, default=1000,
+                        help='speed messages at 100 Hz (default 1000: 10 s)')
+    parser.add_argument('--count-1k', type=int, default=5000,
+                        help='speed messages at 1 kHz (default 5000: 5 s)')
+    parser.add_argument('--updates', type=int, default=50,
+                        help='parameter updates (default 50)')
+    parser.add_argument('--json', action='store_true', help='print JSON only')
+    parser.add_argument('--publisher', nargs=3, metavar=('RATE', 'COUNT', 'OFFSET'),
+                        help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.publisher:
+        rate, count, offset = args.publisher
+        run_publisher(float(rate), int(count), int(offset))
+        return 0
+
+    from escooter_stability.model import LinearizedModel
+    from escooter_stability.parameters import ScooterParameters
+    executable = shutil.which('stability_node', path=os.path.dirname(sys.executable))
+    if executable is None:
+        print('stability_node not found next to %s; run make install' % sys.executable,
+              file=sys.stderr)
+        return 1
+    node = subprocess.Popen(
+        [executable, '--ros-args', '-p', 'handlebar.inertia_scale:=%g' % ALPHA,
+         '--log-level', 'warn'],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    receiver = None
+    try:
+        receiver = Receiver()
+        wait_until(lambda: receiver.set_client.service_is_ready(), 30, 'the node')
+        wait_until(lambda: len(receiver.ranges) > 0, 30, 'the latched stable ranges')
+        model = LinearizedModel(ScooterParameters(handlebar_inertia_scale=ALPHA))
+        report = {
+            'machine': '%s, %d CPUs, Python %s' % (
+                platform.processor() or platform.machine(), os.cpu_count(),
+                platform.python_version()),
+            'domain_id': os.environ['ROS_DOMAIN_ID'],
+            'speed_100hz': latency_run(receiver, model, 100.0, args.count_100, 0),
+            'speed_1khz': latency_run(receiver, model, 1000.0, args.count_1k,
+                                      args.count_100),
+        }
+        report['parameter_update'] = parameter_run(receiver, args.updates)
+    finally:
+        if receiver is not None:
+            receiver.close()
+        node.send_signal(signal.SIGINT)
+        try:
+            code = node.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            node.kill()
+            code = node.wait()
+    report['node_exit_code'] = code
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return 0
+    print('escooter_stability node benchmark (%s; ROS_DOMAIN_ID=%s, loopback)' % (
+        report['machine'], report['domain_id']))
+    for key, target in (('speed_100hz', 'target median < 1 ms, p99 < 5 ms'),
+                        ('speed_1khz', 'target: no drops')):
+        r = report[key]
+        print('  speed -> ~/eigenvalues at %4.0f Hz: median %.3f ms, p99 %.3f ms, max '
+              '%.3f ms; %d sent, %d answered, %d dropped (%s)' % (
+                  r['rate_hz'], r['median_ms'], r['p99_ms'], r['max_ms'], r['sent'],
+                  r['answered'], r['drops'], target))
+    p = report['parameter_update']
+    print('  set_parameters -> new ~/stable_speed_ranges: median %.2f ms, p99 %.2f ms, '
+          'max %.2f ms over %d updates (service round trip median %.2f ms)' % (
+              p['to_ranges_median_ms'], p['to_ranges_p99_ms'], p['to_ranges_max_ms'],
+              p['updates'], p['service_round_trip_median_ms']))
+    print('  node exit code after SIGINT: %d' % code)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
