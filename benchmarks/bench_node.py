@@ -27,22 +27,23 @@ DDS stays on this host: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a domain id
 of its own (73) unless the environment already sets them.
 """
 
+import argparse
+import json
 import os
+import platform
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
 
+import numpy as np
+
+# Before rclpy is imported (it is imported where it is used) and inherited by
+# the node and publisher processes.
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 os.environ.setdefault('ROS_DOMAIN_ID', '73')
-
-import argparse  # noqa: E402
-import json  # noqa: E402
-import platform  # noqa: E402
-import shutil  # noqa: E402
-import signal  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-import threading  # noqa: E402
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
 
 NODE = '/escooter_stability'
 ALPHA = 0.1

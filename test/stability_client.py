@@ -347,7 +347,7 @@ class StabilityClient:
 
     def drive(self, v, predicate, message_type='TwistStamped', topic='/speed',
               timeout=10.0, topic_out='eigenvalues'):
-        """Publish speed ``v`` (again every 0.2 s) until a ``topic_out`` message meets ``predicate``."""
+        """Publish speed ``v`` (again every 0.2 s) until a ``topic_out`` message matches."""
         publisher = self.speed_publisher(message_type, topic)
         deadline = time.monotonic() + timeout
         start = self.count(topic_out)

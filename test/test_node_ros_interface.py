@@ -30,8 +30,8 @@ from stability_client import eigen_pairs
 from stability_client import label_names
 from stability_client import multiarray
 from stability_client import same_eigenvalues
-from stability_client import StabilityClient
 from stability_client import stability_node_executable
+from stability_client import StabilityClient
 from stability_client import to_parameter_msg
 
 pytestmark = pytest.mark.slow
@@ -93,7 +93,8 @@ def client(node_process):
         c.wait_for_services()
     except AssertionError:
         c.close()
-        raise AssertionError('node not reachable; its output:\n' + node_process.log_path.read_text())
+        raise AssertionError('node not reachable; its output:\n'
+                             + node_process.log_path.read_text())
     yield c
     c.close()
 
@@ -506,7 +507,8 @@ def test_survives_a_storm_of_bad_parameters_and_messages(node):
     status = node.wait_for_diagnostics(
         lambda s: s.level == b'\x00' and int(diagnostic_values(s)['dropped_non_finite']) > 0)
     kv = diagnostic_values(status)
-    assert int(kv['dropped_non_finite']) + int(kv['dropped_unusable']) >= 1000, kv
+    # Best effort: under heavy load a few could be lost, never most of them.
+    assert int(kv['dropped_non_finite']) + int(kv['dropped_unusable']) >= 2000, kv
     assert int(kv['parameters_refused']) >= 40, kv
     values = node.get_parameters(['rear_body.mass', 'suspension.enabled', 'preset'])
     assert values == {'rear_body.mass': 77.0, 'suspension.enabled': False,
