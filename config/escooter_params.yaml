@@ -28,7 +28,9 @@ escooter_stability:
     rear_body.inertia: [13.54, 13.39, 1.03, -0.22]  # kg m^2
 
     handlebar.mass: 7.5  # kg
-    handlebar.com: [0.733, 0.696]  # m
+    # Table 1 gives G_H = (0.733, 0.696); this is that point placed on the
+    # steer axis, as Eqs. 5 and 78 do.
+    handlebar.com: [0.7329750894075693, 0.6959919060578744]  # m
     handlebar.inertia: [0.42, 0.63, 0.23, -0.3]  # kg m^2
     handlebar.inertia_scale: 1.0  # 1
 
