@@ -27,8 +27,8 @@ splits into two real, inverted-pendulum-like branches: both are 'weave'), and th
 weave pair shares one name (two other branches that meet only briefly keep their own:
 with toroidal wheels castering and a weave branch form a pair near 0.5 m/s).  If no
 speed of 0-10 m/s has one complex pair, the branches are named at the highest speed
-from the largest real part down: weave, weave, capsize, castering.  The suspension eigenvalues are named by their
-participation factors: the two with the larger share in (s, v_s) are
+from the largest real part down: weave, weave, capsize, castering.  The suspension
+eigenvalues are named by their participation factors: the two with the larger share in (s, v_s) are
 **front_suspension**, the others **rear_suspension**.  The ignorable and kinematic
 states give **trivial** zeros.
 
