@@ -497,6 +497,10 @@ def test_survives_a_storm_of_bad_parameters_and_messages(node):
         refused += len(results)
     assert refused == 40 * 51
     publisher = node.speed_publisher()
+    diagnostics_before = node.count('diagnostics')
+    last = node.wait_for_diagnostics(lambda s: True, after=diagnostics_before - 1)
+    dropped_before = sum(int(diagnostic_values(last)[key])
+                         for key in ('dropped_non_finite', 'dropped_unusable'))
     for i in range(3000):
         publisher.publish(node.speed_message((float('nan'), float('inf'),
                                               -float('inf'), 1e300)[i % 4]))
@@ -504,11 +508,14 @@ def test_survives_a_storm_of_bad_parameters_and_messages(node):
             time.sleep(0.01)  # let the node drain its queue: best effort, depth 100
     reference = analysis.eigenvalues(model_for({'handlebar.inertia_scale': 0.1}), 5.0)
     node.drive(5.0, lambda m: same_eigenvalues(eigen_pairs(m)[0], reference.eigenvalues))
+    # The node handles speeds in order: the diagnostics at 5 m/s count the whole storm.
     status = node.wait_for_diagnostics(
-        lambda s: s.level == b'\x00' and int(diagnostic_values(s)['dropped_non_finite']) > 0)
+        lambda s: s.level == b'\x00' and diagnostic_values(s)['speed'] == '5.000000',
+        after=diagnostics_before)
     kv = diagnostic_values(status)
+    dropped = int(kv['dropped_non_finite']) + int(kv['dropped_unusable']) - dropped_before
     # Best effort: under heavy load a few could be lost, never most of them.
-    assert int(kv['dropped_non_finite']) + int(kv['dropped_unusable']) >= 2000, kv
+    assert dropped >= 2000, kv
     assert int(kv['parameters_refused']) >= 40, kv
     values = node.get_parameters(['rear_body.mass', 'suspension.enabled', 'preset'])
     assert values == {'rear_body.mass': 77.0, 'suspension.enabled': False,

@@ -7,6 +7,7 @@ DDS (:mod:`stability_client`).
 """
 
 import signal
+import time
 
 from escooter_stability import analysis
 from escooter_stability.model import LinearizedModel
@@ -57,11 +58,17 @@ def test_invalid_model_at_start_is_an_error_state_until_fixed(
     values = client.get_parameters(['handlebar.inertia', 'rear_body.mass'])
     assert values == {'handlebar.inertia': (0.42, 0.63, 0.23, -0.9), 'rear_body.mass': 80.0}
     assert client.count('stable_speed_ranges') == 0
-    client.speed_publisher()
-    for _ in range(20):
+    deadline = time.monotonic() + 15.0
+    while True:  # best effort: publish until the node has seen one
         client.publish_speed(5.0)
-    client.wait_for_diagnostics(
-        lambda s: s.level == ERROR and int(diagnostic_values(s)['dropped_no_model']) > 0)
+        try:
+            client.wait_for_diagnostics(
+                lambda s: s.level == ERROR
+                and int(diagnostic_values(s)['dropped_no_model']) > 0, timeout=1.5)
+            break
+        except AssertionError:
+            if time.monotonic() > deadline:
+                raise
     assert client.count('eigenvalues') == 0
     response = client.call('sweep')
     assert not response.success and 'no valid model' in response.message, response
