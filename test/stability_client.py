@@ -235,9 +235,9 @@ class StabilityClient:
                 for status in msg.status:
                     if status.name == name:
                         last = status
-            return 'matching diagnostics (last: %s)' % (
+            return 'matching diagnostics (last: %r)' % (
                 None if last is None else (last.level, last.message,
-                                           diagnostic_values(last)))
+                                           diagnostic_values(last)),)
         return self.wait_until(find, timeout, what)[0]
 
     def wait_for_services(self, timeout=30.0):
