@@ -128,6 +128,8 @@ class Receiver:
         self.node.create_subscription(Float64MultiArray, NODE + '/stable_speed_ranges',
                                       self._on_ranges, qos)
         self.set_client = self.node.create_client(SetParameters, NODE + '/set_parameters')
+        from std_srvs.srv import Trigger
+        self.sweep_client = self.node.create_client(Trigger, NODE + '/sweep')
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
@@ -155,6 +157,16 @@ class Receiver:
         future.add_done_callback(lambda _: done.set())
         assert done.wait(10), 'no answer from set_parameters'
         return sent, time.monotonic(), future.result().results[0]
+
+    def sweep(self):
+        """Call ``~/sweep``; return (seconds, response)."""
+        from std_srvs.srv import Trigger
+        done = threading.Event()
+        sent = time.monotonic()
+        future = self.sweep_client.call_async(Trigger.Request())
+        future.add_done_callback(lambda _: done.set())
+        assert done.wait(120), 'no answer from ~/sweep'
+        return time.monotonic() - sent, future.result()
 
     def close(self):
         """Shut the receiver down."""
@@ -219,6 +231,33 @@ def latency_run(receiver, model, rate, count, offset):
     }
 
 
+def during_sweeps_run(receiver, model, rate, count, offset, step):
+    """Like :func:`latency_run`, while ``~/sweep`` runs back to back with ``step``."""
+    sent, answered, result = receiver.set_parameter('sweep.step', step)
+    assert result.successful, result.reason
+    stop = threading.Event()
+    sweeps = []
+
+    def sweep_loop():
+        while not stop.is_set():
+            seconds, response = receiver.sweep()
+            assert response.success, response.message
+            sweeps.append(seconds)
+
+    thread = threading.Thread(target=sweep_loop, daemon=True)
+    thread.start()
+    try:
+        report = latency_run(receiver, model, rate, count, offset)
+    finally:
+        stop.set()
+        thread.join(timeout=120)
+        receiver.set_parameter('sweep.step', 0.01)
+    report['sweeps'] = len(sweeps)
+    report['sweep_points'] = int(round(10.0 / step)) + 1
+    report['sweep_median_s'] = float(np.median(sweeps)) if sweeps else float('nan')
+    return report
+
+
 def parameter_run(receiver, repeats):
     """Return latency stats from accepted set_parameters to the new ranges message."""
     to_ranges, round_trip = [], []
@@ -249,6 +288,9 @@ def main(argv=None):
                         help='speed messages at 100 Hz (default 1000: 10 s)')
     parser.add_argument('--count-1k', type=int, default=5000,
                         help='speed messages at 1 kHz (default 5000: 5 s)')
+    parser.add_argument('--count-sweeps', type=int, default=500,
+                        help='speed messages at 100 Hz while 20001-speed sweeps run back to '
+                        'back (default 500: 5 s; 0 skips)')
     parser.add_argument('--updates', type=int, default=50,
                         help='parameter updates (default 50)')
     parser.add_argument('--json', action='store_true', help='print JSON only')
@@ -286,6 +328,10 @@ def main(argv=None):
             'speed_1khz': latency_run(receiver, model, 1000.0, args.count_1k,
                                       args.count_100),
         }
+        if args.count_sweeps:
+            report['speed_100hz_during_sweeps'] = during_sweeps_run(
+                receiver, model, 100.0, args.count_sweeps, args.count_100 + args.count_1k,
+                0.0005)
         report['parameter_update'] = parameter_run(receiver, args.updates)
     finally:
         if receiver is not None:
@@ -309,6 +355,12 @@ def main(argv=None):
               '%.3f ms; %d sent, %d answered, %d dropped (%s)' % (
                   r['rate_hz'], r['median_ms'], r['p99_ms'], r['max_ms'], r['sent'],
                   r['answered'], r['drops'], target))
+    r = report.get('speed_100hz_during_sweeps')
+    if r:
+        print('  the same at 100 Hz while %d sweeps of %d speeds ran back to back (%.2f s '
+              'each): median %.3f ms, p99 %.3f ms, max %.3f ms; %d dropped' % (
+                  r['sweeps'], r['sweep_points'], r['sweep_median_s'], r['median_ms'],
+                  r['p99_ms'], r['max_ms'], r['drops']))
     p = report['parameter_update']
     print('  set_parameters -> new ~/stable_speed_ranges: median %.2f ms, p99 %.2f ms, '
           'max %.2f ms over %d updates (service round trip median %.2f ms)' % (
