@@ -118,8 +118,6 @@ _SPEED_TYPES = {
     'Float64': (Float64, lambda msg: msg.data),
 }
 _MODEL_NAMES = frozenset(rp.model_parameter_names())
-_ANALYSIS_NAMES = frozenset(rp.analysis_parameter_names())
-_SPEED_NAMES = frozenset(('speed.topic', 'speed.message_type', 'speed.reliability'))
 _SWEEP_NAMES = frozenset(('sweep.v_min', 'sweep.v_max', 'sweep.step'))
 
 # True once rclpy.init() has installed rclpy's signal handlers. It stays True
@@ -214,10 +212,8 @@ class _Config:
         """Return the grid step used for the stable speed ranges."""
         return max(self.step, (self.v_max - self.v_min) / (RANGE_GRID_POINTS - 1))
 
-    def sweep_key(self):
-        return (self.v_min, self.v_max, self.step)
-
     def speed_key(self):
+        """Return what decides the speed subscription."""
         return (self.topic, self.message_type, self.reliability)
 
 
