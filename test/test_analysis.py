@@ -9,6 +9,7 @@ paper reports, numpy's own eigenvalue and polynomial routines, and step-size bou
 
 import math
 
+from escooter_meijaard import to_meijaard
 from escooter_stability.analysis import (AnalysisError, CAPSIZE, CASTERING,
                                          design_map, eigenvalues, FRONT_SUSPENSION,
                                          REAR_SUSPENSION, speed_grid, stability,
@@ -32,33 +33,6 @@ def model_of(name='seat-exs-es2', **changes):
 @pytest.fixture(scope='module')
 def bicycle():
     return model_of('meijaard2007-bicycle')
-
-
-def to_meijaard(p):
-    """Meijaard's parameters of a rigid hoop-wheeled set, from the paper's definitions."""
-    nu, r_f = p.steer_axis_tilt, p.front_wheel_radius
-    c, s = math.cos(nu), math.sin(nu)
-    ixx, iyy, izz, ixz = (p.handlebar_inertia_scale * x for x in p.handlebar_inertia)
-    r_nu = np.array([[c, 0, -s], [0, 1, 0], [s, 0, c]])
-    ih = r_nu @ np.array([[ixx, 0, ixz], [0, iyy, 0], [ixz, 0, izz]]) @ r_nu.T
-    bxx, byy, bzz, bxz = p.rear_body_inertia
-
-    def wheel(m, r):
-        return m * r ** 2 / 2, m * r ** 2
-
-    irxx, iryy = wheel(p.rear_wheel_mass, p.rear_wheel_radius)
-    ifxx, ifyy = wheel(p.front_wheel_mass, r_f)
-    return {
-        'w': p.wheelbase, 'c': (r_f * s - p.fork_offset) / c, 'lam': nu, 'g': p.gravity,
-        'rR': p.rear_wheel_radius, 'mR': p.rear_wheel_mass, 'IRxx': irxx, 'IRyy': iryy,
-        'xB': p.rear_body_com[0], 'zB': -p.rear_body_com[1],
-        'mB': p.rear_body_mass + p.rear_suspension_mass,
-        'IBxx': bxx, 'IByy': byy, 'IBzz': bzz, 'IBxz': -bxz,
-        'xH': p.handlebar_com[0], 'zH': -p.handlebar_com[1],
-        'mH': p.handlebar_mass + p.front_suspension_mass,
-        'IHxx': ih[0, 0], 'IHyy': ih[1, 1], 'IHzz': ih[2, 2], 'IHxz': -ih[0, 2],
-        'rF': r_f, 'mF': p.front_wheel_mass, 'IFxx': ifxx, 'IFyy': ifyy,
-    }
 
 
 def oracle_speeds(alpha, weave_bracket, capsize_bracket, **changes):

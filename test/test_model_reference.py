@@ -22,12 +22,10 @@ def test_rigid_reference_is_eqs_46_47_exactly():
 
 
 def on_axis_suspended(**changes):
-    """ES2 with suspensions and G_H exactly on the steer axis, as App. B assumes."""
-    p = preset('seat-exs-es2')
-    g, nu = p.geometry, p.steer_axis_tilt
-    x_b, z_b = p.rear_body_com
-    com = [x_b + g.x_I + g.b * math.sin(nu), z_b - g.b * math.cos(nu)]
-    return p.updated({'suspension.enabled': True, 'handlebar.com': com, **changes})
+    """Return ES2 with suspensions; G_H is on the steer axis, as App. B assumes."""
+    p = preset('seat-exs-es2', **{'suspension.enabled': True, **changes})
+    assert p.geometry.handlebar_axis_offset == pytest.approx(0.0, abs=1e-15)
+    return p
 
 
 def appendix_b_equilibrium(p):
