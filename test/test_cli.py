@@ -83,6 +83,19 @@ def test_jacobian_json_with_suspensions(capsys):
     assert len(doc['states']) == 10 and np.array(doc['matrix']).shape == (10, 10)
 
 
+def test_coefficients_json_gives_meijaard_matrices_of_the_bicycle(capsys):
+    doc = run_json(capsys, 'coefficients', '--preset', 'meijaard2007-bicycle',
+                   '--format', 'json')
+    for name in ('M', 'C1', 'K0', 'K2'):
+        np.testing.assert_allclose(doc['lean_steer'][name], mj.PUBLISHED[name], atol=1e-12)
+    # Rigid: no suspension coefficients (rho_1-4, rho_15-22, gamma_8-9, gamma_11-12).
+    assert 'rho_5' in doc['coefficients'] and 'rho_15' not in doc['coefficients']
+    assert doc['reference']['theta_0'] == 0.0
+    doc = run_json(capsys, 'coefficients', '--preset', 'seat-exs-es2-full', '--format',
+                   'json')
+    assert len(doc['coefficients']) == 34  # rho_1..rho_22, gamma_1..gamma_12
+
+
 def test_sweep_exports_with_units(capsys, tmp_path):
     csv_path, json_path = tmp_path / 's.csv', tmp_path / 's.json'
     code, out, err = run(capsys, 'sweep', '--preset', 'meijaard2007-bicycle', '--speeds',
