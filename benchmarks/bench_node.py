@@ -13,7 +13,11 @@ receiver (this process). It measures
   in-process), so a drop cannot shift the pairing;
 * the latency from an accepted parameter update (the standard
   ``set_parameters`` service, as ``ros2 param set`` calls it) to the new
-  ``~/stable_speed_ranges``, and the service round trip.
+  ``~/stable_speed_ranges``, and the service round trip;
+* the baseline, measured in the same run: a bare rclpy relay process that
+  answers each speed with a ``Float64MultiArray`` of the same size and QoS as
+  ``~/eigenvalues`` and does nothing else. The node's latency is reported as a
+  ratio to it, which is what the model and analysis add to rclpy and DDS.
 
 Timestamps are CLOCK_MONOTONIC in every process (one clock on one machine).
 Targets (issue 5): median < 1 ms and p99 < 5 ms at 100 Hz, no drops at 1 kHz.
@@ -61,8 +65,8 @@ def key_of(values):
 
 
 # -- the publisher process --------------------------------------------------------------
-def run_publisher(rate, count, offset):
-    """Publish ``count`` speeds at ``rate`` Hz; print the send times as JSON."""
+def run_publisher(rate, count, offset, topic='/speed'):
+    """Publish ``count`` speeds at ``rate`` Hz on ``topic``; print the send times."""
     import rclpy
     from geometry_msgs.msg import TwistStamped
     from rclpy.qos import QoSProfile
@@ -70,10 +74,10 @@ def run_publisher(rate, count, offset):
 
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node('bench_speed_publisher')
-    publisher = node.create_publisher(TwistStamped, '/speed', QoSProfile(depth=1000))
+    publisher = node.create_publisher(TwistStamped, topic, QoSProfile(depth=1000))
     deadline = time.monotonic() + 20
     while publisher.get_subscription_count() == 0:
-        assert time.monotonic() < deadline, 'the node does not subscribe to /speed'
+        assert time.monotonic() < deadline, 'nobody subscribes to %s' % topic
         time.sleep(0.01)
     time.sleep(0.5)  # let discovery settle both ways
     speeds = speeds_for(count, offset)
@@ -99,6 +103,49 @@ def run_publisher(rate, count, offset):
     json.dump({'sent': sent}, sys.stdout)
 
 
+# -- the baseline relay process ---------------------------------------------------------
+RELAY_IN, RELAY_OUT = '/bench_relay/speed', '/bench_relay/eigenvalues'
+
+
+def run_relay():
+    """Answer each speed with a message shaped like ``~/eigenvalues``; nothing else."""
+    import rclpy
+    from geometry_msgs.msg import TwistStamped
+    from rclpy.qos import DurabilityPolicy
+    from rclpy.qos import HistoryPolicy
+    from rclpy.qos import QoSProfile
+    from rclpy.qos import ReliabilityPolicy
+    from std_msgs.msg import Float64MultiArray
+    from std_msgs.msg import MultiArrayDimension
+
+    rclpy.init()
+    node = rclpy.create_node('bench_relay')
+    out = node.create_publisher(Float64MultiArray, RELAY_OUT, QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label='mode:' + ','.join(['weave'] * 14),
+                                          size=14, stride=28),
+                      MultiArrayDimension(label='part:re,im', size=2, stride=2)]
+    data = [0.0] * 28
+
+    def on_speed(speed):
+        data[0] = speed.twist.linear.x
+        msg.data = data
+        out.publish(msg)
+
+    node.create_subscription(TwistStamped, RELAY_IN, on_speed, QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=100,
+        reliability=ReliabilityPolicy.BEST_EFFORT))
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
 # -- the receiver (this process) --------------------------------------------------------
 class Receiver:
     """Records ``~/eigenvalues`` and ``~/stable_speed_ranges`` with arrival times."""
@@ -121,12 +168,14 @@ class Receiver:
         qos = QoSProfile(depth=20000, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.eigen = []
+        self.relay = []
         self.ranges = []
         self.lock = threading.Lock()
         self.node.create_subscription(Float64MultiArray, NODE + '/eigenvalues',
                                       self._on_eigen, qos)
         self.node.create_subscription(Float64MultiArray, NODE + '/stable_speed_ranges',
                                       self._on_ranges, qos)
+        self.node.create_subscription(Float64MultiArray, RELAY_OUT, self._on_relay, qos)
         self.set_client = self.node.create_client(SetParameters, NODE + '/set_parameters')
         from std_srvs.srv import Trigger
         self.sweep_client = self.node.create_client(Trigger, NODE + '/sweep')
@@ -139,6 +188,11 @@ class Receiver:
         now = time.monotonic()
         with self.lock:
             self.eigen.append((now, msg.data))
+
+    def _on_relay(self, msg):
+        now = time.monotonic()
+        with self.lock:
+            self.relay.append((now, msg.data))
 
     def _on_ranges(self, msg):
         now = time.monotonic()
@@ -184,20 +238,31 @@ def wait_until(predicate, timeout, what):
         time.sleep(0.01)
 
 
-def latency_run(receiver, model, rate, count, offset):
-    """Publish ``count`` speeds at ``rate`` Hz; return the latency statistics."""
-    from escooter_stability import analysis
+def latency_run(receiver, model, rate, count, offset, relay=False):
+    """
+    Publish ``count`` speeds at ``rate`` Hz; return the latency statistics.
+
+    ``relay``: measure the baseline relay instead of the node (replies carry the
+    speed itself).
+    """
     speeds = speeds_for(count, offset)
     expected = {}
-    for k, v in enumerate(speeds):
-        values = analysis.eigenvalues(model, float(v)).eigenvalues
-        expected.setdefault(key_of(np.column_stack([values.real, values.imag]).ravel()),
-                            k)
+    if relay:
+        for k, v in enumerate(speeds):
+            expected.setdefault(float(v), k)
+    else:
+        from escooter_stability import analysis
+        for k, v in enumerate(speeds):
+            values = analysis.eigenvalues(model, float(v)).eigenvalues
+            expected.setdefault(
+                key_of(np.column_stack([values.real, values.imag]).ravel()), k)
+    replies = receiver.relay if relay else receiver.eigen
     with receiver.lock:
-        first = len(receiver.eigen)
+        first = len(replies)
     publisher = subprocess.run(
         [sys.executable, os.path.abspath(__file__), '--publisher', str(rate), str(count),
-         str(offset)], capture_output=True, text=True, timeout=count / rate + 60)
+         str(offset), RELAY_IN if relay else '/speed'],
+        capture_output=True, text=True, timeout=count / rate + 60)
     if publisher.returncode != 0:
         raise RuntimeError('publisher failed:\n' + publisher.stderr)
     sent = json.loads(publisher.stdout)['sent']
@@ -206,16 +271,16 @@ def latency_run(receiver, model, rate, count, offset):
     while True:
         time.sleep(0.5)
         with receiver.lock:
-            n = len(receiver.eigen)
+            n = len(replies)
         if n == last:
             break
         last = n
     with receiver.lock:
-        received = receiver.eigen[first:]
+        received = replies[first:]
     latencies = {}
     unknown = 0
     for t, data in received:
-        k = expected.get(key_of(data))
+        k = expected.get(float(data[0]) if relay else key_of(data))
         if k is None:
             unknown += 1
         elif k not in latencies:
@@ -294,12 +359,16 @@ def main(argv=None):
     parser.add_argument('--updates', type=int, default=50,
                         help='parameter updates (default 50)')
     parser.add_argument('--json', action='store_true', help='print JSON only')
-    parser.add_argument('--publisher', nargs=3, metavar=('RATE', 'COUNT', 'OFFSET'),
-                        help=argparse.SUPPRESS)
+    parser.add_argument('--publisher', nargs=4,
+                        metavar=('RATE', 'COUNT', 'OFFSET', 'TOPIC'), help=argparse.SUPPRESS)
+    parser.add_argument('--relay', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.publisher:
-        rate, count, offset = args.publisher
-        run_publisher(float(rate), int(count), int(offset))
+        rate, count, offset, topic = args.publisher
+        run_publisher(float(rate), int(count), int(offset), topic)
+        return 0
+    if args.relay:
+        run_relay()
         return 0
 
     from escooter_stability.model import LinearizedModel
@@ -313,6 +382,8 @@ def main(argv=None):
         [executable, '--ros-args', '-p', 'handlebar.inertia_scale:=%g' % ALPHA,
          '--log-level', 'warn'],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    relay = subprocess.Popen([sys.executable, os.path.abspath(__file__), '--relay'],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     receiver = None
     try:
         receiver = Receiver()
@@ -324,6 +395,10 @@ def main(argv=None):
                 platform.processor() or platform.machine(), os.cpu_count(),
                 platform.python_version()),
             'domain_id': os.environ['ROS_DOMAIN_ID'],
+            'baseline_100hz': latency_run(receiver, model, 100.0, args.count_100, 0,
+                                          relay=True),
+            'baseline_1khz': latency_run(receiver, model, 1000.0, args.count_1k,
+                                         args.count_100, relay=True),
             'speed_100hz': latency_run(receiver, model, 100.0, args.count_100, 0),
             'speed_1khz': latency_run(receiver, model, 1000.0, args.count_1k,
                                       args.count_100),
@@ -336,24 +411,35 @@ def main(argv=None):
     finally:
         if receiver is not None:
             receiver.close()
-        node.send_signal(signal.SIGINT)
+        for process in (relay, node):
+            process.send_signal(signal.SIGINT)
         try:
             code = node.wait(timeout=10)
         except subprocess.TimeoutExpired:
             node.kill()
             code = node.wait()
+        try:
+            relay.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            relay.kill()
     report['node_exit_code'] = code
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
     print('escooter_stability node benchmark (%s; ROS_DOMAIN_ID=%s, loopback)' % (
         report['machine'], report['domain_id']))
-    for key, target in (('speed_100hz', 'target median < 1 ms, p99 < 5 ms'),
-                        ('speed_1khz', 'target: no drops')):
+    for key, base, target in (
+            ('speed_100hz', 'baseline_100hz', 'target median < 1 ms, p99 < 5 ms'),
+            ('speed_1khz', 'baseline_1khz', 'target: no drops')):
+        b = report[base]
+        print('  baseline relay (bare rclpy, same QoS and size) at %4.0f Hz: median %.3f '
+              'ms, p99 %.3f ms, max %.3f ms; %d dropped' % (
+                  b['rate_hz'], b['median_ms'], b['p99_ms'], b['max_ms'], b['drops']))
         r = report[key]
-        print('  speed -> ~/eigenvalues at %4.0f Hz: median %.3f ms, p99 %.3f ms, max '
-              '%.3f ms; %d sent, %d answered, %d dropped (%s)' % (
-                  r['rate_hz'], r['median_ms'], r['p99_ms'], r['max_ms'], r['sent'],
+        print('  speed -> ~/eigenvalues at %4.0f Hz: median %.3f ms (%.2fx baseline), p99 '
+              '%.3f ms (%.2fx), max %.3f ms; %d sent, %d answered, %d dropped (%s)' % (
+                  r['rate_hz'], r['median_ms'], r['median_ms'] / b['median_ms'],
+                  r['p99_ms'], r['p99_ms'] / b['p99_ms'], r['max_ms'], r['sent'],
                   r['answered'], r['drops'], target))
     r = report.get('speed_100hz_during_sweeps')
     if r:
