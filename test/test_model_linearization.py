@@ -76,14 +76,19 @@ def sigmas(p):
     return [p.rear_wheel_ellipse_aspect_ratio or 1.0, p.front_wheel_ellipse_aspect_ratio or 1.0]
 
 
-@pytest.mark.parametrize('case', sorted(CASES))
-def test_reference_motion_satisfies_the_nonlinear_equations(nonlinear, case):
+def setup_case(nonlinear, case):
+    """Return the model, nonlinear functions, inputs and reference point of ``case``."""
     model = LinearizedModel(CASES[case])
     fns = nonlinear[model.parameters.is_rigid]
     p, sig = numeric_parameters(model.parameters), sigmas(model.parameters)
     q0, u0 = reference_point(model, SPEED)
+    return model, fns, p, sig, q0, u0, np.array(model.reference.multipliers)
+
+
+@pytest.mark.parametrize('case', sorted(CASES))
+def test_reference_motion_satisfies_the_nonlinear_equations(nonlinear, case):
+    model, fns, p, sig, q0, u0, lam = setup_case(nonlinear, case)
     zero = np.zeros_like(q0)
-    lam = np.array(model.reference.multipliers)
     holonomic = fns['holonomic'](q0, u0, zero, p, sig).ravel()
     contact = fns['contact_velocity'](q0, u0, zero, p, sig).ravel()
     residual = fns['residual'](q0, u0, zero, p, sig).ravel()
@@ -102,12 +107,8 @@ def test_reference_motion_satisfies_the_nonlinear_equations(nonlinear, case):
 
 @pytest.mark.parametrize('case', sorted(CASES))
 def test_finite_difference_linearization_matches_analytic_jacobian(nonlinear, case):
-    model = LinearizedModel(CASES[case])
-    fns = nonlinear[model.parameters.is_rigid]
-    p, sig = numeric_parameters(model.parameters), sigmas(model.parameters)
-    q0, u0 = reference_point(model, SPEED)
+    model, fns, p, sig, q0, u0, lam = setup_case(nonlinear, case)
     a0 = np.zeros_like(q0)
-    lam = np.array(model.reference.multipliers)
     h = 1e-6
 
     def dynamic(q, u, a):
