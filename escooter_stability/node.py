@@ -203,10 +203,7 @@ class _Config:
 
     def sweep_points(self):
         """Return the number of speeds of the full sweep grid (v_max included)."""
-        n = int(math.floor((self.v_max - self.v_min) / self.step + 1e-9)) + 1
-        if self.v_max - (self.v_min + self.step * (n - 1)) > 1e-9 * self.step:
-            n += 1
-        return n
+        return analysis.speed_grid_size(self.v_min, self.v_max, self.step)
 
     def range_step(self):
         """Return the grid step used for the stable speed ranges."""

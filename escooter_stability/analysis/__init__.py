@@ -7,8 +7,8 @@ build the models themselves from parameter sets.  See :mod:`.core` for the mode 
 """
 
 from .core import (AnalysisError, Boundary, CAPSIZE, CASTERING, EigenResult, eigenvalues,
-                   FRONT_SUSPENSION, MODES, REAR_SUSPENSION, speed_grid, stability,
-                   stability_margin, StabilityResult, Sweep, sweep, TRIVIAL, WEAVE)
+                   FRONT_SUSPENSION, MODES, REAR_SUSPENSION, speed_grid, speed_grid_size,
+                   stability, stability_margin, StabilityResult, Sweep, sweep, TRIVIAL, WEAVE)
 from .design import design_map, DesignMap
 from .studies import Curve, Panel, run_study, STUDIES, Study
 
@@ -16,5 +16,5 @@ __all__ = [
     'AnalysisError', 'Boundary', 'CAPSIZE', 'CASTERING', 'Curve', 'DesignMap',
     'EigenResult', 'FRONT_SUSPENSION', 'MODES', 'Panel', 'REAR_SUSPENSION', 'STUDIES',
     'StabilityResult', 'Study', 'Sweep', 'TRIVIAL', 'WEAVE', 'design_map', 'eigenvalues',
-    'run_study', 'speed_grid', 'stability', 'stability_margin', 'sweep',
+    'run_study', 'speed_grid', 'speed_grid_size', 'stability', 'stability_margin', 'sweep',
 ]

@@ -59,7 +59,7 @@ from scipy.optimize import brentq
 __all__ = [
     'AnalysisError', 'Boundary', 'CASTERING', 'CAPSIZE', 'EigenResult', 'FRONT_SUSPENSION',
     'MODES', 'REAR_SUSPENSION', 'Sweep', 'StabilityResult', 'TRIVIAL', 'WEAVE',
-    'eigenvalues', 'speed_grid', 'stability', 'stability_margin', 'sweep',
+    'eigenvalues', 'speed_grid', 'speed_grid_size', 'stability', 'stability_margin', 'sweep',
 ]
 
 TRIVIAL = 'trivial'
@@ -246,16 +246,18 @@ class _Blocks:
                 1e-9 * max(1.0, scale) ** len(triv):
             raise AnalysisError('the block of the trivial states is not nilpotent')
         self.L = tuple(np.ascontiguousarray(A[np.ix_(lat, lat)]) for A in J)
-        self.S = tuple(np.ascontiguousarray(A[np.ix_(sus, sus)]) for A in J) if sus else ()
-        self.sus_constant = bool(sus) and not (np.any(self.S[1]) or np.any(self.S[2]))
-        self.sus_front_rows = [sus.index(model.states.index(n)) for n in ('s', 'v_s')] \
-            if sus else []
+        if sus and max(float(np.max(np.abs(A[np.ix_(sus, sus)]))) for A in J[1:]) > \
+                1e-9 * scale:
+            # Eqs. (63)-(64): the suspension rows have no speed-dependent coefficient.
+            raise AnalysisError('the suspension block of J depends on the speed')
         self.n_phys = len(phys)
         self.trivial = np.zeros(self.n, dtype=bool)
         self.trivial[self.n_phys:] = True
         self.trivial.setflags(write=False)
-        if self.sus_constant:
-            self.sus_values, self.sus_names = _name_suspension(self.S[0], self.sus_front_rows)
+        if sus:
+            front_rows = [sus.index(model.states.index(n)) for n in ('s', 'v_s')]
+            self.sus_values, self.sus_names = _name_suspension(J[0][np.ix_(sus, sus)],
+                                                               front_rows)
             self.sus_max = float(np.max(self.sus_values.real))
         self.charpoly = _charpoly(self.L)  # (4, D): a3, a2, a1, a0, lowest degree first
         a3, a2, a1, a0 = self.charpoly
@@ -294,26 +296,13 @@ class _Blocks:
         """Return ((N, 4) values, (N, 4) names) of the suspension modes."""
         if not self.sus:
             return np.zeros((len(speeds), 0), complex), np.zeros((len(speeds), 0), object)
-        if self.sus_constant:
-            return (np.broadcast_to(self.sus_values, (len(speeds), 4)),
-                    np.broadcast_to(np.array(self.sus_names, object), (len(speeds), 4)))
-        S0, S1, S2 = self.S
-        values, names = [], []
-        for v in speeds:
-            vals, nms = _name_suspension(S0 + v * S1 + v * v * S2, self.sus_front_rows)
-            values.append(vals)
-            names.append(nms)
-        return np.array(values), np.array(names, object)
+        return (np.broadcast_to(self.sus_values, (len(speeds), 4)),
+                np.broadcast_to(np.array(self.sus_names, object), (len(speeds), 4)))
 
     def margin(self, v):
         """Largest real part of the physical eigenvalues at speed v (LAPACK)."""
         m = float(np.max(np.linalg.eigvals(self.lateral(v)).real))
-        if self.sus:
-            if self.sus_constant:
-                return max(m, self.sus_max)
-            S0, S1, S2 = self.S
-            m = max(m, float(np.max(np.linalg.eigvals(S0 + v * S1 + v * v * S2).real)))
-        return m
+        return max(m, self.sus_max) if self.sus else m
 
     def margins(self, speeds):
         m = np.max(self.lateral_values(speeds).real, axis=1)
@@ -647,14 +636,20 @@ def _check_model(model):
         raise AnalysisError(f'expected a LinearizedModel, got {type(model).__name__}')
 
 
-def _check_speed(v):
+def _finite_number(name, x):
+    if isinstance(x, bool):
+        raise AnalysisError(f'{name} must be a number, got {x!r}')
     try:
-        v = float(v)
+        x = float(x)
     except (TypeError, ValueError):
-        raise AnalysisError(f'speed must be a number, got {v!r}') from None
-    if not math.isfinite(v):
-        raise AnalysisError(f'speed must be finite, got {v}')
-    return v
+        raise AnalysisError(f'{name} must be a number, got {x!r}') from None
+    if not math.isfinite(x):
+        raise AnalysisError(f'{name} must be finite, got {x}')
+    return x
+
+
+def _check_speed(v):
+    return _finite_number('speed', v)
 
 
 # -- public API ---------------------------------------------------------------------------
@@ -676,13 +671,8 @@ def eigenvalues(model, v: float) -> EigenResult:
     values[:4] = lat[order]
     modes = [names[j] for j in order]
     if b.sus:
-        if b.sus_constant:
-            values[4:8] = b.sus_values
-            modes.extend(b.sus_names)
-        else:
-            sus_values, sus_names = b.suspension_stack(np.array([v]))
-            values[4:8] = sus_values[0]
-            modes.extend(sus_names[0])
+        values[4:8] = b.sus_values
+        modes.extend(b.sus_names)
     modes.extend([TRIVIAL] * (b.n - b.n_phys))
     return EigenResult(speed=v, eigenvalues=values, modes=tuple(modes), trivial=b.trivial)
 
@@ -693,31 +683,34 @@ def stability_margin(model, v: float) -> float:
     return _blocks(model).margin(_check_speed(v))
 
 
-def speed_grid(v_min: float = 0.0, v_max: float = 10.0, step: float = 0.01) -> np.ndarray:
-    """Return v_min, v_min + step, ..., v_max (v_max always included), m/s."""
-    values = []
-    for name, x in (('v_min', v_min), ('v_max', v_max), ('step', step)):
-        if isinstance(x, bool):
-            raise AnalysisError(f'{name} must be a number, got {x!r}')
-        try:
-            x = float(x)
-        except (TypeError, ValueError):
-            raise AnalysisError(f'{name} must be a number, got {x!r}') from None
-        if not math.isfinite(x):
-            raise AnalysisError(f'{name} must be finite, got {x}')
-        values.append(x)
-    v_min, v_max, step = values
+def _grid_steps(v_min, v_max, step):
+    """Return (v_min, v_max, step, n, tail) with n whole steps and a short last one."""
+    v_min, v_max, step = (_finite_number(name, x) for name, x in
+                          (('v_min', v_min), ('v_max', v_max), ('step', step)))
     if not v_max > v_min:
         raise AnalysisError(f'empty speed range: v_max ({v_max:g}) must be greater than '
                             f'v_min ({v_min:g})')
     if not step > 0.0:
         raise AnalysisError(f'step must be positive, got {step:g}')
     n = int(math.floor((v_max - v_min) / step + 1e-9))
+    tail = v_max - (v_min + step * n) > 1e-9 * step
+    return v_min, v_max, step, n, tail
+
+
+def speed_grid_size(v_min: float = 0.0, v_max: float = 10.0, step: float = 0.01) -> int:
+    """Return the number of speeds of :func:`speed_grid` without making the grid."""
+    *_, n, tail = _grid_steps(v_min, v_max, step)
+    return n + 1 + int(tail)
+
+
+def speed_grid(v_min: float = 0.0, v_max: float = 10.0, step: float = 0.01) -> np.ndarray:
+    """Return v_min, v_min + step, ..., v_max (v_max always included), m/s."""
+    v_min, v_max, step, n, tail = _grid_steps(v_min, v_max, step)
     if n + 1 > MAX_SPEEDS:
         raise AnalysisError(f'too many speeds ({n + 1}, at most {MAX_SPEEDS}); use a larger '
                             'step or a smaller range')
     grid = v_min + step * np.arange(n + 1)
-    if v_max - grid[-1] > 1e-9 * step:
+    if tail:
         grid = np.append(grid, v_max)
     else:
         grid[-1] = v_max
@@ -839,10 +832,9 @@ def _mode_on_unstable_side(b, sw, v, unstable_above):
     j = int(np.argmax(lat.real))
     name, re = _crossing_name(sw.modes[match[j]], lat[j].imag == 0.0), lat.real[j]
     if b.sus:
-        sus_values, sus_names = b.suspension_stack(np.array([u]))
-        k = int(np.argmax(sus_values[0].real))
-        if sus_values[0].real[k] > re:
-            name = sus_names[0][k]
+        k = int(np.argmax(b.sus_values.real))
+        if b.sus_values.real[k] > re:
+            name = b.sus_names[k]
     return name
 
 
