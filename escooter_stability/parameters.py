@@ -19,6 +19,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
 import math
+import numbers
 from typing import Any, Dict, Iterable, Mapping, Optional, Tuple
 
 __all__ = [
@@ -373,15 +374,9 @@ def _coerce(f: dataclasses.Field, value: Any) -> Any:
 
 
 def _as_float(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        try:
-            import numpy as np
-            if isinstance(value, np.floating) or isinstance(value, np.integer):
-                value = float(value)
-            else:
-                raise TypeError
-        except TypeError:
-            raise ParameterError(f'{name} must be a number, got {value!r}') from None
+    # numbers.Real covers numpy scalars too; bool is a Real but not a parameter value.
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f'{name} must be a number, got {value!r}')
     value = float(value)
     if not math.isfinite(value):
         raise ParameterError(f'{name} must be finite, got {value}')

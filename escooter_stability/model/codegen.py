@@ -99,8 +99,8 @@ def generate() -> str:
             f'Return M, C, K, N on the reference motion ({tag} case).',
             [('p', params), ('r', ref), ('lam', list(dv.LAMBDA))],
             {k: terms[k] for k in ('M', 'C', 'K', 'N')}))
-        pitch = dv.pitch_plane_terms(kin)
         if not rigid:
+            pitch = dv.pitch_plane_terms(kin)
             th = [dv.R0['theta_0'], dv.R0['theta_SR0']]
             parts.append('\n\n' + _function(
                 'equilibrium_terms',

@@ -236,7 +236,7 @@ def reference_substitution(kin: Kinematics) -> Dict[sm.Symbol, sm.Expr]:
 
 def _acceleration_terms(kin: Kinematics):
     """Per body: velocity Jacobians and the velocity-dependent accelerations."""
-    q, u = sm.Matrix(kin.q), sm.Matrix(kin.u)
+    u = sm.Matrix(kin.u)
     out = []
     for body in kin.bodies:
         H = body.position.jacobian(kin.q)
@@ -244,7 +244,6 @@ def _acceleration_terms(kin: Kinematics):
         a_bias = (H * u).jacobian(kin.q) * u          # dH/dt u
         alpha_bias = body.angular_velocity.jacobian(kin.q) * u
         out.append((body, H, G, a_bias, alpha_bias))
-    del q
     return out
 
 
@@ -314,31 +313,25 @@ def pitch_plane_terms(kin: Kinematics) -> Dict[str, sm.Expr]:
     stationary at the equilibrium (Eqs. 44-45), which the gradient and Hessian of V
     returned here let a Newton iteration find.
     """
+    if kin.rigid:
+        raise ValueError('the rigid reference is closed-form (Eqs. 46-47)')
     th, ths = R0['theta_0'], R0['theta_SR0']
     ref = reference_substitution(kin)
     z0 = sm.Symbol('z_0', real=True)
     upright = {qi: val for qi, val in ref.items() if qi in kin.q}
     free_s = sm.Symbol('s_free', real=True)
-    for qi in kin.q:
-        if qi.name == 'theta_b':
-            upright[qi] = th
-        elif qi.name == 's':
-            upright[qi] = free_s
+    upright[next(qi for qi in kin.q if qi.name == 's')] = free_s  # s_0 is what we solve for
     contact_rear = kin.holonomic[0].xreplace(upright)
     f1 = sm.solve(contact_rear, z0)[0]
     contact_front = kin.holonomic[1].xreplace(upright).xreplace({z0: f1})
-    out = {'f1': f1}
-    if kin.rigid:
-        return out
     f2 = sm.solve(contact_front, free_s)[0]
     config = {z0: f1, free_s: f2}
     potential = sum((body.mass * P['g'] * body.position[2].xreplace(upright).xreplace(config)
                      for body in kin.bodies), sm.Integer(0))
     potential += P['k_r'] * ths ** 2 / 2 + P['k_f'] * (f2 - P['s_star']) ** 2 / 2
     grad = [potential.diff(v) for v in (th, ths)]
-    out.update({'f2': f2, 'grad': grad,
-                'hess': [[gi.diff(v) for v in (th, ths)] for gi in grad]})
-    return out
+    return {'f1': f1, 'f2': f2, 'grad': grad,
+            'hess': [[gi.diff(v) for v in (th, ths)] for gi in grad]}
 
 
 def nonlinear_functions(rigid: bool):
