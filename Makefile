@@ -6,6 +6,7 @@
 #                 sympy, the test tools and this package (editable)
 #   make bench    run the scripts in benchmarks/ (if any)
 #   make generate re-derive the model symbolically and rewrite model/_generated.py
+#                 and simulation/_generated.py
 #   make clean    remove .venv and colcon/pytest leftovers
 #
 # The set-up is idempotent: a stamp file in .venv records that it is done and
@@ -75,6 +76,7 @@ bench: install
 
 generate: install
 	$(VPY) -m escooter_stability.model.codegen
+	$(VPY) -m escooter_stability.simulation.codegen
 
 clean:
 	rm -rf $(VENV) build install log .pytest_cache *.egg-info

@@ -329,3 +329,20 @@ class MechanicsOracle:
     def suspension_indices(self):
         """Return the state indices of s, theta_SR and their rates (empty if rigid)."""
         return () if self.rigid else (3, 4, self.n_i + 3, self.n_i + 4)
+
+
+def simulate(oracle, x0, times, rtol=1e-11, atol=1e-11):
+    """
+    Integrate the oracle's minimal state equations from ``x0`` (DOP853).
+
+    Returns the states at ``times`` as an array (len(times), size).  The oracle's
+    independent speed x_b' suits headings near x, as in the checks here.
+    """
+    from scipy.integrate import solve_ivp
+
+    sol = solve_ivp(lambda t, x: oracle.state_derivative(x), (times[0], times[-1]),
+                    np.asarray(x0, dtype=float), method='DOP853', rtol=rtol, atol=atol,
+                    t_eval=times)
+    if sol.status != 0:
+        raise RuntimeError(sol.message)
+    return sol.y.T

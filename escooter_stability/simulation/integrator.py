@@ -1,0 +1,353 @@
+"""
+Time integration of the constrained nonlinear equations (coordinate partitioning).
+
+The integrated state is y = (x_f, u_i, z): the coordinates x_f not fixed by the
+holonomic constraints (all but x_d of Eq. 50), the independent speeds u_i and the
+integral z of the speed controller's error.  At every evaluation the dependent
+coordinates x_d are solved from C(x) = 0 (Newton, warm-started) and the dependent speeds
+from D(x) x' = 0 (a linear solve), so the constraints hold to the Newton tolerance
+(1e-13) at every step instead of drifting.
+
+The independent speeds are those of Eq. (50), (x_b', phi_b', delta'[, s', theta_SR']),
+as long as they are a good choice: the dependent block of D turns singular when the
+heading is across x (x_b' no longer measures the forward motion), so after every step
+the condition number is watched and, when it has grown tenfold, the forward speed among
+x_b', y_b' and theta_R' that conditions D best is taken and the integrator restarted.
+
+The method is scipy's DOP853 (explicit Runge-Kutta of order 8 with dense output), with
+rtol = 1e-10 and atol = 1e-10 by default: the equations are not stiff at the dampers of
+the presets, and the high order keeps the step large at tight tolerances.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from typing import Callable, Mapping, Optional
+
+import numpy as np
+from scipy.integrate import DOP853, LSODA, Radau, RK45
+
+from .equations import ConstraintError, NonlinearEquations
+from ..model.linearization import reference_motion
+from ..parameters import ScooterParameters
+
+__all__ = ['FallError', 'SpeedController', 'Simulator', 'state_names']
+
+#: Largest step (s): a bound on how far the contact-angle prediction must reach.
+MAX_STEP = 0.1
+_METHODS = {'DOP853': DOP853, 'RK45': RK45, 'Radau': Radau, 'LSODA': LSODA}
+#: Forward-speed candidates for the independent speeds, Eq. (50) first.
+_FORWARD = ('x_b', 'y_b', 'theta_R')
+#: Speed names of the linear model's states (``LinearizedModel.states``).
+SPEED_NAMES = {'x_b': 'v_xb', 'phi_b': 'omega_phi', 'delta': 'omega_delta', 's': 'v_s',
+               'theta_SR': 'omega_theta_SR'}
+_AI = ('x_b', 'phi_b', 'delta', 's', 'theta_SR')
+_AD = ('y_b', 'psi_b', 'theta_R', 'theta_F')
+
+
+def state_names(rigid: bool):
+    """Return the state names of the linear model (Eqs. 55-68) for the case."""
+    ai = [n for n in _AI if not (rigid and n in ('s', 'theta_SR'))]
+    return tuple(ai) + tuple(SPEED_NAMES[n] for n in ai) + _AD
+
+
+class FallError(RuntimeError):
+    """The vehicle fell: too much lean, or a wheel lost the ground."""
+
+
+@dataclass
+class SpeedController:
+    """
+    PI controller of the hub-motor torque on the forward speed of the rear contact.
+
+    tau = k_p e + k_i int e dt with e = v_command - v, clipped to +-``max_torque``
+    (the integral stops while clipped, against wind-up).  The defaults place both
+    closed-loop poles of the longitudinal motion, m_eff R s^2 + k_p s + k_i = 0 with
+    m_eff R ~ 10 kg m for the ES2 and its rider, near s = -1 /s.
+
+    Attributes
+    ----------
+    command : float
+        Commanded forward speed (m/s).
+    k_p : float
+        Proportional gain (N m per m/s).
+    k_i : float
+        Integral gain (N m per m).
+    max_torque : float
+        Torque limit of the motor (N m).
+
+    """
+
+    command: float
+    k_p: float = 20.0
+    k_i: float = 10.0
+    max_torque: float = 40.0
+
+    def torque(self, error: float, integral: float) -> float:
+        """Return the (clipped) motor torque."""
+        tau = self.k_p * error + self.k_i * integral
+        return max(-self.max_torque, min(self.max_torque, tau))
+
+    def integral_rate(self, error: float, integral: float) -> float:
+        """Return d(integral)/dt, zero while the torque is clipped outward."""
+        tau = self.k_p * error + self.k_i * integral
+        if abs(tau) >= self.max_torque and tau * error > 0:
+            return 0.0
+        return error
+
+
+class Simulator:
+    """
+    Integrates the nonlinear model from the reference motion plus perturbations.
+
+    Parameters
+    ----------
+    parameters : ScooterParameters
+        The vehicle (every preset: hoop or torus wheels, rigid or suspended).
+    speed : float
+        Forward speed v of the reference motion (Eq. 33) at which the run starts.
+    initial : mapping, optional
+        Perturbations {state name: value} added to the reference motion, with the
+        names of the linear model's states (``omega_phi``, ``phi_b``, ``delta``, ...);
+        the speeds are those of Eq. (50), and ``psi_b`` turns the whole start.
+    inputs : mapping, optional
+        {'lean_torque' | 'steer_torque' | 'motor_torque': float or callable of t}.
+    controller : SpeedController, optional
+        Drives the motor torque (then ``motor_torque`` may not be given).
+    drive : str
+        Wheel of the hub motor, 'rear' or 'front'.
+    fall_lean : float
+        |phi_b| (rad) at which the vehicle counts as fallen.
+    method, rtol, atol
+        scipy integrator and tolerances.
+
+    """
+
+    def __init__(self, parameters: ScooterParameters, speed: float,
+                 initial: Optional[Mapping[str, float]] = None,
+                 inputs: Optional[Mapping[str, object]] = None,
+                 controller: Optional[SpeedController] = None, drive: str = 'rear',
+                 fall_lean: float = math.pi / 3, method: str = 'DOP853',
+                 rtol: float = 1e-10, atol: float = 1e-10,
+                 equations: Optional[NonlinearEquations] = None):
+        if method not in _METHODS:
+            raise ValueError(f'unknown method {method!r}; known: {", ".join(_METHODS)}')
+        if not fall_lean > 0:
+            raise ValueError('fall_lean must be > 0')
+        self.eq = equations if equations is not None else NonlinearEquations(
+            parameters, drive)
+        self.parameters = parameters
+        self.method, self.rtol, self.atol = method, rtol, atol
+        self.fall_lean = fall_lean
+        self.controller = controller
+        self.states = state_names(self.eq.rigid)
+        self.set_inputs(inputs)
+        self.reference = reference_motion(parameters)
+        self.reset(speed, initial)
+
+    # -- set-up --------------------------------------------------------------------
+    def set_inputs(self, inputs):
+        """Set the input torques {name: float or callable of t}."""
+        inputs = dict(inputs or {})
+        unknown = set(inputs) - {'lean_torque', 'steer_torque', 'motor_torque'}
+        if unknown:
+            raise ValueError(f'unknown inputs {sorted(unknown)}; known: lean_torque, '
+                             'steer_torque, motor_torque')
+        if self.controller is not None and 'motor_torque' in inputs:
+            raise ValueError('motor_torque is set by the speed controller')
+        self._inputs = [self._as_function(inputs.get(name, 0.0), name)
+                        for name in ('lean_torque', 'steer_torque', 'motor_torque')]
+
+    @staticmethod
+    def _as_function(value, name) -> Callable[[float], float]:
+        if callable(value):
+            return value
+        try:
+            constant = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f'{name} must be a number or a function of time') from None
+        return lambda t: constant
+
+    def reference_state(self, speed: float):
+        """Return (x, x') of the reference motion (Eq. 33) at t = 0 and speed v."""
+        p, ref = self.parameters, self.reference
+        values = {'z_b': ref.z_0, 'theta_b': ref.theta_0, 's': ref.s_0,
+                  'theta_SR': ref.theta_SR0, 'xi_R': ref.zeta_R, 'xi_F': ref.zeta_F}
+        rates = {'x_b': speed, 'theta_R': speed / p.rear_wheel_radius,
+                 'theta_F': speed / p.front_wheel_radius,
+                 'xi_R': -speed / p.rear_wheel_radius, 'xi_F': -speed / p.front_wheel_radius}
+        names = self.eq.coordinates
+        return (np.array([values.get(n, 0.0) for n in names]),
+                np.array([rates.get(n, 0.0) for n in names]))
+
+    def reset(self, speed: float, initial: Optional[Mapping[str, float]] = None):
+        """Restart at t = 0 from the reference motion at ``speed`` plus ``initial``."""
+        speed = float(speed)
+        if not math.isfinite(speed):
+            raise ValueError('speed must be finite')
+        initial = dict(initial or {})
+        unknown = set(initial) - set(self.states)
+        if unknown:
+            raise ValueError(f'unknown state names {sorted(unknown)}; known: '
+                             f'{", ".join(self.states)}')
+        q, u = self.reference_state(speed)
+        k = self.eq.index
+        eq50 = [k[n] for n in _AI if n in k]
+        u_i = u[eq50].copy()
+        for name, value in initial.items():
+            if not math.isfinite(float(value)):
+                raise ValueError(f'{name} must be finite')
+            if name in k:
+                q[k[name]] += float(value)
+            else:
+                coordinate = next(c for c, s in SPEED_NAMES.items() if s == name)
+                u_i[eq50.index(k[coordinate])] += float(value)
+        heading = q[k['psi_b']]
+        q[k['psi_b']] = 0.0
+        q, Cx = self.eq.solve_configuration(q)
+        u = self.eq.velocities(q, u_i, eq50, self.eq.constraint_matrix(q, Cx))
+        # psi_b turns the whole start (the equations do not depend on the heading),
+        # so that the speeds mean the same for any initial heading.
+        c, s = math.cos(heading), math.sin(heading)
+        turn = np.array([[c, -s], [s, c]])
+        xy = [k['x_b'], k['y_b']]
+        q[xy], u[xy] = turn @ q[xy], turn @ u[xy]
+        q[k['psi_b']] = heading
+        self.speed0 = speed
+        self.partitions = []
+        self._start(0.0, q, u, 0.0, choose=True)
+
+    def perturb(self, **changes):
+        """Add {speed name: value} (e.g. omega_phi=0.5) to the current speeds."""
+        k = self.eq.index
+        eq50 = [k[n] for n in _AI if n in k]
+        u_i = self._u[eq50].copy()
+        for name, value in changes.items():
+            coordinate = next((c for c, s in SPEED_NAMES.items() if s == name), None)
+            if coordinate is None or k.get(coordinate) not in eq50:
+                names = [SPEED_NAMES[self.eq.coordinates[i]] for i in eq50]
+                raise ValueError(f'can only kick the speeds {", ".join(names)}')
+            u_i[eq50.index(k[coordinate])] += float(value)
+        u = self.eq.velocities(self._q, u_i, eq50)
+        self._start(self.t, self._q, u, self._z, choose=True)
+
+    # -- the ODE -------------------------------------------------------------------
+    def _choose(self, q):
+        """Pick the forward independent speed conditioning D best (Eq. 50's first)."""
+        D = self.eq.constraint_matrix(q)
+        k = self.eq.index
+        rest = [k[n] for n in ('phi_b', 'delta', 's', 'theta_SR') if n in k]
+        conds = []
+        for name in _FORWARD:
+            ind = [k[name]] + rest
+            conds.append((np.linalg.cond(D[:, self.eq.dependent_speeds(ind)]), ind))
+        best = min(conds, key=lambda c: c[0])
+        if conds[0][0] < 10 * best[0]:  # Eq. (50) unless ten times worse
+            best = conds[0]
+        return np.array(best[1]), best[0]
+
+    def _start(self, t, q, u, z, choose=False):
+        """(Re)start the integrator at (t, q, u, z)."""
+        if choose:
+            self.independent, self._cond = self._choose(q)
+            names = tuple(self.eq.coordinates[i] for i in self.independent)
+            if not self.partitions or self.partitions[-1][1] != names:
+                self.partitions.append((t, names))
+        self._qdep = q.copy()
+        self.t, self._q, self._u, self._z = t, q, u, z
+        y0 = np.concatenate([q[self.eq.free], u[self.independent], [z]])
+        method = _METHODS[self.method]
+        self._solver = method(self._rhs, t, y0, np.inf, rtol=self.rtol, atol=self.atol,
+                              max_step=MAX_STEP)
+
+    def _motor(self, t, q, u, z):
+        if self.controller is None:
+            return self._inputs[2](t), 0.0
+        error = self.controller.command - self.eq.forward_speed(q, u)
+        return self.controller.torque(error, z), self.controller.integral_rate(error, z)
+
+    def _state(self, y):
+        """Return (q, u, C_x, T, dep, D_dep) of the integrated state y."""
+        eq = self.eq
+        q = self._qdep.copy()
+        q[eq.free] = y[:len(eq.free)]
+        q, Cx = eq.solve_configuration(q, self._qdep)
+        D = eq.constraint_matrix(q, Cx)
+        T, dep, D_dep = eq.velocity_basis(D, self.independent)
+        u = T @ y[len(eq.free):-1]
+        return q, u, D, T, dep, D_dep
+
+    def _rhs(self, t, y):
+        q, u, _, T, dep, D_dep = self._state(y)
+        self._qdep = q
+        motor, dz = self._motor(t, q, u, y[-1])
+        inputs = (self._inputs[0](t), self._inputs[1](t), motor)
+        du_i = self.eq.accelerations(q, u, T, dep, D_dep, inputs)[0]
+        return np.concatenate([u[self.eq.free], du_i, [dz]])
+
+    # -- stepping ------------------------------------------------------------------
+    def step(self):
+        """
+        Take one integrator step; return the dense output over it.
+
+        Raises ``FallError`` on a fall (the state stays at the last good step).
+        """
+        solver = self._solver
+        t_old = solver.t
+        try:
+            message = solver.step()
+        except ConstraintError as err:
+            raise FallError(f'lost contact after t = {t_old:.4f} s: {err}') from None
+        if solver.status == 'failed':
+            raise FallError(f'integration failed after t = {t_old:.4f} s: {message}')
+        dense = solver.dense_output()
+        q, u, D, *_ = self._state(solver.y)
+        self.t, self._q, self._u, self._z = solver.t, q, u, solver.y[-1]
+        dep = self.eq.dependent_speeds(self.independent)
+        if np.linalg.cond(D[:, dep]) > 10 * self._cond:
+            self._start(self.t, q, u, self._z, choose=True)
+        return t_old, dense
+
+    @property
+    def position(self):
+        """Return (t, q, u, z) at the end of the last step."""
+        return self.t, self._q, self._u, self._z
+
+    def inputs_at(self, t, q, u, z):
+        """Return (lean, steer, motor) torques at a state."""
+        return (self._inputs[0](t), self._inputs[1](t), self._motor(t, q, u, z)[0])
+
+    def check_fall(self, q):
+        """Return a message if q is a fall (|phi_b| past the limit), else None."""
+        phi = q[self.eq.index['phi_b']]
+        if abs(phi) > self.fall_lean:
+            return (f'fell: |phi_b| = {abs(phi):.3f} rad passed the limit '
+                    f'{self.fall_lean:.3f} rad')
+        return None
+
+    def outputs(self, t, y):
+        """
+        Return the outputs of a state y of the dense output, in one evaluation.
+
+        A dict with q, u, z, the inputs, the energy, the forward speed, the normal
+        contact forces (rear, front; N) and the constraint residuals.
+        """
+        eq = self.eq
+        q, u, D, T, dep, D_dep = self._state(y)
+        z = y[-1]
+        inputs = self.inputs_at(t, q, u, z)
+        _, a, M, Q, V = eq.evaluate(q, u, T, dep, D_dep, inputs)
+        lam = eq.multipliers(D, M, Q, a)
+        return {'q': q, 'u': u, 'z': z, 'inputs': inputs, 'energy': eq.energy(q, u, V),
+                'forward_speed': eq.forward_speed(q, u), 'normal': (-lam[0], -lam[1]),
+                'holonomic': float(np.max(np.abs(eq.holonomic(q)[0]))),
+                'nonholonomic': float(np.max(np.abs(D[6:] @ u)))}
+
+
+def sample_times(duration: float, dt: float) -> np.ndarray:
+    """Return 0, dt, ..., duration (the last one included if on the grid)."""
+    if not (duration > 0 and dt > 0 and math.isfinite(duration) and math.isfinite(dt)):
+        raise ValueError('duration and dt must be finite and > 0')
+    n = int(math.floor(duration / dt + 1e-9))
+    return np.arange(n + 1) * dt

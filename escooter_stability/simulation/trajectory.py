@@ -1,0 +1,208 @@
+"""
+Nonlinear time responses: run a :class:`Simulator` and sample it on a time grid.
+
+``simulate_nonlinear`` returns a :class:`NonlinearResponse` with the states of the
+linear model (deviations from the reference motion at the starting speed, so that
+they compare one to one with the linear response), all 15 coordinates of Eq. (1), the
+forward speed of the rear contact point, the total mechanical energy, the ground
+track of both contact points, the normal contact forces, the inputs and the largest
+constraint residuals.  A fall ends the run early with ``fall`` set to the reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+from typing import Dict, Mapping, Optional
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ._generated import SUSPENDED_COORDINATES as COORDINATES
+from .equations import NonlinearEquations
+from .integrator import FallError, sample_times, Simulator, SpeedController
+from ..parameters import ScooterParameters
+
+__all__ = ['NonlinearResponse', 'simulate_nonlinear']
+
+
+@dataclass
+class NonlinearResponse:
+    """
+    Sampled nonlinear response (SI units; angles in rad).
+
+    Attributes
+    ----------
+    speed : float
+        Forward speed of the reference motion at t = 0.
+    time : ndarray
+        Sample times (s), up to the fall if there was one.
+    states : dict
+        Linear model states (Eqs. 55-68) as deviations from the reference motion.
+    coordinates : dict
+        All 15 coordinates of Eq. (1) (s = s*, theta_SR = 0 when rigid).
+    forward_speed, energy : ndarray
+        Rear-contact speed along the heading (m/s); kinetic + potential energy (J).
+    contacts : dict
+        Ground track x, y of the rear (P) and front (Q) contact points (m).
+    normal_forces : dict
+        Normal contact forces at the rear and front wheel (N).
+    inputs : dict
+        Lean, steer and motor torques (N m).
+    residuals : dict
+        Largest |C(x)| (m) and |B(x) x'| (m/s) over the samples.
+    fall : str or None
+        Why the run stopped early, or None.
+    partitions : list
+        (time, independent speeds) each time the partition was chosen.
+
+    """
+
+    speed: float
+    time: np.ndarray
+    states: Dict[str, np.ndarray]
+    coordinates: Dict[str, np.ndarray]
+    forward_speed: np.ndarray
+    energy: np.ndarray
+    contacts: Dict[str, np.ndarray]
+    normal_forces: Dict[str, np.ndarray]
+    inputs: Dict[str, np.ndarray]
+    residuals: Dict[str, float] = field(default_factory=dict)
+    fall: Optional[str] = None
+    partitions: list = field(default_factory=list)
+
+
+class _Recorder:
+    """Collects the outputs of the samples."""
+
+    def __init__(self, sim: Simulator):
+        self.sim = sim
+        self.rows = []
+        self.worst = {'holonomic': 0.0, 'nonholonomic': 0.0}
+
+    def record(self, t, y):
+        sim, eq = self.sim, self.sim.eq
+        out = sim.outputs(t, y)
+        for key in self.worst:
+            self.worst[key] = max(self.worst[key], out[key])
+        q, normal = out['q'], out['normal']
+        rear, front = eq.contacts(q)
+        self.rows.append((t, q, out['u'], out['forward_speed'], out['energy'],
+                          (rear[0], rear[1], front[0], front[1]), normal, out['inputs']))
+        if min(normal) <= 0.0:
+            wheel = 'rear' if normal[0] <= 0.0 else 'front'
+            return (f'lost contact: the {wheel} wheel lifted off at t = {t:.4f} s '
+                    f'(normal force {min(normal):.3g} N)')
+        return None
+
+
+def _response(sim: Simulator, rec: _Recorder, fall) -> NonlinearResponse:
+    eq, p, v = sim.eq, sim.parameters, sim.speed0
+    t = np.array([r[0] for r in rec.rows])
+    q = np.array([r[1] for r in rec.rows]).reshape(len(t), eq.n)
+    u = np.array([r[2] for r in rec.rows]).reshape(len(t), eq.n)
+    k = eq.index
+    fixed = {'s': p.geometry.spring_natural_length, 'theta_SR': 0.0}
+    coordinates = {n: (q[:, k[n]] if n in k else np.full(len(t), fixed[n]))
+                   for n in COORDINATES}
+    ref = sim.reference
+    base = {'x_b': v * t, 'theta_R': v * t / p.rear_wheel_radius,
+            'theta_F': v * t / p.front_wheel_radius, 's': ref.s_0, 'theta_SR': ref.theta_SR0}
+    states = {}
+    speed_of = {'v_xb': ('x_b', v), 'omega_phi': ('phi_b', 0.0),
+                'omega_delta': ('delta', 0.0), 'v_s': ('s', 0.0),
+                'omega_theta_SR': ('theta_SR', 0.0)}
+    for name in sim.states:
+        if name in speed_of:
+            coordinate, offset = speed_of[name]
+            states[name] = u[:, k[coordinate]] - offset
+        else:
+            states[name] = q[:, k[name]] - base.get(name, 0.0)
+    track = np.array([r[5] for r in rec.rows]).reshape(len(t), 4)
+    normal = np.array([r[6] for r in rec.rows]).reshape(len(t), 2)
+    torques = np.array([r[7] for r in rec.rows]).reshape(len(t), 3)
+    return NonlinearResponse(
+        speed=v, time=t, states=states, coordinates=coordinates,
+        forward_speed=np.array([r[3] for r in rec.rows]),
+        energy=np.array([r[4] for r in rec.rows]),
+        contacts={'rear_x': track[:, 0], 'rear_y': track[:, 1],
+                  'front_x': track[:, 2], 'front_y': track[:, 3]},
+        normal_forces={'rear': normal[:, 0], 'front': normal[:, 1]},
+        inputs={'lean_torque': torques[:, 0], 'steer_torque': torques[:, 1],
+                'motor_torque': torques[:, 2]},
+        residuals=dict(rec.worst), fall=fall, partitions=list(sim.partitions))
+
+
+def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: float,
+                       dt: float = 0.01, initial: Optional[Mapping[str, float]] = None,
+                       inputs: Optional[Mapping[str, object]] = None,
+                       speed_command: Optional[float] = None,
+                       controller: Optional[SpeedController] = None,
+                       equations: Optional[NonlinearEquations] = None,
+                       **options) -> NonlinearResponse:
+    """
+    Integrate the nonlinear model (Eqs. 27-29) from the reference motion.
+
+    Parameters
+    ----------
+    parameters : ScooterParameters
+        The vehicle.
+    speed : float
+        Forward speed v (m/s) of the reference motion (Eq. 33) at t = 0.
+    duration, dt : float
+        Length of the run and sampling step of the output (s).
+    initial : mapping, optional
+        {state name: perturbation} in the linear model's names (``omega_phi`` ...).
+    inputs : mapping, optional
+        {'lean_torque' | 'steer_torque' | 'motor_torque': float or callable of t}.
+    speed_command : float, optional
+        Forward speed held by the PI motor controller.
+    controller : SpeedController, optional
+        Gains of that controller (the defaults of :class:`SpeedController` if None).
+    equations : NonlinearEquations, optional
+        Reuse generated equations already set up for ``parameters``.
+    **options
+        ``drive``, ``fall_lean``, ``method``, ``rtol``, ``atol`` of :class:`Simulator`.
+
+    Returns
+    -------
+    NonlinearResponse
+        Sampled up to ``duration``, or up to the fall with ``fall`` set.
+
+    """
+    times = sample_times(duration, dt)
+    if speed_command is not None:
+        controller = controller or SpeedController(command=float(speed_command))
+        controller.command = float(speed_command)
+    sim = Simulator(parameters, speed, initial=initial, inputs=inputs,
+                    controller=controller, equations=equations, **options)
+    rec = _Recorder(sim)
+    t0, q0, u0, z0 = sim.position
+    fall = rec.record(0.0, np.concatenate([q0[sim.eq.free], u0[sim.independent], [z0]]))
+    index = 1
+    while fall is None and index < len(times):
+        try:
+            t_old, dense = sim.step()
+        except FallError as err:
+            fall = str(err)
+            break
+        fall, t_end = _lean_fall(sim, dense, t_old)
+        while index < len(times) and times[index] <= t_end:
+            lifted = rec.record(times[index], dense(times[index]))
+            index += 1
+            if lifted:
+                fall = lifted
+                break
+    return _response(sim, rec, fall)
+
+
+def _lean_fall(sim: Simulator, dense, t_old):
+    """Return (message, time) of a fall during the last step, else (None, t)."""
+    phi = sim.position[1][sim.eq.index['phi_b']]
+    if sim.check_fall(sim.position[1]) is None:
+        return None, sim.t
+    i_phi = list(sim.eq.free).index(sim.eq.index['phi_b'])
+    limit = math.copysign(sim.fall_lean, phi)
+    t_fall = brentq(lambda t: dense(t)[i_phi] - limit, t_old, sim.t, xtol=1e-9)
+    return (f'fell at t = {t_fall:.4f} s: |phi_b| reached the limit '
+            f'{sim.fall_lean:.4g} rad', t_fall)
