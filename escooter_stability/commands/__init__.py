@@ -1,0 +1,1 @@
+"""Implementations of ``escooter-stability`` subcommands kept out of ``cli.py``."""
