@@ -1,0 +1,69 @@
+"""
+Benchmark the nonlinear simulation: real-time factor of 10 s of each preset.
+
+A lean-rate kick of 0.3 rad/s at 5 m/s with the handlebar of the modified design
+(alpha = 0.1) and, for the full model, tori of mu = 0.1, sigma = 0.8 (the preset's
+mu = 0.3 capsizes within 2 s): every case stays upright for the 10 s.  Sampled every 0.01 s (the
+outputs, energy and normal forces included).  Also the cost of one right-hand-side
+evaluation beside the linear model's ``jacobian()`` in the same run, so the ratios
+survive a noisy machine.  Targets: >= 5x real time for the rigid hoop ES2, >= 2x for
+the full model (torus and suspensions).  Run: ``make bench`` or
+``.venv/bin/python benchmarks/bench_simulation.py [--duration 10]``.
+"""
+
+import argparse
+import os
+import statistics
+import time
+import timeit
+
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+
+from escooter_stability.model import LinearizedModel  # noqa: E402
+from escooter_stability.parameters import preset, PRESETS  # noqa: E402
+from escooter_stability.simulation import Simulator, simulate_nonlinear  # noqa: E402
+
+TARGETS = {'seat-exs-es2': 5.0, 'seat-exs-es2-full': 2.0}
+SPEED, KICK = 5.0, {'omega_phi': 0.3}
+ALPHA = {'handlebar.inertia_scale': 0.1}
+CHANGES = {'seat-exs-es2-full': {
+    'rear_wheel.torus_aspect_ratio': 0.1, 'rear_wheel.ellipse_aspect_ratio': 0.8,
+    'front_wheel.torus_aspect_ratio': 0.1, 'front_wheel.ellipse_aspect_ratio': 0.8}}
+
+
+def per_call(fn, number, repeat=5):
+    """Return the median seconds per call of ``fn`` over ``repeat`` batches."""
+    return statistics.median(t / number for t in timeit.repeat(fn, number=number,
+                                                               repeat=repeat))
+
+
+def main():
+    """Print the simulation benchmark."""
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    parser.add_argument('--duration', type=float, default=10.0, help='simulated seconds')
+    args = parser.parse_args()
+    print(f'{args.duration:g} s at {SPEED:g} m/s after a kick {KICK}, alpha = 0.1 '
+          '(machine shared: ratios to the same-run yardstick matter)')
+    full = preset('seat-exs-es2-full', **ALPHA, **CHANGES['seat-exs-es2-full'])
+    model = LinearizedModel(full)
+    jac = per_call(lambda: model.jacobian(SPEED), 20000)
+    print(f'yardstick: LinearizedModel.jacobian(v), full model  {jac * 1e6:9.2f} us')
+    for name in PRESETS:
+        p = preset(name, **ALPHA, **CHANGES.get(name, {}))
+        sim = Simulator(p, SPEED, initial=KICK)
+        y = sim._solver.y.copy()
+        rhs = per_call(lambda: sim._rhs(0.0, y), 500)
+        start = time.perf_counter()
+        r = simulate_nonlinear(p, SPEED, args.duration, dt=0.01, initial=KICK)
+        elapsed = time.perf_counter() - start
+        factor = r.time[-1] / elapsed
+        target = TARGETS.get(name)
+        verdict = '' if target is None else (
+            f'  target >= {target:g}x: {"met" if factor >= target else "NOT met"}')
+        print(f'{name:22s} rhs {rhs * 1e6:8.1f} us = {rhs / jac:7.1f} x jacobian(); '
+              f'{r.time[-1]:g} s in {elapsed:6.2f} s: {factor:5.2f}x real time'
+              f'{" (fell: " + r.fall + ")" if r.fall else ""}{verdict}')
+
+
+if __name__ == '__main__':
+    main()
