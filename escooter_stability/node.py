@@ -35,19 +35,14 @@ results in order. Callback groups (parameters, speed, sweep) keep the node
 correct under a multi-threaded executor too.
 
 Shutdown contract of :func:`main`: SIGINT (Ctrl-C) and SIGTERM both end the
-process cleanly with exit code 0. ``rclpy.init`` installs rclpy's own SIGINT
-and SIGTERM handlers; they shut the default context down, which ends the
-executor's spin (or raises :class:`~rclpy.executors.ExternalShutdownException`
-or a :class:`KeyboardInterrupt` for SIGINT). All are caught, the node is
-destroyed and ``rclpy.try_shutdown`` is called. A SIGTERM that arrives before
-rclpy has installed its handlers is turned into the same clean path by
-:func:`_handle_sigterm`.
+process cleanly with exit code 0, also when a second one arrives during the
+shutdown, as it does under ``ros2 launch``; see
+:mod:`escooter_stability.ros_process`.
 """
 
 import array
 import functools
 import math
-import signal
 import sys
 import threading
 import time
@@ -64,17 +59,15 @@ from escooter_stability.parameters import ParameterError
 from escooter_stability.parameters import preset as make_preset
 from escooter_stability.parameters import PRESETS
 from escooter_stability.parameters import ScooterParameters
+from escooter_stability.ros_process import run_node
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.exceptions import InvalidParameterValueException
 from rclpy.exceptions import InvalidTopicNameException
-from rclpy.executors import ExternalShutdownException
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.expand_topic_name import expand_topic_name
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -82,7 +75,6 @@ from rclpy.qos import DurabilityPolicy
 from rclpy.qos import HistoryPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from rclpy.validate_full_topic_name import validate_full_topic_name
 from std_msgs.msg import Bool
@@ -119,11 +111,6 @@ _SPEED_TYPES = {
 }
 _MODEL_NAMES = frozenset(rp.model_parameter_names())
 _SWEEP_NAMES = frozenset(('sweep.v_min', 'sweep.v_max', 'sweep.step'))
-
-# True once rclpy.init() has installed rclpy's signal handlers. It stays True
-# after shutdown, so that a late SIGTERM during interpreter exit is ignored
-# instead of turning into a traceback.
-_rclpy_handles_signals = False
 
 
 class StartupError(RuntimeError):
@@ -796,57 +783,24 @@ class StabilityNode(Node):
             self._publish_diagnostics(force=True)
 
 
-def _handle_sigterm(signum, frame):
-    """
-    Turn SIGTERM into the clean shutdown path of :func:`main`.
-
-    Before ``rclpy.init`` this raises :class:`KeyboardInterrupt`, which
-    :func:`main` treats like Ctrl-C. Afterwards rclpy's own handler runs first
-    (and then chains to this one): it has already shut the context down, so
-    the executor's spin returns and nothing is left to do here.
-    """
-    if not _rclpy_handles_signals:
-        raise KeyboardInterrupt
-
-
 def main(args=None):
     """
     Run the node until SIGINT or SIGTERM; return the exit code.
 
-    0 after SIGINT or SIGTERM; 2 when the parameters given at start cannot be
-    used at all (a wrong type or an unknown preset; physically invalid values
-    only put the node in its "no valid model" state).
+    0 after SIGINT or SIGTERM, also when a second one arrives during the
+    shutdown (see :mod:`escooter_stability.ros_process`); 2 when the
+    parameters given at start cannot be used at all (a wrong type or an
+    unknown preset; physically invalid values only put the node in its "no
+    valid model" state).
 
     :param args: command line arguments for rclpy (``--ros-args ...``);
         ``None`` means ``sys.argv``.
     """
-    global _rclpy_handles_signals
-    signal.signal(signal.SIGTERM, _handle_sigterm)
     # Short GIL time slices: a sweep in its own thread then delays the speed
     # callbacks by well under a millisecond.
     sys.setswitchinterval(0.0005)
-    node = None
-    executor = None
-    code = 0
-    try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
-        _rclpy_handles_signals = True
-        node = StabilityNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except StartupError as e:
-        print('%s: cannot start: %s' % (NODE_NAME, e), file=sys.stderr)
-        code = 2
-    finally:
-        if executor is not None:
-            executor.shutdown(timeout_sec=1.0)
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    return run_node(StabilityNode, args=args, startup_errors=(StartupError,),
+                    name=NODE_NAME)
 
 
 if __name__ == '__main__':
