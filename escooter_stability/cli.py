@@ -14,7 +14,8 @@ Machine-readable output (``--format json``), stable:
   "modes": [name per eigenvalue], "trivial": [flag per eigenvalue], "margin",
   "is_stable", "units"};
 * ``jacobian --speed V``: {"speed", "states": [n names], "matrix": [n rows of n],
-  "units"};
+  "inputs": ["lean_torque", "steer_torque"], "input_matrix": [n rows of 2] (G of
+  X' = J X + G u), "units"};
 * ``boundaries``: {"stable_ranges": [[v_low, v_high], ...] ([] when none), "boundaries":
   [{"speed", "mode", "direction"}, ...], "weave_speed", "capsize_speed", "v_min",
   "v_max", "step", "units"}.
@@ -249,9 +250,12 @@ def cmd_jacobian(args) -> int:
     J = model.jacobian(v)
     if args.format == 'json':
         sys.stdout.write(_json({'speed': v, 'states': list(model.states),
-                                'matrix': J.tolist(),
+                                'matrix': J.tolist(), 'inputs': list(model.inputs),
+                                'input_matrix': model.input_matrix().tolist(),
                                 'units': {'speed': 'm/s', 'matrix': 'SI, d/dt of each '
-                                          'state per unit of each state'}}))
+                                          'state per unit of each state',
+                                          'input_matrix': 'SI, d/dt of each state per '
+                                          'N m of each input'}}))
     elif args.format == 'csv':
         w = csv.writer(sys.stdout, lineterminator='\n')
         w.writerow(['state'] + list(model.states))

@@ -1,12 +1,13 @@
 """
 Meijaard's 25 benchmark parameters of a rigid, hoop-wheeled e-scooter parameter set.
 
-Shared by the tests that compare with the closed form of test/meijaard2007.py.
+Shared by the tests that compare with the closed form of test/meijaard2007.py, with
+the random rigid hoop-wheeled vehicles they compare on.
 """
 
 import math
 
-from escooter_stability.parameters import ScooterParameters
+from escooter_stability.parameters import ParameterError, ScooterParameters
 import numpy as np
 
 
@@ -42,3 +43,44 @@ def to_meijaard(p: ScooterParameters):
         'IHxx': ih[0, 0], 'IHyy': ih[1, 1], 'IHzz': ih[2, 2], 'IHxz': -ih[0, 2],
         'rF': r_f, 'mF': p.front_wheel_mass, 'IFxx': ifxx, 'IFyy': ifyy,
     }
+
+
+def random_inertia(rng, scale):
+    """Return a random physical [Ixx, Iyy, Izz, Ixz] (positive definite, triangle inequality)."""
+    while True:
+        principal = rng.uniform(0.05, 1.0, 3) * scale
+        if principal[0] + principal[1] >= principal[2] * 1.05:
+            break
+    angle = rng.uniform(-math.pi / 2, math.pi / 2)
+    c, s = math.cos(angle), math.sin(angle)
+    r = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+    tensor = r @ np.diag(principal) @ r.T
+    return [tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 2]]
+
+
+def random_parameters(rng):
+    """Return a random, physically valid rigid hoop-wheeled vehicle (bicycle or scooter)."""
+    while True:
+        nu = rng.uniform(-0.2, 0.6)
+        r_r, r_f = rng.uniform(0.08, 0.4, 2)
+        w = rng.uniform(0.6, 1.4)
+        x_b, z_b = rng.uniform(0.1, 0.8) * w, rng.uniform(0.5, 1.3)
+        x_h, z_h = rng.uniform(0.6, 1.0) * w, rng.uniform(0.3, 1.0) * z_b
+        try:
+            return ScooterParameters(
+                wheelbase=w, steer_axis_tilt=nu, reference_steer_axis_tilt=nu,
+                fork_offset=rng.uniform(-0.05, 0.08),
+                rear_body_mass=rng.uniform(20, 120), rear_body_com=(x_b, z_b),
+                rear_body_inertia=random_inertia(rng, 15.0),
+                handlebar_mass=rng.uniform(1, 12), handlebar_com=(x_h, z_h),
+                handlebar_inertia=random_inertia(rng, 0.5),
+                handlebar_inertia_scale=rng.uniform(0.1, 1.5),
+                rear_wheel_radius=r_r, rear_wheel_mass=rng.uniform(0.3, 4),
+                rear_wheel_inertia=(() if rng.random() < 0.5 else
+                                    tuple(rng.uniform(0.01, 0.2) * np.array([1, 1.8]))),
+                front_wheel_radius=r_f, front_wheel_mass=rng.uniform(0.3, 4),
+                rear_suspension_mass=rng.uniform(0, 2), front_suspension_mass=rng.uniform(0, 2),
+                rear_suspension_damping=0.0, front_suspension_damping=0.0,
+                gravity=rng.uniform(1.0, 25.0))
+        except ParameterError:
+            continue

@@ -209,3 +209,15 @@ def test_study_csv_and_set_apply_to_every_scenario(capsys, tmp_path):
     rows = list(csv.reader(open(path)))
     assert rows[0][:3] == ['panel', 'scenario', 'speed [m/s]']
     assert len(rows) == 1 + 4 * 101
+
+
+def test_jacobian_json_has_the_input_matrix(capsys):
+    from escooter_stability.model import LinearizedModel
+    from escooter_stability.parameters import preset
+    doc = run_json(capsys, 'jacobian', '--preset', 'seat-exs-es2-full', '--speed', '3',
+                   '--format', 'json')
+    assert doc['inputs'] == ['lean_torque', 'steer_torque']
+    G = np.array(doc['input_matrix'])
+    assert G.shape == (14, 2)
+    np.testing.assert_array_equal(G, LinearizedModel(preset('seat-exs-es2-full'))
+                                  .input_matrix())

@@ -7,11 +7,9 @@ independent implementation); the benchmark bicycle must reproduce the published
 numbers; the e-scooter must give the self-stable ranges the paper reports.
 """
 
-import math
-
-from escooter_meijaard import to_meijaard
+from escooter_meijaard import random_parameters, to_meijaard
 from escooter_stability.model import LinearizedModel
-from escooter_stability.parameters import ParameterError, preset, ScooterParameters
+from escooter_stability.parameters import preset
 import meijaard2007 as mj
 import numpy as np
 import pytest
@@ -24,47 +22,6 @@ def assert_matrices_match(model, p, rel=1e-10):
     for name, a, b in zip(('M', 'C1', 'K0', 'K2'), ours, theirs):
         scale = np.max(np.abs(b))
         assert np.max(np.abs(a - b)) <= rel * scale, (name, a, b)
-
-
-def random_inertia(rng, scale):
-    """Return a random physical [Ixx, Iyy, Izz, Ixz] (positive definite, triangle inequality)."""
-    while True:
-        principal = rng.uniform(0.05, 1.0, 3) * scale
-        if principal[0] + principal[1] >= principal[2] * 1.05:
-            break
-    angle = rng.uniform(-math.pi / 2, math.pi / 2)
-    c, s = math.cos(angle), math.sin(angle)
-    r = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
-    tensor = r @ np.diag(principal) @ r.T
-    return [tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 2]]
-
-
-def random_parameters(rng):
-    """Return a random, physically valid rigid hoop-wheeled vehicle (bicycle or scooter)."""
-    while True:
-        nu = rng.uniform(-0.2, 0.6)
-        r_r, r_f = rng.uniform(0.08, 0.4, 2)
-        w = rng.uniform(0.6, 1.4)
-        x_b, z_b = rng.uniform(0.1, 0.8) * w, rng.uniform(0.5, 1.3)
-        x_h, z_h = rng.uniform(0.6, 1.0) * w, rng.uniform(0.3, 1.0) * z_b
-        try:
-            return ScooterParameters(
-                wheelbase=w, steer_axis_tilt=nu, reference_steer_axis_tilt=nu,
-                fork_offset=rng.uniform(-0.05, 0.08),
-                rear_body_mass=rng.uniform(20, 120), rear_body_com=(x_b, z_b),
-                rear_body_inertia=random_inertia(rng, 15.0),
-                handlebar_mass=rng.uniform(1, 12), handlebar_com=(x_h, z_h),
-                handlebar_inertia=random_inertia(rng, 0.5),
-                handlebar_inertia_scale=rng.uniform(0.1, 1.5),
-                rear_wheel_radius=r_r, rear_wheel_mass=rng.uniform(0.3, 4),
-                rear_wheel_inertia=(() if rng.random() < 0.5 else
-                                    tuple(rng.uniform(0.01, 0.2) * np.array([1, 1.8]))),
-                front_wheel_radius=r_f, front_wheel_mass=rng.uniform(0.3, 4),
-                rear_suspension_mass=rng.uniform(0, 2), front_suspension_mass=rng.uniform(0, 2),
-                rear_suspension_damping=0.0, front_suspension_damping=0.0,
-                gravity=rng.uniform(1.0, 25.0))
-        except ParameterError:
-            continue
 
 
 def test_escooter_lean_steer_equals_meijaard_closed_form():

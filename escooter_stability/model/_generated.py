@@ -15,6 +15,8 @@ import numpy as np
 
 PARAMETERS = ('m_B', 'm_H', 'm_SR', 'm_SF', 'm_R', 'm_F', 'IB_xx', 'IB_yy', 'IB_zz', 'IB_xz', 'IH_xx', 'IH_yy', 'IH_zz', 'IH_xz', 'IR_ax', 'IR_sp', 'IF_ax', 'IF_sp', 'x_B', 'z_B', 'd', 'e', 'x_I', 'b', 'p_H', 'f_o', 'nu', 'rho_R', 'a_R', 'kappa_R', 'rho_F', 'a_F', 'kappa_F', 'k_r', 'k_f', 'd_r', 'd_f', 's_star', 'g')
 
+INPUTS = ('lean_torque', 'steer_torque')
+
 RIGID_COORDINATES = ('x_b', 'y_b', 'z_b', 'psi_b', 'phi_b', 'theta_b', 'delta', 'theta_R', 'theta_F', 'xi_R', 'xi_F', 'eta_R', 'eta_F')
 
 
@@ -216,6 +218,16 @@ def dynamic_terms_rigid(p, r, lam):
     N[3, 3] = -t42 - t45
     N[3, 6] = -t48
     return M, C, K, N
+
+
+def input_terms_rigid(p, r):
+    """Return E, the generalized forces E u of the inputs INPUTS (rigid case)."""
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    theta_0, theta_SR0, s_0, v, = r
+    E = np.zeros((13, 2))
+    E[4, 0] = 1
+    E[6, 1] = 1
+    return E
 
 SUSPENDED_COORDINATES = ('x_b', 'y_b', 'z_b', 'psi_b', 'phi_b', 'theta_b', 'delta', 's', 'theta_SR', 'theta_R', 'theta_F', 'xi_R', 'xi_F', 'eta_R', 'eta_F')
 
@@ -659,6 +671,16 @@ def dynamic_terms_suspended(p, r, lam):
     N[3, 4] = t192*t51 - t196
     N[3, 6] = -t194
     return M, C, K, N
+
+
+def input_terms_suspended(p, r):
+    """Return E, the generalized forces E u of the inputs INPUTS (suspended case)."""
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    theta_0, theta_SR0, s_0, v, = r
+    E = np.zeros((15, 2))
+    E[4, 0] = 1
+    E[6, 1] = 1
+    return E
 
 
 def equilibrium_terms(p, th):

@@ -36,6 +36,8 @@ from math import cos, pi, sin, sqrt
 import numpy as np
 
 PARAMETERS = {parameters!r}
+
+INPUTS = {inputs!r}
 '''
 
 
@@ -84,7 +86,8 @@ def generate() -> str:
     """Derive the model and return the text of ``_generated.py``."""
     params = [dv.P[n] for n in dv.PARAMETERS]
     ref = [dv.R0[n] for n in dv.REFERENCE]
-    parts = [HEADER.format(sympy=sm.__version__, parameters=dv.PARAMETERS)]
+    parts = [HEADER.format(sympy=sm.__version__, parameters=dv.PARAMETERS,
+                           inputs=dv.INPUTS)]
     for rigid, tag in ((True, 'rigid'), (False, 'suspended')):
         kin = dv.build_kinematics(rigid)
         parts.append(f'\n{tag.upper()}_COORDINATES = {tuple(q.name for q in kin.q)!r}\n')
@@ -99,6 +102,10 @@ def generate() -> str:
             f'Return M, C, K, N on the reference motion ({tag} case).',
             [('p', params), ('r', ref), ('lam', list(dv.LAMBDA))],
             {k: terms[k] for k in ('M', 'C', 'K', 'N')}))
+        parts.append('\n\n' + _function(
+            f'input_terms_{tag}',
+            f'Return E, the generalized forces E u of the inputs INPUTS ({tag} case).',
+            [('p', params), ('r', ref)], {'E': terms['E']}))
         if not rigid:
             pitch = dv.pitch_plane_terms(kin)
             th = [dv.R0['theta_0'], dv.R0['theta_SR0']]

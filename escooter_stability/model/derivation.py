@@ -34,8 +34,8 @@ from typing import Dict, List
 
 import sympy as sm
 
-__all__ = ['COORDINATES', 'PARAMETERS', 'REFERENCE', 'Kinematics', 'build_kinematics',
-           'linear_terms', 'pitch_plane_terms']
+__all__ = ['COORDINATES', 'INPUTS', 'PARAMETERS', 'REFERENCE', 'Kinematics',
+           'build_kinematics', 'input_forces', 'linear_terms', 'pitch_plane_terms']
 
 #: Coordinates of Eq. (1) in the paper's order.
 COORDINATES = ('x_b', 'y_b', 'z_b', 'psi_b', 'phi_b', 'theta_b', 'delta', 's',
@@ -48,6 +48,9 @@ PARAMETERS = ('m_B', 'm_H', 'm_SR', 'm_SF', 'm_R', 'm_F',
               'x_B', 'z_B', 'd', 'e', 'x_I', 'b', 'p_H', 'f_o', 'nu',
               'rho_R', 'a_R', 'kappa_R', 'rho_F', 'a_F', 'kappa_F',
               'k_r', 'k_f', 'd_r', 'd_f', 's_star', 'g')
+
+#: Inputs u = (T_phi, T_delta): the lean torque and the steer torque (N m).
+INPUTS = ('lean_torque', 'steer_torque')
 
 #: Constants of the reference motion (Eq. 33) that the generated code takes.
 REFERENCE = ('theta_0', 'theta_SR0', 's_0', 'v')
@@ -98,6 +101,7 @@ class Kinematics:
     u: List[sm.Symbol]
     bodies: List[Body]
     holonomic: sm.Matrix          # C(x), Eq. (11)
+    input_force: sm.Matrix        # E(x): generalized forces E u of the inputs u
     contact_velocity: sm.Matrix   # (v_Px, v_Py, v_Qx, v_Qy), Eq. (14)
     spring_force: sm.Matrix       # Q of the springs and dampers
     fixed: Dict[str, sm.Expr]     # coordinates removed in the rigid case
@@ -201,8 +205,33 @@ def build_kinematics(rigid: bool, exact_profile: bool = False) -> Kinematics:
         i_s, i_t = names.index('s'), names.index('theta_SR')
         spring[i_s] = -P['k_f'] * (x['s'] - P['s_star']) - P['d_f'] * xd['s']
         spring[i_t] = -P['k_r'] * x['theta_SR'] - P['d_r'] * xd['theta_SR']
+    bodies_by_name = {body.name: body for body in bodies}
+    input_force = input_forces(q, u, bodies_by_name['B'].angular_velocity,
+                               bodies_by_name['H'].angular_velocity)
     return Kinematics(rigid=rigid, q=q, u=u, bodies=bodies, holonomic=holonomic,
-                      contact_velocity=contact_velocity, spring_force=spring, fixed=fixed)
+                      input_force=input_force, contact_velocity=contact_velocity,
+                      spring_force=spring, fixed=fixed)
+
+
+def input_forces(q, u, w_B, w_H) -> sm.Matrix:
+    """
+    Return E(x), n x 2, with the generalized forces E (T_phi, T_delta) of the inputs.
+
+    The lean torque T_phi is the generalized force conjugate to phi_b (virtual work
+    T_phi delta phi_b).  The steer torque T_delta is an action-reaction pair about the
+    steer axis e_z of H: T_delta on the handlebar H, -T_delta on the rear body B,
+    projected with the angular-velocity Jacobians G_H, G_B of Eq. (24); since
+    w_H = R_z(delta)^T R_nu^T w_B + delta' e_z its virtual work is T_delta delta delta.
+    """
+    names = [s.name for s in q]
+    lean = sm.zeros(len(q), 1)
+    lean[names.index('phi_b')] = 1
+    G_B, G_H = w_B.jacobian(u), w_H.jacobian(u)
+    delta = q[names.index('delta')]
+    # The steer axis e_z of H in the frame of B: R_nu R_z(delta) e_z.
+    axis_in_B = rot_y(-P['nu']) * rot_z(delta) * E_Z
+    steer = G_H.T * E_Z - G_B.T * axis_in_B
+    return sm.Matrix.hstack(lean, steer.applyfunc(sm.expand))
 
 
 def reference_substitution(kin: Kinematics) -> Dict[sm.Symbol, sm.Expr]:
@@ -254,7 +283,9 @@ def linear_terms(kin: Kinematics) -> Dict[str, sm.Matrix]:
     Returns, evaluated on the reference motion (symbols of PARAMETERS and REFERENCE,
     and Lambda_1..6 for the holonomic multipliers):
     ``M`` = dF/da, ``C`` = dF/du, ``K`` = dF/dx + d(C_x^T Lambda)/dx, ``F0`` = F,
-    ``Cx`` = dC/dx, ``B`` = d(v_contact)/du, ``N`` = d(v_contact)/dx.
+    ``Cx`` = dC/dx, ``B`` = d(v_contact)/du, ``N`` = d(v_contact)/dx and ``E`` the
+    input forces of :func:`input_forces`, so that the linearized equations read
+    M x'' + C x' + K x + D^T Lambda~ = E u.
     """
     ref = reference_substitution(kin)
     n = len(kin.q)
@@ -300,6 +331,7 @@ def linear_terms(kin: Kinematics) -> Dict[str, sm.Matrix]:
         'B': at_ref(kin.contact_velocity.jacobian(kin.u)),
         'N': at_ref(kin.contact_velocity.jacobian(kin.q)),
         'holonomic': at_ref(kin.holonomic),
+        'E': at_ref(kin.input_force),
     }
 
 

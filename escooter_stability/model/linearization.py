@@ -8,7 +8,8 @@ the linearized index-3 DAE by the coordinate partition of Eq. (50):
     x_ad = (y_b, psi_b, theta_R, theta_F)     coordinates with dependent velocities,
     x_d  = (z_b, theta_b, xi_R, xi_F, eta_R, eta_F)   dependent coordinates,
 
-to the first-order system X' = J X of Eqs. (53)-(54), X = (x_ai, x_ai', x_ad).  The
+to the first-order system X' = J X + G u of Eqs. (53)-(54), X = (x_ai, x_ai', x_ad),
+with the inputs u = (T_phi, T_delta), the lean and steer torques.  The
 multipliers are eliminated by projecting on the admissible velocities T, with
 D T = 0 (the same reduction as the partition approach of the paper's Ref. [43]).
 In the rigid case s and theta_SR are not coordinates and J is 10 x 10.
@@ -28,14 +29,28 @@ import numpy as np
 from . import _generated as gen
 from ..parameters import ScooterParameters
 
-__all__ = ['LinearizedModel', 'ModelError', 'ReferenceMotion', 'numeric_parameters',
-           'reduce_linearized', 'reference_motion']
+__all__ = ['INPUTS', 'LinearizedModel', 'ModelError', 'RIGID_STATES', 'ReferenceMotion',
+           'SUSPENDED_STATES', 'numeric_parameters', 'reduce_linearized',
+           'reference_motion']
 
 _AI = ('x_b', 'phi_b', 'delta', 's', 'theta_SR')
 _AD = ('y_b', 'psi_b', 'theta_R', 'theta_F')
 _D = ('z_b', 'theta_b', 'xi_R', 'xi_F', 'eta_R', 'eta_F')
 _SPEED_NAMES = {'x_b': 'v_xb', 'phi_b': 'omega_phi', 'delta': 'omega_delta', 's': 'v_s',
                 'theta_SR': 'omega_theta_SR'}
+
+
+def _states(ai):
+    ai = tuple(ai)
+    return ai + tuple(_SPEED_NAMES[n] for n in ai) + _AD
+
+
+#: State names X = (x_ai, x_ai', x_ad) of Eqs. (53)-(55), in order, with suspensions.
+SUSPENDED_STATES = _states(_AI)
+#: State names of the rigid model (no s, theta_SR and their rates).
+RIGID_STATES = _states(n for n in _AI if n not in ('s', 'theta_SR'))
+#: Input names u = (T_phi, T_delta), the columns of ``LinearizedModel.input_matrix()``.
+INPUTS = gen.INPUTS
 
 
 class ModelError(ValueError):
@@ -92,8 +107,9 @@ class ReferenceMotion:
 def _case(p: ScooterParameters):
     if p.suspension_enabled:
         return gen.SUSPENDED_COORDINATES, gen.constraint_terms_suspended, \
-            gen.dynamic_terms_suspended
-    return gen.RIGID_COORDINATES, gen.constraint_terms_rigid, gen.dynamic_terms_rigid
+            gen.dynamic_terms_suspended, gen.input_terms_suspended
+    return (gen.RIGID_COORDINATES, gen.constraint_terms_rigid, gen.dynamic_terms_rigid,
+            gen.input_terms_rigid)
 
 
 def _equilibrium(p: ScooterParameters, values: Tuple[float, ...]):
@@ -127,7 +143,7 @@ def reference_motion(p: ScooterParameters) -> ReferenceMotion:
 
 def _build(p: ScooterParameters):
     values = numeric_parameters(p)
-    coords, constraint_terms, dynamic_terms = _case(p)
+    coords, constraint_terms, dynamic_terms, input_terms = _case(p)
     x_B, z_B = p.rear_body_com
     if p.suspension_enabled:
         (theta_0, theta_SR0), (z_0, s_0) = _equilibrium(p, values)
@@ -150,7 +166,7 @@ def _build(p: ScooterParameters):
         zeta_R=math.pi / 2 - theta_0 - theta_SR0,
         zeta_F=p.steer_axis_tilt + math.pi / 2 - theta_0,
         multipliers=tuple(float(x) for x in lam), residual=residual)
-    return reference, values, coords, Cx, B, dynamic_terms
+    return reference, values, coords, Cx, B, dynamic_terms, input_terms(values, ref)
 
 
 class Partition:
@@ -203,6 +219,18 @@ class Partition:
         J[2 * n_ai:] = np.hstack([J31, J32, J33])
         return J, Mr, Cr, Kr
 
+    def input_matrix(self, Mr, E):
+        """
+        Return G of X' = J X + G u for the input forces E u on the right-hand side.
+
+        The same projection as :meth:`reduce`: T^T E u enters the equations of x_ai,
+        Mr x_ai'' + ... = T^T E u; the kinematic rows of x_ad have no input.
+        """
+        n_ai = self.n_ai
+        G = np.zeros((2 * n_ai + self.n_ad, E.shape[1]))
+        G[n_ai:2 * n_ai] = np.linalg.solve(Mr, self.T.T @ E)
+        return G
+
 
 def reduce_linearized(coords, M, C, K, Cx, B, N):
     """
@@ -217,20 +245,23 @@ def reduce_linearized(coords, M, C, K, Cx, B, N):
 
 class LinearizedModel:
     """
-    Reduced linearized equations of one parameter set, X' = J(v) X (Eqs. 53-68).
+    Reduced linearized equations of one parameter set, X' = J(v) X + G u (Eqs. 53-68).
 
     Build once per parameter set (well under a millisecond); ``jacobian(v)`` then costs
-    a few microseconds.  ``states`` names the state vector in the order of Eqs. (55)-(68).
+    a few microseconds.  ``states`` names the state vector in the order of Eqs. (55)-(68)
+    (:data:`SUSPENDED_STATES` or :data:`RIGID_STATES`), ``inputs`` the inputs u
+    (:data:`INPUTS`).
     """
 
     def __init__(self, parameters: ScooterParameters):
         self.parameters = parameters
         (self.reference, values, coords, Cx, B,
-         dynamic_terms) = _build(parameters)
+         dynamic_terms, E) = _build(parameters)
         ai = [n for n in _AI if n in coords]
         self.coordinates = coords
         self.independent = tuple(ai)
-        self.states = tuple(ai) + tuple(_SPEED_NAMES[n] for n in ai) + _AD
+        self.states = _states(ai)
+        self.inputs = INPUTS
         lam = self.reference.multipliers[:6]
         theta = (self.reference.theta_0, self.reference.theta_SR0, self.reference.s_0)
         partition = Partition(coords, Cx, B)
@@ -241,6 +272,8 @@ class LinearizedModel:
         self.J0, self.J1, self.J2 = J0, (Jp - Jm) / 2, (Jp + Jm) / 2 - J0
         # Projected second-order form Mr x'' + Cr(v) x' + Kr(v) x = 0 on x_ai.
         self.mass_matrix = M0
+        self._G = partition.input_matrix(M0, E)
+        self._G.setflags(write=False)
         self.damping_matrices = (C0, (Cp - Cm) / 2)
         self.stiffness_matrices = (K0, (Kp + Km) / 2 - K0)
         i_lat = [ai.index('phi_b'), ai.index('delta')]
@@ -260,6 +293,15 @@ class LinearizedModel:
     def jacobian(self, v: float) -> np.ndarray:
         """Return J(v) of Eq. (54) at forward speed ``v`` (m/s)."""
         return self.J0 + v * self.J1 + (v * v) * self.J2
+
+    def input_matrix(self) -> np.ndarray:
+        """
+        Return G (n x 2) of X' = J(v) X + G u, u = (T_phi, T_delta) in N m.
+
+        The columns are the lean torque and the steer torque (:data:`INPUTS`), the
+        generalized forces conjugate to phi_b and delta; G does not depend on the speed.
+        """
+        return self._G.copy()
 
     def jacobians(self, speeds) -> np.ndarray:
         """Return J at every speed of ``speeds`` as an array (len(speeds), n, n)."""
