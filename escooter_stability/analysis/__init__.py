@@ -3,18 +3,23 @@ Linear stability analysis of the e-scooter model (paper Sect. 4), ROS-free.
 
 ``eigenvalues(model, v)``, ``sweep(model, speeds)`` and ``stability(model, ...)`` work on
 a :class:`~escooter_stability.model.LinearizedModel`; ``design_map`` and ``STUDIES``
-build the models themselves from parameter sets.  See :mod:`.core` for the mode names.
+build the models themselves from parameter sets.  See :mod:`.tracking` for the mode
+names and :mod:`.blocks` for the block structure of J(v) the analysis relies on.
 """
 
-from .core import (AnalysisError, Boundary, CAPSIZE, CASTERING, EigenResult, eigenvalues,
-                   FRONT_SUSPENSION, MODES, REAR_SUSPENSION, speed_grid, speed_grid_size,
-                   stability, stability_margin, StabilityResult, Sweep, sweep, TRIVIAL, WEAVE)
+from .boundaries import stability
 from .design import design_map, DesignMap
+from .results import (AnalysisError, Boundary, CAPSIZE, CASTERING, EigenResult,
+                      FRONT_SUSPENSION, MODES, REAR_SUSPENSION, StabilityResult, Sweep,
+                      TRIVIAL, WEAVE)
+from .speeds import MAX_SPEEDS, speed_grid, speed_grid_size
 from .studies import Curve, Panel, run_study, STUDIES, Study
+from .sweeps import eigenvalues, stability_margin, sweep
 
 __all__ = [
     'AnalysisError', 'Boundary', 'CAPSIZE', 'CASTERING', 'Curve', 'DesignMap',
-    'EigenResult', 'FRONT_SUSPENSION', 'MODES', 'Panel', 'REAR_SUSPENSION', 'STUDIES',
-    'StabilityResult', 'Study', 'Sweep', 'TRIVIAL', 'WEAVE', 'design_map', 'eigenvalues',
-    'run_study', 'speed_grid', 'speed_grid_size', 'stability', 'stability_margin', 'sweep',
+    'EigenResult', 'FRONT_SUSPENSION', 'MAX_SPEEDS', 'MODES', 'Panel', 'REAR_SUSPENSION',
+    'STUDIES', 'StabilityResult', 'Study', 'Sweep', 'TRIVIAL', 'WEAVE', 'design_map',
+    'eigenvalues', 'run_study', 'speed_grid', 'speed_grid_size', 'stability',
+    'stability_margin', 'sweep',
 ]

@@ -18,7 +18,9 @@ from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .core import _Blocks, AnalysisError, speed_grid
+from .blocks import _Blocks
+from .results import AnalysisError
+from .speeds import speed_grid
 from ..model import LinearizedModel, ModelError
 from ..parameters import ParameterError, ScooterParameters
 

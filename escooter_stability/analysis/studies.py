@@ -28,7 +28,8 @@ from dataclasses import dataclass
 import math
 from typing import Any, Callable, Dict, List, Mapping, Tuple
 
-from .core import stability, StabilityResult
+from .boundaries import stability
+from .results import StabilityResult
 from ..model import LinearizedModel
 from ..parameters import ALTERNATIVE_RIDER_INERTIA, preset, ScooterParameters
 

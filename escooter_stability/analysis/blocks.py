@@ -1,0 +1,228 @@
+"""
+The block structure of J(v) of one model, its characteristic polynomials (cached).
+
+The reduced Jacobian J(v) = J0 + v J1 + v^2 J2 of :class:`LinearizedModel` is block
+lower-triangular: the states x_b, v_xb, y_b, psi_b, theta_R, theta_F (the ignorable and
+kinematic ones) form a nilpotent block, so their eigenvalues are exactly zero, and the
+physical eigenvalues are those of two 4 x 4 blocks that do not couple:
+
+* the lateral block (phi_b, delta, omega_phi, omega_delta): weave, capsize, castering;
+* the suspension block (s, theta_SR, v_s, omega_theta_SR, only with suspensions): the
+  front and rear suspension modes, which do not depend on v.
+
+Everything here works on those blocks, stacked over speeds, and checks once per model
+that the structure holds (:class:`AnalysisError` otherwise).
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+
+import numpy as np
+
+from .polynomials import _charpoly, _quartic_roots, _real_roots, _sub, _trim
+from .results import AnalysisError, WEAVE
+from .tracking import (_greedy_match, _interp_columns, _MAX_TRACK_POINTS, _name_suspension,
+                       _NAMING_RANGE, _PERMS, _REFERENCE_STEP, _track, _TRACK_STEP,
+                       _vote_names)
+
+
+def _check_model(model):
+    if not hasattr(model, 'J0') or not hasattr(model, 'lateral_indices'):
+        raise AnalysisError(f'expected a LinearizedModel, got {type(model).__name__}')
+
+
+class _Blocks:
+    """Blocks of J(v) for one model, their characteristic polynomials and names."""
+
+    def __init__(self, model):
+        self.n = model.size
+        lat = list(model.lateral_indices)
+        sus = list(model.suspension_indices)
+        triv = list(model.trivial_indices)
+        if len(lat) != 4 or len(sus) not in (0, 4) or sorted(lat + sus + triv) != list(
+                range(self.n)):
+            raise AnalysisError('the model does not have the lateral/suspension/trivial '
+                                'partition this analysis needs')
+        self.lat, self.sus, self.triv = lat, sus, triv
+        J = (model.J0, model.J1, model.J2)
+        scale = max(float(np.max(np.abs(A))) for A in J) or 1.0
+        phys = lat + sus
+        for A in J:
+            for rows, cols in ((phys, triv), (lat, sus), (sus, lat)):
+                if rows and cols and float(np.max(np.abs(A[np.ix_(rows, cols)]))) > \
+                        1e-9 * scale:
+                    raise AnalysisError('J(v) is not block triangular: the trivial '
+                                        'states or the suspension feed into other modes')
+        T = (J[0] + 3.0 * J[1] + 9.0 * J[2])[np.ix_(triv, triv)]
+        if triv and float(np.max(np.abs(np.linalg.matrix_power(T, len(triv))))) > \
+                1e-9 * max(1.0, scale) ** len(triv):
+            raise AnalysisError('the block of the trivial states is not nilpotent')
+        self.L = tuple(np.ascontiguousarray(A[np.ix_(lat, lat)]) for A in J)
+        if sus and max(float(np.max(np.abs(A[np.ix_(sus, sus)]))) for A in J[1:]) > \
+                1e-9 * scale:
+            # Eqs. (63)-(64): the suspension rows have no speed-dependent coefficient.
+            raise AnalysisError('the suspension block of J depends on the speed')
+        self.n_phys = len(phys)
+        self.trivial = np.zeros(self.n, dtype=bool)
+        self.trivial[self.n_phys:] = True
+        self.trivial.setflags(write=False)
+        if sus:
+            front_rows = [sus.index(model.states.index(n)) for n in ('s', 'v_s')]
+            self.sus_values, self.sus_names = _name_suspension(J[0][np.ix_(sus, sus)],
+                                                               front_rows)
+            self.sus_max = float(np.max(self.sus_values.real))
+        self.charpoly = _charpoly(self.L)  # (4, D): a3, a2, a1, a0, lowest degree first
+        a3, a2, a1, a0 = self.charpoly
+        conv = np.convolve
+        self.hurwitz = _trim(_sub(_sub(conv(conv(a3, a2), a1), conv(a1, a1)),
+                                  conv(conv(a3, a3), a0)))
+        self.det = _trim(a0)
+        self.reference = None
+
+    # -- lateral block ---------------------------------------------------------------------
+    def lateral(self, v):
+        L0, L1, L2 = self.L
+        return L0 + v * L1 + (v * v) * L2
+
+    def lateral_stack(self, speeds):
+        L0, L1, L2 = self.L
+        v = speeds[:, None, None]
+        return L0 + v * L1 + (v * v) * L2
+
+    def lateral_values(self, speeds):
+        """
+        Eigenvalues (N, 4) of the lateral block at each speed.
+
+        Roots of the characteristic quartic, whose coefficients are polynomials in v
+        (closed form, real arithmetic; a real root has an imaginary part of exactly 0);
+        LAPACK's eigenvalues where the closed form is degenerate.
+        """
+        V = speeds[:, None] ** np.arange(self.charpoly.shape[1])
+        a3, a2, a1, a0 = (V @ self.charpoly.T).T
+        values, bad = _quartic_roots(a3, a2, a1, a0)
+        if np.any(bad):
+            values[bad] = np.linalg.eigvals(self.lateral_stack(speeds[bad]))
+        return values
+
+    def suspension_stack(self, speeds):
+        """Return ((N, 4) values, (N, 4) names) of the suspension modes."""
+        if not self.sus:
+            return np.zeros((len(speeds), 0), complex), np.zeros((len(speeds), 0), object)
+        return (np.broadcast_to(self.sus_values, (len(speeds), 4)),
+                np.broadcast_to(np.array(self.sus_names, object), (len(speeds), 4)))
+
+    def margin(self, v):
+        """Largest real part of the physical eigenvalues at speed v (LAPACK)."""
+        m = float(np.max(np.linalg.eigvals(self.lateral(v)).real))
+        return max(m, self.sus_max) if self.sus else m
+
+    def margins(self, speeds):
+        m = np.max(self.lateral_values(speeds).real, axis=1)
+        if self.sus:
+            sus_values, _ = self.suspension_stack(speeds)
+            m = np.maximum(m, np.max(sus_values.real, axis=1))
+        return m
+
+    def candidate_roots(self, lo, hi):
+        """
+        Real roots in (lo, hi) of det L(v) and of the Hurwitz determinant H3(v).
+
+        The margin of the lateral block can change sign only at these speeds (a real
+        eigenvalue through zero, or a pair through the imaginary axis).
+        """
+        return np.array(sorted(_real_roots(self.det, lo, hi)
+                               + _real_roots(self.hurwitz, lo, hi)))
+
+    # -- names -----------------------------------------------------------------------------
+    def reference_for(self, lo, hi):
+        """
+        Return the tracked, named lateral sweep covering [lo, hi] and 0-10 m/s (cached).
+
+        The cache is one tuple (speeds, tracked, names, lo, hi, uniform, step), replaced
+        whole, so threads that share a model always see a consistent reference.
+        """
+        ref = self.reference
+        lo, hi = min(lo, _NAMING_RANGE[0]), max(hi, _NAMING_RANGE[1])
+        if ref is not None and ref[3] <= lo and ref[4] >= hi:
+            return ref
+        if ref is not None:
+            lo, hi = min(lo, ref[3]), max(hi, ref[4])
+        count = int(math.ceil((hi - lo) / _REFERENCE_STEP)) + 1
+        speeds = np.linspace(lo, hi, min(max(count, 2), _MAX_TRACK_POINTS))
+        tracked = _track(self.lateral_values(speeds))
+        return self._set_reference(speeds, tracked, _vote_names(speeds, tracked))
+
+    def _set_reference(self, speeds, tracked, names):
+        uniform = len(speeds) > 1 and bool(
+            np.allclose(np.diff(speeds), speeds[1] - speeds[0], rtol=1e-9, atol=0.0))
+        h = float(speeds[1] - speeds[0]) if len(speeds) > 1 else 1.0
+        ref = (speeds, tracked, tuple(names), float(speeds[0]), float(speeds[-1]), uniform,
+               h)
+        self.reference = ref
+        return ref
+
+    def names_for_columns(self, speeds, tracked):
+        """Name tracked lateral columns: by votes if they cover 0-10 m/s, else by ref."""
+        if speeds[0] <= _NAMING_RANGE[0] + 1e-12 and speeds[-1] >= _NAMING_RANGE[1] - 1e-12 \
+                and (len(speeds) < 2 or np.max(np.diff(speeds)) <= _TRACK_STEP * (1 + 1e-9)):
+            names = _vote_names(speeds, tracked)
+            if self.reference is None:
+                self._set_reference(speeds, tracked, names)
+            return names
+        ref_speeds, ref_tracked, ref_names = self.reference_for(speeds[0], speeds[-1])[:3]
+        R = _interp_columns(ref_speeds, ref_tracked, speeds)
+        cost = (np.abs(tracked[:, :, None] - R[:, None, :]) ** 2).sum(axis=0)  # col x ref
+        best = _PERMS[np.argmin(cost[np.arange(4)[None, :], _PERMS].sum(axis=1))]
+        return tuple(ref_names[best[j]] for j in range(4))
+
+    def reference_row(self, v):
+        """Return (the reference's four branch values at v, interpolated; their names)."""
+        ref = self.reference
+        if ref is None or not ref[3] <= v <= ref[4]:
+            ref = self.reference_for(v, v)
+        speeds, tracked, names, lo, _, uniform, h = ref
+        if uniform:
+            x = (v - lo) / h
+            k = min(max(int(x), 0), len(speeds) - 2)
+        else:
+            k = min(max(int(np.searchsorted(speeds, v)) - 1, 0), len(speeds) - 2)
+            x = k + (v - speeds[k]) / (speeds[k + 1] - speeds[k])
+        t = x - k
+        r0, r1 = tracked[k].tolist(), tracked[k + 1].tolist()
+        return [(1.0 - t) * a + t * b for a, b in zip(r0, r1)], names
+
+    def names_at(self, v, values):
+        """Name four lateral eigenvalues at speed v by the reference sweep."""
+        row, names = self.reference_row(v)
+        vals = values.tolist()
+        # Fast path: the branches that are not weave pick their nearest eigenvalue; the
+        # other two are the weave pair.  The greedy assignment when they collide.
+        out = [WEAVE] * 4
+        taken = set()
+        for j, name in enumerate(names):
+            if name != WEAVE:
+                r = row[j]
+                d = [abs(x - r) for x in vals]
+                i = d.index(min(d))
+                if i in taken:
+                    break
+                taken.add(i)
+                out[i] = name
+        else:
+            if names.count(WEAVE) == 2:
+                return out
+        match = _greedy_match(vals, row)
+        return [names[match[i]] for i in range(4)]
+
+
+_BLOCKS: 'weakref.WeakKeyDictionary' = weakref.WeakKeyDictionary()
+
+
+def _blocks(model) -> _Blocks:
+    try:
+        return _BLOCKS[model]
+    except KeyError:
+        blocks = _BLOCKS[model] = _Blocks(model)
+        return blocks

@@ -1,0 +1,80 @@
+"""Speed arguments of the analysis: checks and uniform grids (m/s)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .results import AnalysisError
+
+__all__ = ['MAX_SPEEDS', 'speed_grid', 'speed_grid_size']
+
+#: Largest number of speeds :func:`speed_grid` makes.
+MAX_SPEEDS = 1_000_001
+
+
+def _finite_number(name, x):
+    if isinstance(x, bool):
+        raise AnalysisError(f'{name} must be a number, got {x!r}')
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        raise AnalysisError(f'{name} must be a number, got {x!r}') from None
+    if not math.isfinite(x):
+        raise AnalysisError(f'{name} must be finite, got {x}')
+    return x
+
+
+def _check_speed(v):
+    return _finite_number('speed', v)
+
+
+def _check_speeds(speeds):
+    try:
+        s = np.array(speeds, dtype=float)
+    except (TypeError, ValueError):
+        raise AnalysisError('speeds must be numbers') from None
+    if s.ndim == 0:
+        s = s[None]
+    if s.ndim != 1 or s.size == 0:
+        raise AnalysisError('speeds must be a non-empty 1-D sequence')
+    if not np.all(np.isfinite(s)):
+        raise AnalysisError('speeds must be finite')
+    if s.size > 1 and not np.all(np.diff(s) > 0):
+        raise AnalysisError('speeds must be strictly increasing')
+    return s
+
+
+def _grid_steps(v_min, v_max, step):
+    """Return (v_min, v_max, step, n, tail) with n whole steps and a short last one."""
+    v_min, v_max, step = (_finite_number(name, x) for name, x in
+                          (('v_min', v_min), ('v_max', v_max), ('step', step)))
+    if not v_max > v_min:
+        raise AnalysisError(f'empty speed range: v_max ({v_max:g}) must be greater than '
+                            f'v_min ({v_min:g})')
+    if not step > 0.0:
+        raise AnalysisError(f'step must be positive, got {step:g}')
+    n = int(math.floor((v_max - v_min) / step + 1e-9))
+    tail = v_max - (v_min + step * n) > 1e-9 * step
+    return v_min, v_max, step, n, tail
+
+
+def speed_grid_size(v_min: float = 0.0, v_max: float = 10.0, step: float = 0.01) -> int:
+    """Return the number of speeds of :func:`speed_grid` without making the grid."""
+    *_, n, tail = _grid_steps(v_min, v_max, step)
+    return n + 1 + int(tail)
+
+
+def speed_grid(v_min: float = 0.0, v_max: float = 10.0, step: float = 0.01) -> np.ndarray:
+    """Return v_min, v_min + step, ..., v_max (v_max always included), m/s."""
+    v_min, v_max, step, n, tail = _grid_steps(v_min, v_max, step)
+    if n + 1 > MAX_SPEEDS:
+        raise AnalysisError(f'too many speeds ({n + 1}, at most {MAX_SPEEDS}); use a larger '
+                            'step or a smaller range')
+    grid = v_min + step * np.arange(n + 1)
+    if tail:
+        grid = np.append(grid, v_max)
+    else:
+        grid[-1] = v_max
+    return grid

@@ -1,0 +1,81 @@
+"""Eigenvalues of J(v) at one speed and tracked, named sweeps (paper Sect. 4)."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from .blocks import _blocks, _check_model
+from .results import EigenResult, MODES, Sweep, TRIVIAL
+from .speeds import _check_speed, _check_speeds
+from .tracking import _MAX_TRACK_POINTS, _RANK, _track, _TRACK_STEP
+
+__all__ = ['eigenvalues', 'stability_margin', 'sweep']
+
+
+def eigenvalues(model, v: float) -> EigenResult:
+    """
+    Return the n eigenvalues of J(v), named, with the trivial zeros flagged.
+
+    Cost: the 4 x 4 lateral block of J(v) and its eigenvalues (LAPACK); the suspension
+    block does not depend on v and is solved once per model.
+    """
+    _check_model(model)
+    v = _check_speed(v)
+    b = _blocks(model)
+    lat = np.linalg.eigvals(b.lateral(v))
+    names = b.names_at(v, lat)
+    imag = lat.imag.tolist()
+    order = sorted(range(4), key=lambda j: (_RANK[names[j]], -imag[j]))
+    values = np.zeros(b.n, complex)
+    values[:4] = lat[order]
+    modes = [names[j] for j in order]
+    if b.sus:
+        values[4:8] = b.sus_values
+        modes.extend(b.sus_names)
+    modes.extend([TRIVIAL] * (b.n - b.n_phys))
+    return EigenResult(speed=v, eigenvalues=values, modes=tuple(modes), trivial=b.trivial)
+
+
+def stability_margin(model, v: float) -> float:
+    """Return the largest real part of the physical eigenvalues of J(v), 1/s."""
+    _check_model(model)
+    return _blocks(model).margin(_check_speed(v))
+
+
+def _tracked_lateral(b, speeds):
+    """Return tracked lateral eigenvalues (N, 4) on ``speeds`` and the column names."""
+    gaps = np.diff(speeds)
+    if gaps.size and gaps.max() > _TRACK_STEP * (1 + 1e-9):
+        pieces = np.maximum(np.ceil(gaps / _TRACK_STEP - 1e-9).astype(int), 1)
+        if pieces.sum() + 1 <= _MAX_TRACK_POINTS:
+            at = np.concatenate([[0], np.cumsum(pieces)])
+            fine = np.concatenate([speeds[:1]] + [
+                speeds[k] + gaps[k] * np.arange(1, p + 1) / p for k, p in enumerate(pieces)])
+            fine[at] = speeds
+            tracked = _track(b.lateral_values(fine))
+            return tracked[at], b.names_for_columns(fine, tracked)
+    tracked = _track(b.lateral_values(speeds))
+    return tracked, b.names_for_columns(speeds, tracked)
+
+
+def sweep(model, speeds: Sequence[float]) -> Sweep:
+    """Return the tracked, named eigenvalues of J(v) at each of ``speeds`` (increasing)."""
+    _check_model(model)
+    s = _check_speeds(speeds)
+    b = _blocks(model)
+    lat, lat_names = _tracked_lateral(b, s)
+    values = np.zeros((len(s), b.n), complex)
+    mean_imag = lat.imag.mean(axis=0)
+    order = sorted(range(4), key=lambda j: (MODES.index(lat_names[j]), -mean_imag[j]))
+    values[:, :4] = lat[:, order]
+    modes = [lat_names[j] for j in order]
+    if b.sus:
+        sus_values, sus_names = b.suspension_stack(s)
+        values[:, 4:8] = sus_values
+        modes.extend(sus_names[0])
+    modes.extend([TRIVIAL] * (b.n - b.n_phys))
+    margin = np.max(values.real[:, :b.n_phys], axis=1)
+    return Sweep(speeds=s, eigenvalues=values, modes=tuple(modes), trivial=b.trivial,
+                 margin=margin)

@@ -1,0 +1,155 @@
+"""
+Tracking the lateral eigenvalues along the speed, and naming the modes.
+
+Mode names
+----------
+Along a sweep the lateral eigenvalues are tracked continuously (nearest-neighbour
+matching between neighbouring speeds on a grid of at most 0.02 m/s, refined
+internally when the requested grid is coarser), and each tracked branch keeps one
+name over the whole sweep, the one the field gives it where the modes are told apart:
+at every speed of 0-10 m/s where the lateral block has exactly one complex pair, that
+pair is the **weave** and of the two real eigenvalues the more negative is
+**castering**, the other **capsize**; each branch takes the name it has at most of
+those speeds.  So the weave pair keeps its name where it is real (at low speed it
+splits into two real, inverted-pendulum-like branches: both are 'weave'), and the
+weave pair shares one name (two other branches that meet only briefly keep their own:
+with toroidal wheels castering and a weave branch form a pair near 0.5 m/s).  If no
+speed of 0-10 m/s has one complex pair, the branches are named at the highest speed
+from the largest real part down: weave, weave, capsize, castering.  The suspension
+eigenvalues are named by their participation factors: the two with the larger share in (s, v_s) are
+**front_suspension**, the others **rear_suspension**.  The ignorable and kinematic
+states give **trivial** zeros.
+
+A branch can change character along the speed: for some designs the weave pair turns
+real again at high speed and one of its real branches then heads for zero.  Zero
+crossings (``Boundary.mode``) are therefore named by what crosses: a complex pair
+through the imaginary axis is a weave crossing (a Hopf point), a real eigenvalue of a
+weave branch through zero is a **capsize** crossing (a divergence, the field's name for
+the real lean instability); crossings of other branches take the branch's name.
+
+The names are a property of the model, so :func:`eigenvalues` at one speed names the
+eigenvalues by matching them to the model's tracked reference sweep over 0-10 m/s
+(extended to cover the speed), computed once per model and cached.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from .results import CAPSIZE, CASTERING, FRONT_SUSPENSION, MODES, REAR_SUSPENSION, WEAVE
+
+_LATERAL_NAMES = (WEAVE, WEAVE, CAPSIZE, CASTERING)
+_RANK = {name: k for k, name in enumerate(MODES)}
+_NAMING_RANGE = (0.0, 10.0)
+_TRACK_STEP = 0.02
+_REFERENCE_STEP = 0.01
+_MAX_TRACK_POINTS = 20001
+
+_PERMS = np.array(list(itertools.permutations(range(4))))
+_PERM_INDEX = {tuple(p): i for i, p in enumerate(_PERMS.tolist())}
+_COMPOSE = [[_PERM_INDEX[tuple(_PERMS[a][_PERMS[b]])] for b in range(24)] for a in range(24)]
+_CODE_TO_PERM = np.full(256, -1, dtype=np.intp)
+for _i, _p in enumerate(_PERMS.tolist()):
+    _CODE_TO_PERM[64 * _p[0] + 16 * _p[1] + 4 * _p[2] + _p[3]] = _i
+_LATERAL_ASSIGNMENTS = sorted(set(itertools.permutations((0, 0, 1, 2))))
+
+
+def _track(raw):
+    """
+    Reorder the columns of raw eigenvalues (N, 4) so that each is continuous.
+
+    Between neighbouring speeds the four values are matched by the assignment of least
+    total squared distance (nearest neighbours where those are a one-to-one match, all
+    24 assignments otherwise); the relative orders are then composed along the sweep.
+    """
+    N = raw.shape[0]
+    if N < 2:
+        return raw.copy()
+    diff = raw[1:, :, None] - raw[:-1, None, :]  # [k, new i, old j]
+    D = diff.real ** 2 + diff.imag ** 2
+    nn = np.argmin(D, axis=1)  # for each old j, the nearest new i
+    code = 64 * nn[:, 0] + 16 * nn[:, 1] + 4 * nn[:, 2] + nn[:, 3]
+    rel = _CODE_TO_PERM[code]
+    bad = np.nonzero(rel < 0)[0]
+    if bad.size:
+        Db = D[bad]
+        cost = Db[:, _PERMS, np.arange(4)].sum(axis=2)  # perms[p][j] = new for old j
+        rel[bad] = np.argmin(cost, axis=1)
+    compose = _COMPOSE
+    idx = [0] * N
+    current = 0
+    k = 1
+    for b in rel.tolist():
+        current = compose[b][current]
+        idx[k] = current
+        k += 1
+    order = _PERMS[np.array(idx)]
+    return np.take_along_axis(raw, order, axis=1)
+
+
+def _vote_names(speeds, tracked):
+    """Name the four tracked lateral columns by the rule of the module docstring."""
+    inside = (speeds >= _NAMING_RANGE[0] - 1e-12) & (speeds <= _NAMING_RANGE[1] + 1e-12)
+    T = tracked[inside] if np.any(inside) else tracked
+    complex_ = T.imag != 0.0
+    rows = complex_.sum(axis=1) == 2
+    votes = np.zeros((4, 3))  # columns x (weave, capsize, castering)
+    if np.any(rows):
+        key = np.where(complex_[rows], np.inf, T[rows].real)
+        order = np.argsort(key, axis=1)
+        votes[:, 2] = np.bincount(order[:, 0], minlength=4)
+        votes[:, 1] = np.bincount(order[:, 1], minlength=4)
+        votes[:, 0] = np.bincount(order[:, 2:].ravel(), minlength=4)
+    if not np.any(votes):
+        order = np.argsort(-tracked[-1].real, kind='stable')
+        names = [None] * 4
+        for rank, col in enumerate(order):
+            names[col] = _LATERAL_NAMES[rank]
+        return tuple(names)
+    best, best_score = None, -1.0
+    for assign in _LATERAL_ASSIGNMENTS:  # column j gets label assign[j]
+        score = sum(votes[j, assign[j]] for j in range(4))
+        if score > best_score + 1e-9:
+            best, best_score = assign, score
+    return tuple((WEAVE, CAPSIZE, CASTERING)[best[j]] for j in range(4))
+
+
+def _interp_columns(speeds, tracked, at):
+    out = np.empty((len(at), tracked.shape[1]), complex)
+    for j in range(tracked.shape[1]):
+        out[:, j].real = np.interp(at, speeds, tracked[:, j].real)
+        out[:, j].imag = np.interp(at, speeds, tracked[:, j].imag)
+    return out
+
+
+def _greedy_match(values, targets):
+    """Match values[i] to distinct targets: pairs taken by increasing distance."""
+    dist = sorted([(abs(x - y), i, j) for i, x in enumerate(values)
+                   for j, y in enumerate(targets)])
+    match, used = {}, set()
+    for _, i, j in dist:
+        if i not in match and j not in used:
+            match[i] = j
+            used.add(j)
+            if len(match) == len(values):
+                break
+    return match
+
+
+def _name_suspension(S, front_rows):
+    """Eigenvalues of the suspension block and names by participation factors."""
+    values, V = np.linalg.eig(S)
+    W = np.linalg.inv(V)
+    participation = np.abs(V * W.T)  # [state k, mode i]
+    share = participation[front_rows].sum(axis=0) / participation.sum(axis=0)
+    front = set(np.argsort(-share, kind='stable')[:2].tolist())
+    names = [FRONT_SUSPENSION if i in front else REAR_SUSPENSION for i in range(4)]
+    order = sorted(range(4), key=lambda i: (MODES.index(names[i]), -values[i].imag))
+    return values[order], tuple(names[i] for i in order)
+
+
+def _crossing_name(branch, real):
+    """Name of a zero crossing: the branch's, but a real weave crossing is a capsize."""
+    return CAPSIZE if branch == WEAVE and real else branch

@@ -1,0 +1,1 @@
+"""Tests of escooter_stability.analysis, one module per module of the package."""

@@ -1,0 +1,11 @@
+"""Fixtures of the analysis tests."""
+
+import pytest
+
+from .common import model_of
+
+
+@pytest.fixture(scope='module')
+def bicycle():
+    """Return the LinearizedModel of the Meijaard et al. (2007) benchmark bicycle."""
+    return model_of('meijaard2007-bicycle')

@@ -1,0 +1,89 @@
+"""
+Exact self-stability boundaries (analysis/boundaries.py) against independent references.
+
+References: the published benchmark of Meijaard et al. (2007) (test/meijaard2007.py
+PUBLISHED), the closed form of the same oracle for the e-scooter (converted from the
+paper's definitions, test/escooter_meijaard.py) and the ranges the paper reports.
+"""
+
+from escooter_stability.analysis import CAPSIZE, speed_grid, stability, WEAVE
+from escooter_stability.parameters import ALTERNATIVE_RIDER_INERTIA
+import numpy as np
+import pytest
+
+from .common import model_of, oracle_speeds, TORUS, V_C, V_W
+
+
+def test_bicycle_boundaries_from_a_coarse_grid(bicycle):
+    r = stability(bicycle, 0.0, 10.0, 0.5)
+    assert len(r.stable_ranges) == 1
+    lo, hi = r.stable_ranges[0]
+    assert abs(lo - V_W) < 1e-8 and abs(hi - V_C) < 1e-8
+    assert [(b.mode, b.direction) for b in r.boundaries] == [
+        (WEAVE, 'stabilizing'), (CAPSIZE, 'destabilizing')]
+    assert abs(r.boundaries[0].speed - V_W) < 1e-8
+    assert abs(r.weave_speed - V_W) < 1e-8 and abs(r.capsize_speed - V_C) < 1e-8
+
+
+@pytest.mark.parametrize('v_min, v_max, step', [
+    (0.123, 9.9, 0.37),  # boundaries between grid points, irregular end
+    (0.0, 10.0, 4.0),  # the whole stable window lies between two grid points
+    (3.0, 7.0, 1.0),  # a grid point exactly at 6 m/s, just below v_c
+])
+def test_bicycle_boundaries_between_grid_points(bicycle, v_min, v_max, step):
+    r = stability(bicycle, v_min, v_max, step)
+    assert len(r.stable_ranges) == 1
+    np.testing.assert_allclose(r.stable_ranges[0], (V_W, V_C), rtol=0, atol=1e-8)
+    grid = speed_grid(v_min, v_max, step)
+    assert np.min(np.abs(grid - V_W)) > 1e-3  # never a grid value
+
+
+def test_whole_range_stable_unstable_and_edges(bicycle):
+    r = stability(bicycle, 4.5, 5.5, 0.1)
+    assert r.stable_ranges == [(4.5, 5.5)] and r.boundaries == []
+    r = stability(bicycle, 7.0, 10.0, 0.1)
+    assert r.stable_ranges == [] and r.boundaries == []
+    r = stability(bicycle, 5.0, 8.0, 0.25)
+    assert len(r.stable_ranges) == 1 and r.stable_ranges[0][0] == 5.0
+    assert abs(r.stable_ranges[0][1] - V_C) < 1e-8
+    r = stability(bicycle, 2.0, 5.0, 0.25)
+    assert r.stable_ranges[0][1] == 5.0 and abs(r.stable_ranges[0][0] - V_W) < 1e-8
+
+
+def test_escooter_alpha_1_has_no_self_stable_speed():
+    r = stability(model_of())
+    assert r.stable_ranges == [] and r.boundaries == []
+    assert np.all(r.sweep.margin > 0)
+
+
+def test_escooter_alpha_0_1_range_as_published_and_closed_form():
+    r = stability(model_of(**{'handlebar.inertia_scale': 0.1}), 0.0, 10.0, 0.5)
+    assert len(r.stable_ranges) == 1
+    lo, hi = r.stable_ranges[0]
+    assert abs(lo - 4.56) <= 0.01 and abs(hi - 9.18) <= 0.01  # paper, Sect. 4
+    weave, capsize = oracle_speeds(0.1, (3.5, 5.5), (8.5, 9.8))
+    assert abs(lo - weave) < 1e-8 and abs(hi - capsize) < 1e-8
+    assert [b.mode for b in r.boundaries] == [WEAVE, CAPSIZE]
+
+
+def test_escooter_alpha_0_5_range_matches_the_closed_form():
+    # The paper prints 6.22 < v < 9.18; the closed form gives 6.17 (README).
+    r = stability(model_of(**{'handlebar.inertia_scale': 0.5}))
+    weave, capsize = oracle_speeds(0.5, (5.5, 7.5), (8.5, 9.8))
+    np.testing.assert_allclose(r.stable_ranges, [(weave, capsize)], rtol=0, atol=1e-8)
+
+
+def test_alternative_rider_alpha_0_1_range_as_published():
+    r = stability(model_of(**{'handlebar.inertia_scale': 0.1,
+                              'rear_body.inertia': list(ALTERNATIVE_RIDER_INERTIA)}))
+    assert len(r.stable_ranges) == 1
+    np.testing.assert_allclose(r.stable_ranges[0], (4.53, 9.18), atol=0.01)
+    # The upper end is a real eigenvalue through zero: a capsize (divergence).
+    assert [(b.mode, b.direction) for b in r.boundaries] == [
+        (WEAVE, 'stabilizing'), (CAPSIZE, 'destabilizing')]
+
+
+@pytest.mark.parametrize('alpha', [1.0, 0.1])
+def test_toroidal_wheels_leave_no_self_stable_range(alpha):
+    r = stability(model_of(**dict(TORUS, **{'handlebar.inertia_scale': alpha})))
+    assert r.stable_ranges == [] and r.boundaries == []
