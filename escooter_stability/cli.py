@@ -214,10 +214,12 @@ def _ranges_text(ranges) -> str:
     return ', '.join(f'{a:.6f} < v < {b:.6f}' for a, b in ranges) or 'none'
 
 
-def _plot(kind, *args, **kwargs):
+def _plot(kind, *args, module='plotting', **kwargs):
+    import importlib
     from . import plotting
     try:
-        return getattr(plotting, kind)(*args, **kwargs)
+        return getattr(importlib.import_module(f'.{module}', __package__), kind)(
+            *args, **kwargs)
     except plotting.PlottingError as exc:
         raise _RunError(str(exc)) from None
     except OSError as exc:
@@ -526,6 +528,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--json', metavar='FILE', help='write the map as JSON')
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_map)
+
+    from .commands import modes
+    for command in (modes,):
+        command.register(sub, common)
     return parser
 
 

@@ -1,0 +1,64 @@
+"""
+``escooter-stability modes --speed V``: the mode shapes at one speed.
+
+JSON (``--format json``): {"speed", "modes": [{"name", "eigenvalue": [re, im],
+"frequency_hz", "damping_ratio", "time_to_halve", "time_to_double", "shape":
+{"<state>": [re, im], ...}}], "units"}, one entry per real mode and one per complex
+pair (the member with the positive imaginary part); see
+:func:`~escooter_stability.analysis.mode_shapes`.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+import sys
+
+from .. import cli
+from ..analysis import mode_shapes
+
+__all__ = ['register']
+
+
+def _number(x, unit=''):
+    return 'n/a' if x is None else f'{x:.4g}{unit}'
+
+
+def cmd_modes(args) -> int:
+    """Print (or write as JSON / plot) the mode shapes at ``--speed``."""
+    model = cli._model(args)
+    result = mode_shapes(model, args.speed)
+    if args.plot:
+        cli._plot('plot_modes', result, args.plot, module='plotting_insight',
+                  title=f'{args.preset} {" ".join(args.set or [])}'.strip())
+    if args.format == 'json':
+        sys.stdout.write(cli._json(result.as_dict()))
+        return 0
+    print(f'v = {result.speed:g} m/s; shapes relative to the largest coordinate')
+    for m in result.modes:
+        z = m.eigenvalue
+        print(f'{m.name:<17} lambda = {z.real:.6g} {z.imag:+.6g}i 1/s, '
+              f'{m.frequency_hz:.4g} Hz, damping ratio {_number(m.damping_ratio)}, '
+              f'halves in {_number(m.time_to_halve, " s")}, '
+              f'doubles in {_number(m.time_to_double, " s")}')
+        shown = ('s', 'theta_SR') if 'suspension' in m.name else ('phi_b', 'delta', 'psi_b')
+        for state in shown:
+            c = m.component(state)
+            print(f'    {state:<8} {abs(c):.4g} at {_degrees(c):+.1f} deg')
+    return 0
+
+
+def _degrees(c):
+    return math.degrees(cmath.phase(c)) if c != 0 else 0.0
+
+
+def register(sub, common) -> None:
+    """Add the ``modes`` subcommand to the subparsers ``sub``."""
+    p = sub.add_parser('modes', parents=[common],
+                       help='mode shapes at one speed: eigenvalue, frequency, damping, '
+                       'eigenvector')
+    p.add_argument('--speed', type=float, required=True, help='forward speed in m/s')
+    p.add_argument('--plot', metavar='PNG', help='write phasor diagrams and mode time '
+                   'histories to this PNG')
+    p.add_argument('--format', choices=('text', 'json'), default='text')
+    p.set_defaults(func=cmd_modes)

@@ -1,0 +1,1 @@
+"""Tests of the escooter-stability subcommands in escooter_stability.commands."""

@@ -1,0 +1,19 @@
+"""Running escooter-stability in-process, shared by the subcommand tests."""
+
+import json
+
+from escooter_stability.cli import main
+
+
+def run(capsys, *argv):
+    """Run the command line; return (exit code, stdout, stderr)."""
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def run_json(capsys, *argv):
+    """Run the command line, check it succeeded and parse its JSON output."""
+    code, out, err = run(capsys, *argv)
+    assert code == 0, err
+    return json.loads(out)
