@@ -25,7 +25,7 @@ from scipy.linalg import expm
 from ..model import LinearizedModel
 from ..simulation import ConstraintError, simulate_nonlinear, SpeedController
 
-__all__ = ['add_parser', 'cmd_simulate', 'linear_response', 'parse_input']
+__all__ = ['register', 'cmd_simulate', 'linear_response', 'parse_input']
 
 _UNITS = {'time': 's', 'speed': 'm/s', 'angles': 'rad', 'lengths': 'm',
           'rates': 'rad/s or m/s', 'torques': 'N m', 'energy': 'J', 'forces': 'N'}
@@ -72,7 +72,7 @@ def linear_response(model: LinearizedModel, speed: float, times: np.ndarray,
     return {name: out[:, i] for i, name in enumerate(model.states)}
 
 
-def add_parser(sub, common) -> None:
+def register(sub, common) -> None:
     """Register the ``simulate`` subcommand on the subparsers ``sub``."""
     p = sub.add_parser('simulate', parents=[common],
                        help='time response to an initial kick and input torques')
