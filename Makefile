@@ -77,6 +77,7 @@ bench: install
 generate: install
 	$(VPY) -m escooter_stability.model.codegen
 	$(VPY) -m escooter_stability.simulation.codegen
+	$(VPY) -m escooter_stability.turning.codegen
 
 clean:
 	rm -rf $(VENV) build install log .pytest_cache *.egg-info
