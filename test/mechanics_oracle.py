@@ -256,8 +256,13 @@ class MechanicsOracle:
         return q
 
     # -- dynamics ------------------------------------------------------------------
-    def state_derivative(self, x):
-        """Return X' of the minimal state ``x`` (real or complex array)."""
+    def state_derivative(self, x, steer_torque=0.0):
+        """
+        Return X' of the minimal state ``x`` (real or complex array).
+
+        ``steer_torque`` T_delta acts on H and reacts on B about the steer axis; as
+        omega_H - omega_B = delta' z_H its generalized force is T_delta on delta.
+        """
         x = np.asarray(x)
         q = self.configuration(x)
         dtype = q.dtype
@@ -278,6 +283,7 @@ class MechanicsOracle:
         w[dep] = -np.linalg.solve(a[:, dep], rate)
         mass = np.asarray(self.eq['mass'](q, self.p), dtype=dtype)
         force = np.asarray(self.eq['forcing'](q, u, self.p), dtype=dtype).ravel()
+        force[_IX['delta']] += steer_torque
         du = np.linalg.solve(t.T @ mass @ t, t.T @ (force - mass @ w))
         return np.concatenate([u[ind], du, u[self.admissible_dependent]])
 
