@@ -5,7 +5,10 @@
 #   make install  set up .venv only: pinned ROS 2 Jazzy wheels, numpy, scipy,
 #                 sympy, the test tools and this package (editable)
 #   make bench    run the scripts in benchmarks/ (if any)
-#   make generate re-derive the model symbolically and rewrite model/_generated.py
+#   make generate re-derive the model symbolically and rewrite model/_generated.py,
+#                 then `make params`
+#   make params   rewrite the files generated from the parameter specs (no sympy):
+#                 config/escooter_params.yaml, config/presets/*.yaml, README tables
 #   make clean    remove .venv and colcon/pytest leftovers
 #
 # The set-up is idempotent: a stamp file in .venv records that it is done and
@@ -32,7 +35,7 @@ TEST_ROS_DOMAIN_ID ?= 42
 ARGS ?=
 PYTEST_ARGS ?=
 
-.PHONY: install run test bench generate clean
+.PHONY: install run test bench generate params clean
 
 install: $(STAMP)
 
@@ -75,6 +78,10 @@ bench: install
 
 generate: install
 	$(VPY) -m escooter_stability.model.codegen
+	$(VPY) -m escooter_stability.generate_params
+
+params: install
+	$(VPY) -m escooter_stability.generate_params
 
 clean:
 	rm -rf $(VENV) build install log .pytest_cache *.egg-info

@@ -57,21 +57,19 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from escooter_stability import __version__
 from escooter_stability import analysis
+from escooter_stability import node_config as nc
+from escooter_stability import rclpy_private
 from escooter_stability import ros_parameters as rp
-from escooter_stability.model import LinearizedModel
 from escooter_stability.model import ModelError
 from escooter_stability.parameters import ParameterError
 from escooter_stability.parameters import preset as make_preset
 from escooter_stability.parameters import PRESETS
-from escooter_stability.parameters import ScooterParameters
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.exceptions import InvalidParameterTypeException
-from rclpy.exceptions import InvalidParameterValueException
 from rclpy.exceptions import InvalidTopicNameException
 from rclpy.executors import ExternalShutdownException
 from rclpy.executors import SingleThreadedExecutor
@@ -93,10 +91,6 @@ from std_msgs.msg import MultiArrayLayout
 from std_srvs.srv import Trigger
 
 NODE_NAME = 'escooter_stability'
-
-#: The stable speed ranges are found on the sweep grid coarsened to at most
-#: this many speeds; every boundary is then refined by root finding.
-RANGE_GRID_POINTS = 2001
 #: History depth of the speed subscription (100 ms of input at 1 kHz).
 SPEED_QUEUE_DEPTH = 100
 #: Most queued speed messages handled in one callback (see ``_on_speed``).
@@ -117,8 +111,6 @@ _SPEED_TYPES = {
     'Odometry': (Odometry, lambda msg: msg.twist.twist.linear.x),
     'Float64': (Float64, lambda msg: msg.data),
 }
-_MODEL_NAMES = frozenset(rp.model_parameter_names())
-_SWEEP_NAMES = frozenset(('sweep.v_min', 'sweep.v_max', 'sweep.step'))
 
 # True once rclpy.init() has installed rclpy's signal handlers. It stays True
 # after shutdown, so that a late SIGTERM during interpreter exit is ignored
@@ -163,65 +155,6 @@ def format_ranges(ranges):
 
 def _format_speed(value):
     return 'none' if value is None else '%.6f' % value
-
-
-class _Config:
-    """The analysis and interface parameters, validated (see ros_parameters)."""
-
-    __slots__ = ('v_min', 'v_max', 'step', 'max_points', 'topic', 'message_type',
-                 'reliability', 'timeout')
-
-    def __init__(self, values, node_name, namespace):
-        self.v_min = _finite(values, 'sweep.v_min')
-        self.v_max = _finite(values, 'sweep.v_max')
-        self.step = _finite(values, 'sweep.step')
-        self.max_points = int(values['sweep.max_points'])
-        self.timeout = _finite(values, 'speed.timeout')
-        if self.v_max <= self.v_min:
-            raise ValueError('sweep.v_max (%g m/s) must be above sweep.v_min (%g m/s)'
-                             % (self.v_max, self.v_min))
-        if self.step <= 0.0:
-            raise ValueError('sweep.step must be positive, got %g m/s' % self.step)
-        if self.timeout < 0.0:
-            raise ValueError('speed.timeout must be >= 0 s (0 disables it), got %g'
-                             % self.timeout)
-        self.message_type = values['speed.message_type']
-        if self.message_type not in _SPEED_TYPES:
-            raise ValueError('speed.message_type must be one of %s, got %r'
-                             % (', '.join(_SPEED_TYPES), self.message_type))
-        self.reliability = values['speed.reliability']
-        if self.reliability not in rp.SPEED_RELIABILITIES:
-            raise ValueError('speed.reliability must be one of %s, got %r'
-                             % (', '.join(rp.SPEED_RELIABILITIES), self.reliability))
-        topic = values['speed.topic']
-        try:
-            validate_full_topic_name(expand_topic_name(topic, node_name, namespace))
-        except (InvalidTopicNameException, ValueError, TypeError) as e:
-            raise ValueError('speed.topic %r is not a valid topic name: %s'
-                             % (topic, str(e).splitlines()[0])) from None
-        self.topic = topic
-
-    def sweep_points(self):
-        """Return the number of speeds of the full sweep grid (v_max included)."""
-        return analysis.speed_grid_size(self.v_min, self.v_max, self.step)
-
-    def range_step(self):
-        """Return the grid step used for the stable speed ranges."""
-        return max(self.step, (self.v_max - self.v_min) / (RANGE_GRID_POINTS - 1))
-
-    def speed_key(self):
-        """Return what decides the speed subscription."""
-        return (self.topic, self.message_type, self.reliability)
-
-
-def _finite(values, name):
-    value = values[name]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError('%s must be a number, got %r' % (name, value))
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError('%s must be finite, got %r' % (name, value))
-    return value
 
 
 class _Analysis:
@@ -324,7 +257,6 @@ class StabilityNode(Node):
         self._last_status = None
         self._warned = {}
 
-        self._types = {}
         self._values = self._declare_parameters()
         candidate = self._build_candidate({}, force=True)
         self._config = candidate.config
@@ -373,7 +305,7 @@ class StabilityNode(Node):
         self.get_logger().info(
             'escooter_stability %s started: preset %s, %s; stable speed ranges %s; '
             'speed from %s (%s)' % (
-                __version__, self._values[rp.PRESET],
+                __version__, self._values[nc.PRESET],
                 'suspensions' if self._values['suspension.enabled'] else 'rigid',
                 format_ranges(self._analysis.ranges) if self._analysis else 'unknown',
                 self.resolve_topic_name(self._config.topic), self._config.message_type))
@@ -381,36 +313,20 @@ class StabilityNode(Node):
     # -- parameters: declaration ------------------------------------------------------
     def _declare_parameters(self):
         """Declare every parameter (overrides from the command line and files apply)."""
-        name, default, descriptor = rp.preset_declaration()
-        self._types[name] = descriptor.type
-        chosen = self._declare(name, default, descriptor)
-        if chosen not in PRESETS:
-            raise StartupError('unknown preset %r; known: %s' % (chosen, ', '.join(PRESETS)))
-        base = make_preset(chosen)
-        declarations = rp.model_declarations(base) + rp.analysis_declarations()
-        values = {rp.PRESET: chosen}
-        for name, default, descriptor in declarations:
-            self._types[name] = descriptor.type
-            values[name] = self._declare(name, default, descriptor)
-        return values
-
-    def _declare(self, name, default, descriptor):
-        overrides = self._parameter_overrides
-        if name in overrides:
-            overrides[name] = rp.coerce_parameter(overrides[name], descriptor.type)
         try:
-            if isinstance(default, list):
-                # An empty list has no type of its own: declare the type, then the value.
-                value = self.declare_parameter(
-                    name, Parameter.Type.DOUBLE_ARRAY, descriptor).value
-                if value is None:
-                    # Unset: the params file said [] (derived), or nothing was given.
-                    value = [] if name in overrides else default
-                    self.set_parameters([rp.ros_parameter(name, value)])
-                return tuple(value)
-            return self.declare_parameter(name, default, descriptor).value
-        except (InvalidParameterTypeException, InvalidParameterValueException) as e:
-            raise StartupError('parameter %s: %s' % (name, e)) from None
+            preset_declaration = rp.declarations([nc.PRESET_SPEC])
+            chosen = rp.declare(self, preset_declaration)[nc.PRESET]
+            if chosen not in PRESETS:
+                raise StartupError('unknown preset %r; known: %s'
+                                   % (chosen, ', '.join(PRESETS)))
+            declared = rp.declarations(nc.MODEL_SPECS + nc.ANALYSIS_SPECS,
+                                       make_preset(chosen).as_dict())
+            values = {nc.PRESET: chosen}
+            values.update(rp.declare(self, declared))
+        except rp.DeclarationError as e:
+            raise StartupError(str(e)) from None
+        self._types = {name: d.type for name, _, d in preset_declaration + declared}
+        return values
 
     # -- parameters: pre-set, on-set (validate), post-set (apply) ---------------------
     def _pre_set_parameters(self, parameters):
@@ -424,7 +340,7 @@ class StabilityNode(Node):
     def _expand_parameters(self, parameters):
         out = [rp.coerce_parameter(p, self._types[p.name]) if p.name in self._types else p
                for p in parameters]
-        chosen = [p.value for p in out if p.name == rp.PRESET]
+        chosen = [p.value for p in out if p.name == nc.PRESET]
         if chosen and isinstance(chosen[-1], str) and chosen[-1] in PRESETS:
             explicit = {p.name for p in out}
             base = make_preset(chosen[-1]).as_dict()
@@ -462,26 +378,22 @@ class StabilityNode(Node):
         """Return the :class:`_Candidate` for the current values with ``changes``."""
         values = dict(self._values)
         values.update(changes)
-        if rp.PRESET in changes and changes[rp.PRESET] not in PRESETS:
+        if nc.PRESET in changes and changes[nc.PRESET] not in PRESETS:
             raise ParameterError('unknown preset %r; known: %s'
-                                 % (changes[rp.PRESET], ', '.join(PRESETS)))
+                                 % (changes[nc.PRESET], ', '.join(PRESETS)))
         try:
-            config = _Config(values, self.get_name(), self.get_namespace())
+            config = nc.Config(values, self._check_topic)
         except ValueError as e:
             if force:
                 raise StartupError(str(e)) from None
             raise
-        model_changed = force or any(name in _MODEL_NAMES for name in changes)
-        sweep_changed = force or any(name in _SWEEP_NAMES for name in changes)
+        model_changed = force or any(name in nc.MODEL_NAMES for name in changes)
+        sweep_changed = force or any(name in nc.SWEEP_NAMES for name in changes)
         current = None if force else self._analysis
         model_error = None if force else self._model_error
         if model_changed:
-            model_values = {name: values[name] for name in _MODEL_NAMES}
             try:
-                parameters = ScooterParameters().updated(model_values)
-                model = LinearizedModel(parameters)
-                stability = analysis.stability(
-                    model, config.v_min, config.v_max, config.range_step())
+                parameters, model, stability = nc.build_analysis(values, config)
             except (ParameterError, ModelError, ValueError, ArithmeticError,
                     np.linalg.LinAlgError) as e:
                 if not force:
@@ -490,10 +402,17 @@ class StabilityNode(Node):
             return _Candidate(None, values, config,
                               _Analysis(parameters, model, stability, config), None)
         if sweep_changed and current is not None:
-            stability = analysis.stability(
-                current.model, config.v_min, config.v_max, config.range_step())
+            stability = nc.range_stability(current.model, config)
             current = _Analysis(current.parameters, current.model, stability, config)
         return _Candidate(None, values, config, current, model_error)
+
+    def _check_topic(self, topic):
+        """Raise ValueError when ``topic`` does not expand to a valid topic name."""
+        try:
+            validate_full_topic_name(expand_topic_name(
+                topic, self.get_name(), self.get_namespace()))
+        except (InvalidTopicNameException, TypeError) as e:
+            raise ValueError(str(e)) from None
 
     def _internal_error(self, where, error):
         self._counts['internal_errors'] += 1
@@ -539,10 +458,10 @@ class StabilityNode(Node):
     def _on_reset(self, request, response):
         """Reset every model parameter to the current preset's values."""
         result = self.set_parameters_atomically(
-            [Parameter(rp.PRESET, Parameter.Type.STRING, self._values[rp.PRESET])])
+            [Parameter(nc.PRESET, Parameter.Type.STRING, self._values[nc.PRESET])])
         response.success = result.successful
         response.message = ('model parameters reset to preset %s; stable speed ranges: %s'
-                            % (self._values[rp.PRESET], self._ranges_text())
+                            % (self._values[nc.PRESET], self._ranges_text())
                             if result.successful else result.reason)
         return response
 
@@ -593,11 +512,10 @@ class StabilityNode(Node):
         if subscription is None:
             return
         for _ in range(SPEED_DRAIN):
-            with subscription.handle:
-                taken = subscription.handle.take_message(subscription.msg_type, False)
+            taken = rclpy_private.take_message(subscription)
             if taken is None:
                 return
-            self._handle_speed(extract, taken[0])
+            self._handle_speed(extract, taken)
 
     def _handle_speed(self, extract, msg):
         """Turn one speed message into eigenvalues, verdict, margin and Jacobian."""
@@ -768,7 +686,7 @@ class StabilityNode(Node):
         level, message = status
         state, result = self._analysis, self._result
         values = [('speed', _format_speed(self._speed)),
-                  ('preset', str(self._values[rp.PRESET])),
+                  ('preset', str(self._values[nc.PRESET])),
                   ('stable_speed_ranges', self._ranges_text())]
         if state is not None:
             values += [('weave_speed', _format_speed(state.stability.weave_speed)),
@@ -786,7 +704,7 @@ class StabilityNode(Node):
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.status = [DiagnosticStatus(
             level=level, name='%s: self-stability' % self.get_name(), message=message,
-            hardware_id='e-scooter model (%s)' % self._values[rp.PRESET],
+            hardware_id='e-scooter model (%s)' % self._values[nc.PRESET],
             values=[KeyValue(key=k, value=v) for k, v in values])]
         self._pub_diagnostics.publish(msg)
 

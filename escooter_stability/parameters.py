@@ -19,13 +19,15 @@ import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
 import math
-import numbers
-from typing import Any, Dict, Iterable, Mapping, Optional, Tuple
+from typing import Any, Dict, Mapping, Tuple
+
+from .specs import format_value, ParameterError, Spec
 
 __all__ = [
     'ALTERNATIVE_RIDER_INERTIA',
     'TABLE_1_HANDLEBAR_COM',
     'DerivedGeometry',
+    'MODEL_SPECS',
     'ParameterError',
     'PRESETS',
     'ScooterParameters',
@@ -35,17 +37,21 @@ __all__ = [
 ]
 
 
-class ParameterError(ValueError):
-    """A parameter set that does not describe a physically valid scooter."""
+def _field(default: Any, name: str, unit: str, meaning: str, **bounds: Any):
+    """Return a dataclass field whose metadata is the parameter's :class:`Spec`."""
+    kind = ('bool' if isinstance(default, bool) else
+            'double[]' if isinstance(default, tuple) else 'double')
+    return field(default=default, metadata={'spec': Spec(
+        name=name, kind=kind, default=default, unit=unit, meaning=meaning, **bounds)})
 
 
-def _spec(name: str, unit: str, description: str, *, minimum: Optional[float] = None,
-          maximum: Optional[float] = None) -> Dict[str, Any]:
-    return {'name': name, 'unit': unit, 'description': description,
-            'minimum': minimum, 'maximum': maximum}
+# Whole-set rules, stated once for the specs' constraints.
+_CONTACT = 'the geometry must have a contact (checked with the whole set)'
+_INERTIA = ('positive definite (Ixx Izz > Ixz^2, Iyy > 0) with principal moments that obey '
+            'the triangle inequality')
+_WHEEL_INERTIA = '[] (derived from the torus) or [Ixx, Iyy] with 0 < Iyy <= 2 Ixx'
+_STIFFNESS = '> 0 when suspension.enabled is true'
 
-
-_INF = math.inf
 
 #: Eq. (73): standing rider of Paudel & Yap, [Ixx, Iyy, Izz, Ixz] in kg m^2.  The paper
 #: does not give I'_Byy (it does not affect the lateral modes); we take Ixx, which is what a
@@ -80,109 +86,119 @@ class ScooterParameters:
     m_SF into H as the paper does, so the total mass is the same in both cases.
     """
 
-    wheelbase: float = field(default=0.925, metadata=_spec(
-        'geometry.wheelbase', 'm', 'Wheelbase w: rear to front contact point.',
-        minimum=0.0))
-    steer_axis_tilt: float = field(default=math.pi / 10, metadata=_spec(
-        'geometry.steer_axis_tilt', 'rad', 'Steer axis tilt nu from the vertical, '
-        'top leaning back (Appendix A moves trail and handlebar with it).',
-        minimum=-math.pi / 2, maximum=math.pi / 2))
-    reference_steer_axis_tilt: float = field(default=math.pi / 10, metadata=_spec(
-        'geometry.reference_steer_axis_tilt', 'rad', 'Steer axis tilt nu* at which '
-        'handlebar.com is given (Appendix A reference value).',
-        minimum=-math.pi / 2, maximum=math.pi / 2))
-    fork_offset: float = field(default=0.0, metadata=_spec(
-        'geometry.fork_offset', 'm', 'Perpendicular distance from the steer axis to the '
-        'front wheel centre, forward positive (0 for the e-scooter, whose trail is then '
-        'c = R_F tan(nu), Eq. 74).'))
-    rear_body_mass: float = field(default=77.0, metadata=_spec(
-        'rear_body.mass', 'kg', 'Mass m_B of the rear body (deck and rigid rider), '
-        'without the rear suspension body.', minimum=0.0))
-    rear_body_com: Tuple[float, float] = field(default=(0.406, 0.912), metadata=_spec(
-        'rear_body.com', 'm', 'Centre of mass G_B as [x_B, z_B]: ahead of and above the '
-        'rear contact point.'))
-    rear_body_inertia: Tuple[float, float, float, float] = field(
-        default=(13.54, 13.39, 1.03, -0.22), metadata=_spec(
-            'rear_body.inertia', 'kg m^2', 'Inertia tensor of body B about G_B in frame B '
-            'as [Ixx, Iyy, Izz, Ixz].'))
-    handlebar_mass: float = field(default=7.5, metadata=_spec(
-        'handlebar.mass', 'kg', 'Mass m_H of the handlebar (front frame), without the '
-        'front suspension body.', minimum=0.0))
-    handlebar_com: Tuple[float, float] = field(
-        default=_on_steer_axis(TABLE_1_HANDLEBAR_COM), metadata=_spec(
-            'handlebar.com', 'm', 'Centre of mass G_H as [x_H, z_H] from the rear contact '
-            'point, at the reference steer axis tilt (ES2: Table 1 (0.733, 0.696) placed '
-            'on the steer axis, as Eqs. 5 and 78 do).'))
-    handlebar_inertia: Tuple[float, float, float, float] = field(
-        default=(0.42, 0.63, 0.23, -0.3), metadata=_spec(
-            'handlebar.inertia', 'kg m^2', 'Inertia tensor of body H about G_H in the '
-            'frame tilted with the steer axis, as [Ixx, Iyy, Izz, Ixz].'))
-    handlebar_inertia_scale: float = field(default=1.0, metadata=_spec(
-        'handlebar.inertia_scale', '1', 'Scale alpha of the handlebar inertia tensor, '
-        "I'_H = alpha I_H (Eq. 72), with G_H kept in place.", minimum=0.0))
-    rear_wheel_radius: float = field(default=0.096, metadata=_spec(
-        'rear_wheel.radius', 'm', 'Rear wheel radius R_R = rho_R + a_R (Eq. 6).',
-        minimum=0.0))
-    rear_wheel_mass: float = field(default=0.65, metadata=_spec(
-        'rear_wheel.mass', 'kg', 'Rear wheel mass m_R.', minimum=0.0))
-    rear_wheel_torus_aspect_ratio: float = field(default=0.0, metadata=_spec(
-        'rear_wheel.torus_aspect_ratio', '1', 'Torus aspect ratio mu_R = a_R / rho_R '
-        '(Eq. 8); 0 is the hoop (knife-edge) wheel.', minimum=0.0, maximum=1.0))
-    rear_wheel_ellipse_aspect_ratio: float = field(default=0.0, metadata=_spec(
-        'rear_wheel.ellipse_aspect_ratio', '1', 'Cross-section aspect ratio sigma_R = '
-        'b_R / a_R (Eq. 8); 1 is a circular tube; may be 0 only for the hoop.',
-        minimum=0.0))
-    rear_wheel_inertia: Tuple[float, ...] = field(default=(), metadata=_spec(
-        'rear_wheel.inertia', 'kg m^2', 'Explicit rear wheel inertia [Ixx, Iyy] (Izz = '
-        'Ixx); empty uses the elliptic torus of Eqs. 9-10.'))
-    front_wheel_radius: float = field(default=0.105, metadata=_spec(
-        'front_wheel.radius', 'm', 'Front wheel radius R_F = rho_F + a_F (Eq. 6).',
-        minimum=0.0))
-    front_wheel_mass: float = field(default=1.5, metadata=_spec(
-        'front_wheel.mass', 'kg', 'Front wheel mass m_F.', minimum=0.0))
-    front_wheel_torus_aspect_ratio: float = field(default=0.0, metadata=_spec(
-        'front_wheel.torus_aspect_ratio', '1', 'Torus aspect ratio mu_F = a_F / rho_F '
-        '(Eq. 8); 0 is the hoop (knife-edge) wheel.', minimum=0.0, maximum=1.0))
-    front_wheel_ellipse_aspect_ratio: float = field(default=0.0, metadata=_spec(
-        'front_wheel.ellipse_aspect_ratio', '1', 'Cross-section aspect ratio sigma_F = '
-        'b_F / a_F (Eq. 8); 1 is a circular tube; may be 0 only for the hoop.',
-        minimum=0.0))
-    front_wheel_inertia: Tuple[float, ...] = field(default=(), metadata=_spec(
-        'front_wheel.inertia', 'kg m^2', 'Explicit front wheel inertia [Ixx, Iyy] (Izz = '
-        'Ixx); empty uses the elliptic torus of Eqs. 9-10.'))
-    rear_suspension_mass: float = field(default=0.5, metadata=_spec(
-        'rear_suspension.mass', 'kg', 'Mass m_SR of the rear suspension arm S_R, at the '
-        'middle of the arm (merged into B when rigid).', minimum=0.0))
-    rear_suspension_stiffness: float = field(default=1202.18, metadata=_spec(
-        'rear_suspension.stiffness', 'N m/rad', 'Rear torsion spring stiffness k_r '
-        '(Eq. 26).', minimum=0.0))
-    rear_suspension_damping: float = field(default=12.28, metadata=_spec(
-        'rear_suspension.damping', 'N m s/rad', 'Rear torsion damper coefficient d_r '
-        '(Eq. 26).', minimum=0.0))
-    rear_suspension_arm_length: float = field(default=0.15, metadata=_spec(
-        'rear_suspension.arm_length', 'm', 'Distance d from the pivot A to the rear '
-        'wheel centre G_R.', minimum=0.0))
-    front_suspension_mass: float = field(default=0.5, metadata=_spec(
-        'front_suspension.mass', 'kg', 'Mass m_SF of the front suspension body S_F '
-        '(merged into H when rigid).', minimum=0.0))
-    front_suspension_stiffness: float = field(default=122050.0, metadata=_spec(
-        'front_suspension.stiffness', 'N/m', 'Front spring stiffness k_f (Eq. 25; '
-        '122.05 N/mm).', minimum=0.0))
-    front_suspension_damping: float = field(default=221.61, metadata=_spec(
-        'front_suspension.damping', 'N s/m', 'Front damper coefficient d_f (Eq. 25).',
-        minimum=0.0))
-    front_suspension_com_offset: float = field(default=0.1, metadata=_spec(
-        'front_suspension.com_offset', 'm', 'Distance e from the front wheel centre G_F '
-        'up the steer axis to G_SF.'))
-    suspension_enabled: bool = field(default=False, metadata=_spec(
-        'suspension.enabled', '-', 'True: rear and front suspensions with k_r, k_f, d_r, '
-        'd_f (15 coordinates, 14 states); false: the rigid case k_r, k_f -> inf.'))
-    gravity: float = field(default=9.81, metadata=_spec(
-        'gravity', 'm/s^2', 'Gravitational acceleration g.', minimum=0.0))
+    wheelbase: float = _field(
+        0.925, 'geometry.wheelbase', 'm', 'Wheelbase w: rear to front contact point.',
+        minimum=0.0, minimum_exclusive=True)
+    steer_axis_tilt: float = _field(
+        math.pi / 10, 'geometry.steer_axis_tilt', 'rad', 'Steer axis tilt nu from the '
+        'vertical, top leaning back (Appendix A moves trail and handlebar with it).',
+        minimum=-math.pi / 2, maximum=math.pi / 2, minimum_exclusive=True,
+        maximum_exclusive=True)
+    reference_steer_axis_tilt: float = _field(
+        math.pi / 10, 'geometry.reference_steer_axis_tilt', 'rad', 'Steer axis tilt nu* '
+        'at which handlebar.com is given (Appendix A reference value).',
+        minimum=-math.pi / 2, maximum=math.pi / 2, minimum_exclusive=True,
+        maximum_exclusive=True)
+    fork_offset: float = _field(
+        0.0, 'geometry.fork_offset', 'm', 'Perpendicular distance from the steer axis to '
+        'the front wheel centre, forward positive (0 for the e-scooter, whose trail is then '
+        'c = R_F tan(nu), Eq. 74).', constraints=_CONTACT)
+    rear_body_mass: float = _field(
+        77.0, 'rear_body.mass', 'kg', 'Mass m_B of the rear body (deck and rigid rider), '
+        'without the rear suspension body.', minimum=0.0, minimum_exclusive=True)
+    rear_body_com: Tuple[float, float] = _field(
+        (0.406, 0.912), 'rear_body.com', 'm', 'Centre of mass G_B as [x_B, z_B]: ahead of '
+        'and above the rear contact point.', lengths=(2,),
+        constraints='z_B > 0; ' + _CONTACT)
+    rear_body_inertia: Tuple[float, float, float, float] = _field(
+        (13.54, 13.39, 1.03, -0.22), 'rear_body.inertia', 'kg m^2', 'Inertia tensor of '
+        'body B about G_B in frame B as [Ixx, Iyy, Izz, Ixz].', lengths=(4,),
+        constraints=_INERTIA)
+    handlebar_mass: float = _field(
+        7.5, 'handlebar.mass', 'kg', 'Mass m_H of the handlebar (front frame), without the '
+        'front suspension body.', minimum=0.0, minimum_exclusive=True)
+    handlebar_com: Tuple[float, float] = _field(
+        _on_steer_axis(TABLE_1_HANDLEBAR_COM), 'handlebar.com', 'm', 'Centre of mass G_H '
+        'as [x_H, z_H] from the rear contact point, at the reference steer axis tilt (ES2: '
+        'Table 1 (0.733, 0.696) placed on the steer axis, as Eqs. 5 and 78 do).',
+        lengths=(2,), constraints=_CONTACT)
+    handlebar_inertia: Tuple[float, float, float, float] = _field(
+        (0.42, 0.63, 0.23, -0.3), 'handlebar.inertia', 'kg m^2', 'Inertia tensor of body H '
+        'about G_H in the frame tilted with the steer axis, as [Ixx, Iyy, Izz, Ixz].',
+        lengths=(4,), constraints=_INERTIA)
+    handlebar_inertia_scale: float = _field(
+        1.0, 'handlebar.inertia_scale', '1', 'Scale alpha of the handlebar inertia tensor, '
+        "I'_H = alpha I_H (Eq. 72), with G_H kept in place.", minimum=0.0,
+        minimum_exclusive=True)
+    rear_wheel_radius: float = _field(
+        0.096, 'rear_wheel.radius', 'm', 'Rear wheel radius R_R = rho_R + a_R (Eq. 6).',
+        minimum=0.0, minimum_exclusive=True)
+    rear_wheel_mass: float = _field(
+        0.65, 'rear_wheel.mass', 'kg', 'Rear wheel mass m_R.', minimum=0.0,
+        minimum_exclusive=True)
+    rear_wheel_torus_aspect_ratio: float = _field(
+        0.0, 'rear_wheel.torus_aspect_ratio', '1', 'Torus aspect ratio mu_R = a_R / rho_R '
+        '(Eq. 8); 0 is the hoop (knife-edge) wheel.', minimum=0.0, maximum=1.0,
+        maximum_exclusive=True)
+    rear_wheel_ellipse_aspect_ratio: float = _field(
+        0.0, 'rear_wheel.ellipse_aspect_ratio', '1', 'Cross-section aspect ratio sigma_R = '
+        'b_R / a_R (Eq. 8); 1 is a circular tube.', minimum=0.0,
+        constraints='> 0 when rear_wheel.torus_aspect_ratio > 0 (0 only for the hoop)')
+    rear_wheel_inertia: Tuple[float, ...] = _field(
+        (), 'rear_wheel.inertia', 'kg m^2', 'Explicit rear wheel inertia [Ixx, Iyy] (Izz = '
+        'Ixx); empty uses the elliptic torus of Eqs. 9-10.', lengths=(0, 2),
+        constraints=_WHEEL_INERTIA)
+    front_wheel_radius: float = _field(
+        0.105, 'front_wheel.radius', 'm', 'Front wheel radius R_F = rho_F + a_F (Eq. 6).',
+        minimum=0.0, minimum_exclusive=True, constraints=_CONTACT)
+    front_wheel_mass: float = _field(
+        1.5, 'front_wheel.mass', 'kg', 'Front wheel mass m_F.', minimum=0.0,
+        minimum_exclusive=True)
+    front_wheel_torus_aspect_ratio: float = _field(
+        0.0, 'front_wheel.torus_aspect_ratio', '1', 'Torus aspect ratio mu_F = a_F / rho_F '
+        '(Eq. 8); 0 is the hoop (knife-edge) wheel.', minimum=0.0, maximum=1.0,
+        maximum_exclusive=True)
+    front_wheel_ellipse_aspect_ratio: float = _field(
+        0.0, 'front_wheel.ellipse_aspect_ratio', '1', 'Cross-section aspect ratio sigma_F '
+        '= b_F / a_F (Eq. 8); 1 is a circular tube.', minimum=0.0,
+        constraints='> 0 when front_wheel.torus_aspect_ratio > 0 (0 only for the hoop)')
+    front_wheel_inertia: Tuple[float, ...] = _field(
+        (), 'front_wheel.inertia', 'kg m^2', 'Explicit front wheel inertia [Ixx, Iyy] (Izz '
+        '= Ixx); empty uses the elliptic torus of Eqs. 9-10.', lengths=(0, 2),
+        constraints=_WHEEL_INERTIA)
+    rear_suspension_mass: float = _field(
+        0.5, 'rear_suspension.mass', 'kg', 'Mass m_SR of the rear suspension arm S_R, at '
+        'the middle of the arm (merged into B when rigid).', minimum=0.0)
+    rear_suspension_stiffness: float = _field(
+        1202.18, 'rear_suspension.stiffness', 'N m/rad', 'Rear torsion spring stiffness '
+        'k_r (Eq. 26).', minimum=0.0, constraints=_STIFFNESS)
+    rear_suspension_damping: float = _field(
+        12.28, 'rear_suspension.damping', 'N m s/rad', 'Rear torsion damper coefficient '
+        'd_r (Eq. 26).', minimum=0.0)
+    rear_suspension_arm_length: float = _field(
+        0.15, 'rear_suspension.arm_length', 'm', 'Distance d from the pivot A to the rear '
+        'wheel centre G_R.', minimum=0.0)
+    front_suspension_mass: float = _field(
+        0.5, 'front_suspension.mass', 'kg', 'Mass m_SF of the front suspension body S_F '
+        '(merged into H when rigid).', minimum=0.0)
+    front_suspension_stiffness: float = _field(
+        122050.0, 'front_suspension.stiffness', 'N/m', 'Front spring stiffness k_f (Eq. '
+        '25; 122.05 N/mm).', minimum=0.0, constraints=_STIFFNESS)
+    front_suspension_damping: float = _field(
+        221.61, 'front_suspension.damping', 'N s/m', 'Front damper coefficient d_f (Eq. '
+        '25).', minimum=0.0)
+    front_suspension_com_offset: float = _field(
+        0.1, 'front_suspension.com_offset', 'm', 'Distance e from the front wheel centre '
+        'G_F up the steer axis to G_SF.')
+    suspension_enabled: bool = _field(
+        False, 'suspension.enabled', '-', 'True: rear and front suspensions with k_r, k_f, '
+        'd_r, d_f (15 coordinates, 14 states); false: the rigid case k_r, k_f -> inf.')
+    gravity: float = _field(
+        9.81, 'gravity', 'm/s^2', 'Gravitational acceleration g.', minimum=0.0)
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            object.__setattr__(self, f.name, _coerce(f, getattr(self, f.name)))
+            object.__setattr__(self, f.name, f.metadata['spec'].check(getattr(self, f.name)))
         _validate(self)
 
     # -- dotted names -------------------------------------------------------------------
@@ -204,7 +220,7 @@ class ScooterParameters:
         out = {}
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            out[f.metadata['name']] = list(value) if isinstance(value, tuple) else value
+            out[f.metadata['spec'].name] = list(value) if isinstance(value, tuple) else value
         return out
 
     @property
@@ -350,103 +366,57 @@ def _wheel(radius, mass, mu, sigma, explicit) -> WheelGeometry:
                          inertia_axial=i_axial, inertia_spin=i_spin)
 
 
-# -- coercion and validation --------------------------------------------------------------
-_ARRAY_LENGTHS = {'rear_body_com': (2,), 'handlebar_com': (2,),
-                  'rear_body_inertia': (4,), 'handlebar_inertia': (4,),
-                  'rear_wheel_inertia': (0, 2), 'front_wheel_inertia': (0, 2)}
-
-
-def _coerce(f: dataclasses.Field, value: Any) -> Any:
-    name = f.metadata['name']
-    if f.name == 'suspension_enabled':
-        if not isinstance(value, bool):
-            raise ParameterError(f'{name} must be true or false, got {value!r}')
-        return value
-    if f.name in _ARRAY_LENGTHS:
-        if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
-            raise ParameterError(f'{name} must be a list of numbers, got {value!r}')
-        items = tuple(_as_float(name, v) for v in value)
-        if len(items) not in _ARRAY_LENGTHS[f.name]:
-            sizes = ' or '.join(str(n) for n in _ARRAY_LENGTHS[f.name])
-            raise ParameterError(f'{name} must have {sizes} numbers, got {len(items)}')
-        return items
-    return _as_float(name, value)
-
-
-def _as_float(name: str, value: Any) -> float:
-    # numbers.Real covers numpy scalars too; bool is a Real but not a parameter value.
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterError(f'{name} must be a number, got {value!r}')
-    value = float(value)
-    if not math.isfinite(value):
-        raise ParameterError(f'{name} must be finite, got {value}')
-    return value
-
-
+# -- validation of the whole set -----------------------------------------------------
 def _check_inertia(name: str, tensor: Tuple[float, float, float, float]) -> None:
     ixx, iyy, izz, ixz = tensor
     # Principal moments of the symmetric tensor with only the xz product.
     mean, half = (ixx + izz) / 2, math.hypot((ixx - izz) / 2, ixz)
     principal = sorted((mean - half, mean + half, iyy))
+    fix = f'; {name} must be [Ixx, Iyy, Izz, Ixz], ' + _INERTIA
     if principal[0] <= 0.0:
         raise ParameterError(
-            f'{name} {list(tensor)} is not positive definite (smallest principal moment '
-            f'{principal[0]:.6g} kg m^2); use [Ixx, Iyy, Izz, Ixz] with Ixx Izz > Ixz^2')
+            f'{name} = {format_value(tensor)} kg m^2 is refused: not positive definite '
+            f'(smallest principal moment {principal[0]:.6g} kg m^2){fix}')
     if principal[0] + principal[1] < principal[2] * (1 - 1e-12):
         raise ParameterError(
-            f'{name} {list(tensor)} breaks the triangle inequality of principal moments '
-            f'({principal[0]:.6g} + {principal[1]:.6g} < {principal[2]:.6g}): no rigid '
-            'body has these moments')
+            f'{name} = {format_value(tensor)} kg m^2 is refused: it breaks the triangle '
+            f'inequality of principal moments ({principal[0]:.6g} + {principal[1]:.6g} < '
+            f'{principal[2]:.6g}): no rigid body has these moments{fix}')
 
 
 def _validate(p: ScooterParameters) -> None:
-    for f in dataclasses.fields(p):
-        value, meta = getattr(p, f.name), f.metadata
-        if isinstance(value, float):
-            lo, hi = meta['minimum'], meta['maximum']
-            if lo is not None and value < lo:
-                raise ParameterError(f"{meta['name']} must be >= {lo:g} {meta['unit']}, "
-                                     f'got {value:g}')
-            if hi is not None and value > hi:
-                raise ParameterError(f"{meta['name']} must be <= {hi:g} {meta['unit']}, "
-                                     f'got {value:g}')
-    for attr in ('wheelbase', 'rear_body_mass', 'handlebar_mass', 'rear_wheel_radius',
-                 'front_wheel_radius', 'rear_wheel_mass', 'front_wheel_mass'):
-        if getattr(p, attr) <= 0.0:
-            f = p.__dataclass_fields__[attr]
-            raise ParameterError(f"{f.metadata['name']} must be positive, got "
-                                 f'{getattr(p, attr):g} {f.metadata["unit"]}')
+    """Check the rules that involve more than one parameter (the specs check each one)."""
     for wheel in ('rear_wheel', 'front_wheel'):
         mu = getattr(p, f'{wheel}_torus_aspect_ratio')
         sigma = getattr(p, f'{wheel}_ellipse_aspect_ratio')
-        if mu >= 1.0:
-            raise ParameterError(f'{wheel}.torus_aspect_ratio must be in [0, 1), got {mu:g}')
         if mu > 0.0 and sigma <= 0.0:
-            raise ParameterError(f'{wheel}.ellipse_aspect_ratio must be > 0 for a torus '
-                                 f'wheel ({wheel}.torus_aspect_ratio = {mu:g}), got '
-                                 f'{sigma:g}')
+            raise ParameterError(
+                f'{wheel}.ellipse_aspect_ratio = {sigma!r} is refused for a torus wheel '
+                f'({wheel}.torus_aspect_ratio = {mu!r}): it must be > 0; set it > 0 (1 is a '
+                f'circular tube) or set {wheel}.torus_aspect_ratio to 0 (hoop)')
         explicit = getattr(p, f'{wheel}_inertia')
         if explicit:
             i_axial, i_spin = explicit
             if i_axial <= 0.0 or i_spin <= 0.0 or i_spin > 2 * i_axial * (1 + 1e-12):
                 raise ParameterError(
-                    f'{wheel}.inertia {list(explicit)} must be [Ixx, Iyy] with 0 < Iyy <= '
-                    '2 Ixx (triangle inequality of a body symmetric about its axle)')
+                    f'{wheel}.inertia = {format_value(explicit)} kg m^2 is refused: it must '
+                    'be [Ixx, Iyy] with 0 < Iyy <= 2 Ixx (triangle inequality of a body '
+                    f'symmetric about its axle); fix the numbers or set {wheel}.inertia to '
+                    '[] to derive it from the torus')
     _check_inertia('rear_body.inertia', p.rear_body_inertia)
-    if p.handlebar_inertia_scale <= 0.0:
-        raise ParameterError('handlebar.inertia_scale must be positive, got '
-                             f'{p.handlebar_inertia_scale:g}')
-    _check_inertia('handlebar.inertia', p.scaled_handlebar_inertia())
-    for attr in ('steer_axis_tilt', 'reference_steer_axis_tilt'):
-        if abs(getattr(p, attr)) >= math.pi / 2 - 1e-6:
-            raise ParameterError(f'geometry.{attr} must be within (-pi/2, pi/2)')
+    # alpha > 0 does not change definiteness or the triangle inequality: check what
+    # the user typed, not alpha I_H.
+    _check_inertia('handlebar.inertia', p.handlebar_inertia)
     x_B, z_B = p.rear_body_com
     if z_B <= 0.0:
-        raise ParameterError(f'rear_body.com z_B must be above the ground, got {z_B:g} m')
-    if p.suspension_enabled and (p.rear_suspension_stiffness <= 0.0
-                                 or p.front_suspension_stiffness <= 0.0):
-        raise ParameterError('suspension stiffnesses must be positive when '
-                             'suspension.enabled is true')
+        raise ParameterError(f'rear_body.com = {format_value(p.rear_body_com)} m is refused: '
+                             'z_B must be > 0 (above the ground); raise z_B')
+    if p.suspension_enabled:
+        for name in ('rear_suspension.stiffness', 'front_suspension.stiffness'):
+            if p.get(name) <= 0.0:
+                raise ParameterError(
+                    f'{name} = {p.get(name)!r} is refused with suspension.enabled true: it '
+                    f'must be > 0; set {name} > 0 or suspension.enabled to false')
     g = _derive_geometry(p)
     if g.l <= 0.0:
         raise ParameterError('no contact: the steer axis meets the front wheel centre above '
@@ -469,16 +439,16 @@ def _attribute(name: str) -> str:
                              f"{', '.join(sorted(_NAME_TO_ATTRIBUTE))}") from None
 
 
-_NAME_TO_ATTRIBUTE = {f.metadata['name']: f.name
+_NAME_TO_ATTRIBUTE = {f.metadata['spec'].name: f.name
                       for f in dataclasses.fields(ScooterParameters)}
+
+#: The specs of the model parameters, in the model's order (Table 1 and Appendix A).
+MODEL_SPECS = tuple(f.metadata['spec'] for f in dataclasses.fields(ScooterParameters))
 
 
 def parameter_specs():
-    """Return [(dotted name, default, unit, description, minimum, maximum)] in order."""
-    defaults = ScooterParameters()
-    return [(f.metadata['name'], defaults.get(f.metadata['name']), f.metadata['unit'],
-             f.metadata['description'], f.metadata['minimum'], f.metadata['maximum'])
-            for f in dataclasses.fields(ScooterParameters)]
+    """Return the :class:`~escooter_stability.specs.Spec` of every model parameter."""
+    return list(MODEL_SPECS)
 
 
 # -- presets ------------------------------------------------------------------------------

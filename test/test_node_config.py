@@ -1,121 +1,92 @@
 """
-The node's parameter declarations, its default params file and its README section agree.
+The node's ROS-free configuration: checks, the range grid, building the analysis.
 
-No ROS graph here: these check :mod:`escooter_stability.ros_parameters`,
-``config/escooter_params.yaml`` and the README's "ROS interface" section
-against :func:`escooter_stability.parameters.parameter_specs`, so that a
-parameter added to the model cannot be forgotten in any of them.
+No ROS graph and no rclpy here (:mod:`escooter_stability.node_config`).
 """
 
-import math
-import os
-import sys
-
-from escooter_stability import ros_parameters as rp
-from escooter_stability.parameters import parameter_specs
+from escooter_stability import analysis
+from escooter_stability.model import LinearizedModel
+from escooter_stability.node_config import ANALYSIS_SPECS
+from escooter_stability.node_config import build_analysis
+from escooter_stability.node_config import Config
+from escooter_stability.node_config import MODEL_NAMES
+from escooter_stability.node_config import node_specs
+from escooter_stability.node_config import PRESET_SPEC
+from escooter_stability.node_config import RANGE_GRID_POINTS
+from escooter_stability.parameters import ParameterError
 from escooter_stability.parameters import preset
 from escooter_stability.parameters import PRESETS
 import pytest
-from rcl_interfaces.msg import ParameterType
-from rclpy.parameter import Parameter
-import yaml
 
-PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEFAULTS = {s.name: s.default for s in ANALYSIS_SPECS}
 
 
-def test_config_file_holds_every_parameter_at_its_default():
-    """config/escooter_params.yaml: every parameter, at the ES2 defaults."""
-    with open(os.path.join(PACKAGE_ROOT, 'config', 'escooter_params.yaml')) as f:
-        values = yaml.safe_load(f)['escooter_stability']['ros__parameters']
-    expected = {name: default for name, default, *_ in parameter_specs()}
-    expected.update({spec[0]: spec[1] for spec in rp.ANALYSIS_SPECS})
-    expected['preset'] = rp.DEFAULT_PRESET
-    assert set(values) == set(expected), (set(values) ^ set(expected))
-    for name, default in expected.items():
-        value = values[name]
-        if isinstance(default, tuple):
-            assert tuple(value) == pytest.approx(default, rel=1e-15, abs=0), name
-        elif isinstance(default, float):
-            assert isinstance(value, float), (name, value)
-            assert value == pytest.approx(default, rel=1e-15, abs=0), name
-        else:
-            assert value == default, name
+def config(**changes):
+    values = dict(DEFAULTS)
+    values.update({k.replace('__', '.'): v for k, v in changes.items()})
+    return Config(values)
 
 
-def _ros_section():
-    with open(os.path.join(PACKAGE_ROOT, 'README.md')) as f:
-        text = f.read()
-    start = text.index('## ROS interface')
-    return text[start:text.index('\n## ', start + 1)]
+def test_defaults_are_valid_and_declared_in_order():
+    c = config()
+    assert (c.v_min, c.v_max, c.step, c.max_points) == (0.0, 10.0, 0.01, 20001)
+    assert c.speed_key() == ('speed', 'TwistStamped', 'best_effort')
+    names = [s.name for s in node_specs()]
+    assert names[0] == 'preset' and set(names[1:1 + len(MODEL_NAMES)]) == MODEL_NAMES
+    assert set(PRESET_SPEC.choices) == set(PRESETS)
 
 
-def test_readme_documents_every_parameter_topic_and_service():
-    """The README's ROS interface section has a table row for every parameter."""
-    section = _ros_section()
-    rows = {line.split('|')[1].strip().strip('`'): line
-            for line in section.splitlines() if line.startswith('| `')}
-    for name, default, unit, *_ in parameter_specs():
-        assert name in rows, name
-        if unit not in ('-', ''):
-            assert '| %s |' % unit in rows[name], (name, rows[name])
-    for spec in rp.ANALYSIS_SPECS:
-        assert spec[0] in rows, spec[0]
-    assert 'preset' in rows
-    for topic in ('~/eigenvalues', '~/is_stable', '~/stability_margin', '~/jacobian',
-                  '~/stable_speed_ranges', '~/sweep/eigenvalues', '~/sweep/speeds',
-                  '/diagnostics', '~/sweep', '~/reset_parameters'):
-        assert '`%s`' % topic in section, topic
-    for example in ('ros2 param set /escooter_stability handlebar.inertia_scale 0.5',
-                    'ros2 topic echo /escooter_stability/stable_speed_ranges',
-                    'ros2 service call /escooter_stability/sweep std_srvs/srv/Trigger'):
-        assert example in section, example
+@pytest.mark.parametrize('changes, fragment', [
+    ({'sweep__v_max': -1.0}, 'sweep.v_max = -1.0 m/s is refused: it must be above sweep.v_min'),
+    ({'sweep__v_max': 0.0}, 'must be above sweep.v_min = 0.0 m/s'),
+    ({'sweep__step': 0.0}, 'sweep.step = 0.0 m/s is refused (out of range)'),
+    ({'sweep__v_min': float('nan')}, 'sweep.v_min = nan m/s is refused (not finite)'),
+    ({'speed__message_type': 'Twist'}, 'must be one of TwistStamped, Odometry, Float64'),
+    ({'speed__reliability': 'sometimes'}, 'must be one of best_effort, reliable'),
+    ({'speed__timeout': -1.0}, 'speed.timeout = -1.0 s is refused'),
+    ({'sweep__max_points': 1}, 'sweep.max_points = 1 is refused (out of range)'),
+])
+def test_bad_values_are_refused_with_a_reason(changes, fragment):
+    with pytest.raises(ParameterError) as err:
+        config(**changes)
+    assert fragment in str(err.value), str(err.value)
 
 
-def test_descriptors_have_units_types_and_ranges():
-    """Every model parameter's descriptor: unit in the description, type, range."""
-    declarations = {name: (default, d) for name, default, d in
-                    rp.model_declarations(preset('seat-exs-es2'))}
-    for name, default, unit, description, minimum, maximum in parameter_specs():
-        value, d = declarations[name]
-        assert d.name == name and not d.read_only
-        if unit not in ('-', ''):
-            assert d.description.endswith('[%s]' % unit), d.description
-        if isinstance(default, bool):
-            assert d.type == ParameterType.PARAMETER_BOOL
-        elif isinstance(default, tuple):
-            assert d.type == ParameterType.PARAMETER_DOUBLE_ARRAY
-            assert value == list(default)
-        else:
-            assert d.type == ParameterType.PARAMETER_DOUBLE
-            if minimum is None and maximum is None:
-                assert not d.floating_point_range, name
-            else:
-                (r,) = d.floating_point_range
-                assert r.from_value == (minimum if minimum is not None else -sys.float_info.max)
-                assert r.to_value == (maximum if maximum is not None else sys.float_info.max)
-                assert r.step == 0.0
-    name, default, d = rp.preset_declaration()
-    assert default in PRESETS and all(p in d.additional_constraints for p in PRESETS)
+def test_topic_check_is_the_callers_and_its_reason_is_kept():
+    def check(topic):
+        if ' ' in topic:
+            raise ValueError('topic contains a space\nsecond line')
+    values = dict(DEFAULTS, **{'speed.topic': 'a b'})
+    with pytest.raises(ParameterError) as err:
+        Config(values, check)
+    assert "speed.topic = 'a b' is refused: not a valid topic name (topic contains a space)" \
+        in str(err.value)
+    assert Config(values).topic == 'a b'  # without a check any string passes
 
 
-def test_bicycle_preset_declares_its_own_defaults():
-    """The defaults come from the selected preset (arrays as float lists)."""
-    declarations = {name: value for name, value, _ in
-                    rp.model_declarations(preset('meijaard2007-bicycle'))}
-    assert declarations['rear_body.mass'] == 85.0
-    assert declarations['rear_wheel.inertia'] == [0.0603, 0.12]
+@pytest.mark.parametrize('v_min, v_max, step', [
+    (0.0, 10.0, 0.01), (0.0, 10.0, 1e-5), (2.0, 3.0, 0.5), (0.0, 1000.0, 0.001)])
+def test_range_grid_has_at_most_range_grid_points_speeds(v_min, v_max, step):
+    """The stable ranges use the sweep grid, coarsened to <= RANGE_GRID_POINTS speeds."""
+    c = config(sweep__v_min=v_min, sweep__v_max=v_max, sweep__step=step)
+    points = analysis.speed_grid_size(v_min, v_max, c.range_step())
+    assert points <= RANGE_GRID_POINTS
+    assert c.range_step() == max(step, (v_max - v_min) / (RANGE_GRID_POINTS - 1))
+    assert c.sweep_points() == analysis.speed_grid_size(v_min, v_max, step)
 
 
-def test_integers_are_coerced_to_doubles_and_nothing_else_is():
-    """``ros2 param set x 80`` (an integer) is taken for 80.0; strings stay strings."""
-    p = rp.coerce_parameter(Parameter('m', value=80), ParameterType.PARAMETER_DOUBLE)
-    assert p.type_ == Parameter.Type.DOUBLE and p.value == 80.0
-    p = rp.coerce_parameter(Parameter('i', value=[1, 2, 3, 0]),
-                            ParameterType.PARAMETER_DOUBLE_ARRAY)
-    assert p.type_ == Parameter.Type.DOUBLE_ARRAY and p.value == [1.0, 2.0, 3.0, 0.0]
-    p = rp.coerce_parameter(Parameter('m', value='80'), ParameterType.PARAMETER_DOUBLE)
-    assert p.type_ == Parameter.Type.STRING
-    p = rp.coerce_parameter(Parameter('b', value=1), ParameterType.PARAMETER_BOOL)
-    assert p.type_ == Parameter.Type.INTEGER
-    assert math.isnan(rp.coerce_parameter(Parameter('m', value=float('nan')),
-                                          ParameterType.PARAMETER_DOUBLE).value)
+def test_build_analysis_is_the_analysis_api_on_the_range_grid():
+    values = dict(DEFAULTS, **preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.1})
+                  .as_dict())
+    c = Config(values)
+    parameters, model, stability = build_analysis(values, c)
+    assert parameters == preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.1})
+    reference = analysis.stability(LinearizedModel(parameters), 0.0, 10.0, 0.01)
+    (lo, hi), = stability.stable_ranges
+    (ref_lo, ref_hi), = reference.stable_ranges
+    assert abs(lo - ref_lo) < 1e-6 and abs(hi - ref_hi) < 1e-6
+    # The paper's alpha = 0.1 range (Fig. 13): about 4.56 to 9.18 m/s.
+    assert abs(lo - 4.56) < 0.01 and abs(hi - 9.18) < 0.01
+    values['rear_body.mass'] = -1.0
+    with pytest.raises(ParameterError, match='rear_body.mass = -1.0 kg'):
+        build_analysis(values, c)

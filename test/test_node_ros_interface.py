@@ -18,10 +18,10 @@ import time
 
 from escooter_stability import analysis
 from escooter_stability.model import LinearizedModel
+from escooter_stability.node_config import ANALYSIS_SPECS
 from escooter_stability.parameters import parameter_specs
 from escooter_stability.parameters import preset
 from escooter_stability.parameters import ScooterParameters
-from escooter_stability.ros_parameters import ANALYSIS_SPECS
 import numpy as np
 import pytest
 from rcl_interfaces.msg import ParameterType
@@ -38,7 +38,8 @@ pytestmark = pytest.mark.slow
 
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PARAMS_FILE = os.path.join(PACKAGE_ROOT, 'config', 'escooter_params.yaml')
-ANALYSIS_DEFAULTS = {spec[0]: spec[1] for spec in ANALYSIS_SPECS if not spec[6]}
+ANALYSIS_DEFAULTS = {spec.name: spec.default for spec in ANALYSIS_SPECS
+                     if not spec.read_only}
 SWEEP_CAP = 100001
 
 
@@ -113,11 +114,13 @@ def test_every_parameter_is_declared_with_a_descriptor(node):
     """Every model and analysis parameter is declared, typed, described, ranged."""
     names = set(node.list_parameters())
     specs = parameter_specs()
-    expected = {spec[0] for spec in specs} | {spec[0] for spec in ANALYSIS_SPECS} | {'preset'}
+    expected = {spec.name for spec in specs + list(ANALYSIS_SPECS)} | {'preset'}
     assert expected <= names, sorted(expected - names)
     descriptors = node.describe(sorted(expected))
     values = node.get_parameters(sorted(expected))
-    for name, default, unit, description, minimum, maximum in specs:
+    for spec in specs:
+        name, default, unit, description = spec.name, spec.default, spec.unit, spec.meaning
+        minimum, maximum = spec.minimum, spec.maximum
         d = descriptors[name]
         assert d.description.startswith(description.split('.')[0]), (name, d.description)
         if unit not in ('-', ''):
@@ -222,25 +225,27 @@ def test_accepted_update_republishes_results_at_current_speed(node):
 
 INVALID = [
     ('rear_body.mass', -1.0, 'rear_body.mass'),
-    ('rear_body.mass', 0.0, 'must be positive'),
+    ('rear_body.mass', 0.0, 'rear_body.mass = 0.0 kg is refused (out of range)'),
     ('rear_body.mass', 'heavy', 'Wrong parameter type'),
     ('rear_body.mass', float('nan'), 'rear_body.mass'),
-    ('geometry.fork_offset', float('inf'), 'must be finite'),
-    ('geometry.fork_offset', float('nan'), 'must be finite'),
-    ('handlebar.inertia', [0.42, 0.63, 0.23, -0.9], 'not positive definite'),
+    ('geometry.fork_offset', float('inf'), 'geometry.fork_offset = inf m is refused'),
+    ('geometry.fork_offset', float('nan'), '(not finite)'),
+    ('handlebar.inertia', [0.42, 0.63, 0.23, -0.9],
+     'handlebar.inertia = [0.42, 0.63, 0.23, -0.9] kg m^2 is refused: not positive definite'),
     ('rear_body.inertia', [1.0, 1.0, 5.0, 0.0], 'triangle inequality'),
-    ('rear_body.inertia', [1.0, 2.0], 'must have 4 numbers'),
+    ('rear_body.inertia', [1.0, 2.0], '(2 numbers)'),
     ('rear_body.inertia', ['a', 'b'], 'Wrong parameter type'),
-    ('front_wheel.torus_aspect_ratio', 1.0, 'torus_aspect_ratio must be in [0, 1)'),
+    ('front_wheel.torus_aspect_ratio', 1.0, 'torus_aspect_ratio must be a finite number in '
+     '[0, 1)'),
     ('rear_wheel.torus_aspect_ratio', 1.5, 'out of range'),
     ('front_wheel.inertia', [0.1, 0.5], 'triangle inequality'),
-    ('handlebar.inertia_scale', 0.0, 'must be positive'),
+    ('handlebar.inertia_scale', 0.0, 'handlebar.inertia_scale = 0.0 is refused'),
     ('suspension.enabled', 'yes', 'Wrong parameter type'),
     ('gravity', -9.81, 'gravity'),
     ('preset', 'unicycle', 'unknown preset'),
     ('sweep.v_max', -1.0, 'sweep.v_max'),
-    ('sweep.step', 0.0, 'sweep.step must be positive'),
-    ('sweep.v_min', float('nan'), 'must be finite'),
+    ('sweep.step', 0.0, 'sweep.step must be a finite number > 0'),
+    ('sweep.v_min', float('nan'), '(not finite)'),
     ('speed.message_type', 'Twist', 'must be one of'),
     ('speed.reliability', 'sometimes', 'must be one of'),
     ('speed.topic', 'not a topic!', 'not a valid topic name'),

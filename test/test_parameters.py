@@ -33,7 +33,7 @@ def test_table_1_defaults_in_si_units():
 
 
 def test_required_dotted_names_exist_and_round_trip():
-    names = [spec[0] for spec in parameter_specs()]
+    names = [spec.name for spec in parameter_specs()]
     assert set(REQUIRED_NAMES) <= set(names)
     p = ScooterParameters()
     assert ScooterParameters().updated(p.as_dict()) == p
@@ -111,23 +111,25 @@ def test_alpha_scales_the_handlebar_inertia():
 
 
 @pytest.mark.parametrize('changes, fragment', [
-    ({'rear_body.mass': 0.0}, 'rear_body.mass must be positive'),
-    ({'handlebar.mass': -1.0}, 'handlebar.mass must be >= 0'),
-    ({'front_wheel.radius': 0.0}, 'front_wheel.radius must be positive'),
+    ({'rear_body.mass': 0.0}, 'rear_body.mass = 0.0 kg is refused (out of range)'),
+    ({'handlebar.mass': -1.0}, 'handlebar.mass must be a finite number > 0'),
+    ({'front_wheel.radius': 0.0}, 'front_wheel.radius = 0.0 m is refused'),
     ({'rear_body.inertia': [1.0, 1.0, 1.0, 2.0]}, 'not positive definite'),
     ({'rear_body.inertia': [1.0, 5.0, 1.0, 0.0]}, 'triangle inequality'),
-    ({'handlebar.inertia': [0.42, 0.63, 0.23]}, 'must have 4 numbers'),
+    ({'handlebar.inertia': [0.42, 0.63, 0.23]}, '(3 numbers)'),
     ({'rear_wheel.torus_aspect_ratio': 1.0}, 'in [0, 1)'),
-    ({'rear_wheel.torus_aspect_ratio': -0.1}, 'must be >= 0'),
-    ({'front_wheel.torus_aspect_ratio': 0.3}, 'ellipse_aspect_ratio must be > 0'),
-    ({'gravity': float('nan')}, 'must be finite'),
-    ({'geometry.wheelbase': float('inf')}, 'must be finite'),
-    ({'rear_body.mass': 'heavy'}, 'must be a number'),
+    ({'rear_wheel.torus_aspect_ratio': -0.1}, 'rear_wheel.torus_aspect_ratio = -0.1 is'),
+    ({'front_wheel.torus_aspect_ratio': 0.3}, 'ellipse_aspect_ratio = 0.0 is refused'),
+    ({'gravity': float('nan')}, '(not finite)'),
+    ({'geometry.wheelbase': float('inf')}, '(not finite)'),
+    ({'rear_body.mass': 'heavy'}, "rear_body.mass = 'heavy' kg is refused (not a number)"),
     ({'suspension.enabled': 1}, 'true or false'),
     ({'handlebar.com': [0.95, 0.05]}, 'no contact'),
     ({'rear_body.com': [0.406, -0.2]}, 'above the ground'),
-    ({'geometry.steer_axis_tilt': 2.0}, 'geometry.steer_axis_tilt must be <='),
+    ({'geometry.steer_axis_tilt': 2.0}, 'geometry.steer_axis_tilt = 2.0 rad is refused'),
     ({'rear_wheel.inertia': [0.01, 0.05]}, 'triangle inequality'),
+    ({'suspension.enabled': True, 'front_suspension.stiffness': 0.0},
+     'front_suspension.stiffness = 0.0 is refused with suspension.enabled true'),
     ({'no.such': 1.0}, 'unknown parameter'),
 ])
 def test_invalid_parameters_are_rejected_with_a_reason(changes, fragment):
@@ -136,6 +138,19 @@ def test_invalid_parameters_are_rejected_with_a_reason(changes, fragment):
         p.updated(changes)
     assert fragment in str(err.value)
     assert p == ScooterParameters()
+
+
+def test_refused_handlebar_inertia_quotes_what_was_typed_not_alpha_times_it():
+    """With alpha = 0.5 the reason quotes the typed tensor (issue 8), not 0.5 times it."""
+    typed = [0.42, 0.63, 0.23, -0.9]
+    with pytest.raises(ParameterError) as err:
+        preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.5, 'handlebar.inertia': typed})
+    reason = str(err.value)
+    assert reason.startswith('handlebar.inertia = [0.42, 0.63, 0.23, -0.9] kg m^2'), reason
+    assert '0.21' not in reason and '0.315' not in reason, reason
+    # Smallest principal moment of the typed tensor: (Ixx + Izz)/2 - hypot((Ixx - Izz)/2, Ixz).
+    assert '%.6g' % (0.325 - math.hypot(0.095, 0.9)) in reason, reason
+    assert 'Ixx Izz > Ixz^2' in reason, reason
 
 
 def test_presets():

@@ -1,0 +1,153 @@
+"""
+What the node computes and checks, without ROS: its parameters' specs and configuration.
+
+The node (:mod:`escooter_stability.node`) declares :func:`node_specs`: the
+``preset``, the model parameters (:data:`~escooter_stability.parameters.MODEL_SPECS`)
+and the analysis and interface parameters (:data:`ANALYSIS_SPECS`). This
+module checks a set of values (:class:`Config`), builds the model and its
+stable speed ranges for them (:func:`build_analysis`) and holds the analysis
+limits (:data:`RANGE_GRID_POINTS`, ``sweep.max_points`` up to
+:data:`~escooter_stability.analysis.MAX_SPEEDS`). It imports no rclpy, so it
+is tested without a ROS graph, and another node can reuse it.
+"""
+
+from escooter_stability import analysis
+from escooter_stability.model import LinearizedModel
+from escooter_stability.parameters import MODEL_SPECS
+from escooter_stability.parameters import ParameterError
+from escooter_stability.parameters import PRESETS
+from escooter_stability.parameters import ScooterParameters
+from escooter_stability.specs import Spec
+
+__all__ = [
+    'ANALYSIS_SPECS', 'Config', 'DEFAULT_PRESET', 'MODEL_NAMES', 'PRESET', 'PRESET_SPEC',
+    'RANGE_GRID_POINTS', 'SPEED_MESSAGE_TYPES', 'SPEED_RELIABILITIES', 'SWEEP_NAMES',
+    'build_analysis', 'node_specs', 'range_stability',
+]
+
+#: Name of the parameter that selects the preset the model parameters start from.
+PRESET = 'preset'
+#: Preset used when none is given.
+DEFAULT_PRESET = 'seat-exs-es2'
+
+#: The stable speed ranges are found on the sweep grid coarsened to at most this
+#: many speeds; every boundary is then refined by root finding.
+RANGE_GRID_POINTS = 2001
+
+#: Speed message types accepted by ``speed.message_type`` and the field read.
+SPEED_MESSAGE_TYPES = {
+    'TwistStamped': 'geometry_msgs/msg/TwistStamped (twist.linear.x)',
+    'Odometry': 'nav_msgs/msg/Odometry (twist.twist.linear.x)',
+    'Float64': 'std_msgs/msg/Float64 (data)',
+}
+#: Reliability of the speed subscription.
+SPEED_RELIABILITIES = ('best_effort', 'reliable')
+
+PRESET_SPEC = Spec(
+    PRESET, 'string', DEFAULT_PRESET, '-',
+    'Named parameter set the model parameters start from. Setting it (ros2 param set) '
+    'loads that preset into every model parameter at once; other parameters set in the '
+    'same atomic request are applied on top of it.', choices=tuple(PRESETS))
+
+#: Analysis and interface parameters of the node.
+ANALYSIS_SPECS = (
+    Spec('sweep.v_min', 'double', 0.0, 'm/s', 'Lowest speed of the ~/sweep service and of '
+         'the stable speed ranges.', constraints='below sweep.v_max'),
+    Spec('sweep.v_max', 'double', 10.0, 'm/s', 'Highest speed of the ~/sweep service and '
+         'of the stable speed ranges.', constraints='above sweep.v_min'),
+    Spec('sweep.step', 'double', 0.01, 'm/s', 'Speed step of the ~/sweep service. The '
+         'stable speed ranges use the same grid, coarsened to at most %d speeds, and refine '
+         'every boundary by root finding.' % RANGE_GRID_POINTS, minimum=0.0,
+         minimum_exclusive=True),
+    Spec('sweep.max_points', 'integer', 20001, '1', 'Largest number of speeds ~/sweep '
+         'computes; a larger request is refused with a reason.', minimum=2,
+         maximum=analysis.MAX_SPEEDS, read_only=True),
+    Spec('speed.topic', 'string', 'speed', '-', 'Topic of the measured forward speed '
+         '(relative names resolve in the node namespace).', constraints='a valid topic name'),
+    Spec('speed.message_type', 'string', 'TwistStamped', '-', 'Message type on '
+         'speed.topic: ' + '; '.join('%s = %s' % kv for kv in SPEED_MESSAGE_TYPES.items())
+         + '.', choices=tuple(SPEED_MESSAGE_TYPES)),
+    Spec('speed.reliability', 'string', 'best_effort', '-', 'QoS reliability of the speed '
+         'subscription: best_effort matches every publisher (sensor data and reliable '
+         'ones); reliable matches only reliable publishers.', choices=SPEED_RELIABILITIES),
+    Spec('speed.timeout', 'double', 0.0, 's', 'Age after which the last speed counts as '
+         'stale (diagnostics ERROR); 0 disables the check.', minimum=0.0),
+)
+
+MODEL_NAMES = frozenset(s.name for s in MODEL_SPECS)
+SWEEP_NAMES = frozenset(('sweep.v_min', 'sweep.v_max', 'sweep.step'))
+
+
+def node_specs():
+    """Return the specs of every parameter of the node, in declaration order."""
+    return (PRESET_SPEC,) + MODEL_SPECS + ANALYSIS_SPECS
+
+
+_ANALYSIS = {s.name: s for s in ANALYSIS_SPECS}
+
+
+class Config:
+    """
+    The analysis and interface parameters, checked against their specs and each other.
+
+    :param values: {name: value} holding every name of :data:`ANALYSIS_SPECS`.
+    :param topic_check: optional callable that raises :class:`ValueError` for a
+        ``speed.topic`` that is not a valid topic name (the node passes rclpy's check).
+    :raises ParameterError: with a reason naming the parameter.
+    """
+
+    __slots__ = ('v_min', 'v_max', 'step', 'max_points', 'topic', 'message_type',
+                 'reliability', 'timeout')
+
+    def __init__(self, values, topic_check=None):
+        """Check ``values`` and keep them."""
+        checked = {name: spec.check(values[name]) for name, spec in _ANALYSIS.items()}
+        self.v_min = checked['sweep.v_min']
+        self.v_max = checked['sweep.v_max']
+        self.step = checked['sweep.step']
+        self.max_points = checked['sweep.max_points']
+        self.timeout = checked['speed.timeout']
+        self.message_type = checked['speed.message_type']
+        self.reliability = checked['speed.reliability']
+        self.topic = checked['speed.topic']
+        if not self.v_max > self.v_min:
+            raise ParameterError(
+                'sweep.v_max = %r m/s is refused: it must be above sweep.v_min = %r m/s; '
+                'raise sweep.v_max or lower sweep.v_min' % (self.v_max, self.v_min))
+        if topic_check is not None:
+            try:
+                topic_check(self.topic)
+            except ValueError as e:
+                raise ParameterError(
+                    'speed.topic = %r is refused: not a valid topic name (%s); use letters, '
+                    'digits, _ and / (e.g. speed or /vehicle/speed)'
+                    % (self.topic, str(e).splitlines()[0])) from None
+
+    def sweep_points(self):
+        """Return the number of speeds of the full sweep grid (v_max included)."""
+        return analysis.speed_grid_size(self.v_min, self.v_max, self.step)
+
+    def range_step(self):
+        """Return the grid step used for the stable speed ranges (<= RANGE_GRID_POINTS)."""
+        return max(self.step, (self.v_max - self.v_min) / (RANGE_GRID_POINTS - 1))
+
+    def speed_key(self):
+        """Return what decides the speed subscription."""
+        return (self.topic, self.message_type, self.reliability)
+
+
+def range_stability(model, config):
+    """Return :func:`~escooter_stability.analysis.stability` of ``model`` on the range grid."""
+    return analysis.stability(model, config.v_min, config.v_max, config.range_step())
+
+
+def build_analysis(values, config):
+    """
+    Return (parameters, model, stability) for the model parameters in ``values``.
+
+    :raises ParameterError, ModelError, ValueError, ArithmeticError: when the
+        values do not describe a scooter the analysis can handle.
+    """
+    parameters = ScooterParameters().updated({name: values[name] for name in MODEL_NAMES})
+    model = LinearizedModel(parameters)
+    return parameters, model, range_stability(model, config)
