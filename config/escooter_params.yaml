@@ -14,7 +14,7 @@
 # the torus (Eqs. 9-10); [Ixx, Iyy] sets it explicitly.
 escooter_stability:
   ros__parameters:
-    preset: seat-exs-es2
+    preset: seat-exs-es2  # read-only: set at start only
 
     geometry.wheelbase: 0.925  # m
     geometry.steer_axis_tilt: 0.3141592653589793  # rad

@@ -10,11 +10,15 @@ science is in :mod:`escooter_stability.model` and
 :mod:`escooter_stability.ros_parameters`. The README's "ROS interface"
 section documents every parameter, topic and service.
 
-Parameter updates go through rclpy's three callbacks:
+``preset`` picks the defaults at start and is read-only after that; switching
+presets at run time is ``ros2 param load`` of ``config/presets/NAME.yaml``.
+The ``~/set_parameters`` service sees each request whole
+(:func:`escooter_stability.ros_parameters.set_request`), so a file loads
+exactly whatever the order of its lines. Updates then go through rclpy's
+three callbacks:
 
 * pre-set (:meth:`StabilityNode._pre_set_parameters`): integers become
-  doubles, and a change of ``preset`` is expanded into every model parameter
-  of that preset (explicit values in the same request win);
+  doubles, empty lists of any element type ``double[]``;
 * on-set (:meth:`StabilityNode._validate_parameters`): builds the candidate
   parameter set, model and stable ranges without touching the node; any
   error refuses the whole request with a reason;
@@ -75,7 +79,6 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.expand_topic_name import expand_topic_name
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import HistoryPolicy
 from rclpy.qos import QoSProfile
@@ -239,7 +242,10 @@ class StabilityNode(Node):
 
     def __init__(self, **kwargs):
         """Declare the parameters, build the model and create the ROS interface."""
-        super().__init__(NODE_NAME, **kwargs)
+        # The parameter services are created below, with the whole request in view.
+        kwargs.setdefault('start_parameter_services', True)
+        services = kwargs.pop('start_parameter_services')
+        super().__init__(NODE_NAME, start_parameter_services=False, **kwargs)
         self._lock = threading.RLock()
         self._parameter_group = self.default_callback_group
         self._speed_group = MutuallyExclusiveCallbackGroup()
@@ -297,6 +303,10 @@ class StabilityNode(Node):
         self.add_pre_set_parameters_callback(self._pre_set_parameters)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
+        self._start_values = {name: value for name, value in self._values.items()
+                              if not self._specs[name].read_only}
+        if services:
+            rclpy_private.RequestParameterService(self, self._set_request)
 
         with self._lock:
             if self._analysis is not None:
@@ -326,27 +336,27 @@ class StabilityNode(Node):
         except rp.DeclarationError as e:
             raise StartupError(str(e)) from None
         self._types = {name: d.type for name, _, d in preset_declaration + declared}
+        self._specs = {spec.name: spec for spec in nc.node_specs()}
         return values
 
     # -- parameters: pre-set, on-set (validate), post-set (apply) ---------------------
     def _pre_set_parameters(self, parameters):
-        """Coerce integers to doubles; expand a ``preset`` change into its values."""
+        """Coerce integers to doubles and empty lists of any type to ``double[]``."""
         try:
-            return self._expand_parameters(parameters)
+            return [rp.coerce_parameter(p, self._types[p.name]) if p.name in self._types
+                    else p for p in parameters]
         except Exception as e:  # leave the request as it came; on-set judges it
             self._internal_error('_pre_set_parameters', e)
             return parameters
 
-    def _expand_parameters(self, parameters):
-        out = [rp.coerce_parameter(p, self._types[p.name]) if p.name in self._types else p
-               for p in parameters]
-        chosen = [p.value for p in out if p.name == nc.PRESET]
-        if chosen and isinstance(chosen[-1], str) and chosen[-1] in PRESETS:
-            explicit = {p.name for p in out}
-            base = make_preset(chosen[-1]).as_dict()
-            out = [rp.ros_parameter(name, value) for name, value in base.items()
-                   if name not in explicit] + out
-        return out
+    def _set_request(self, parameters, atomic):
+        """Serve ``~/set_parameters`` (atomic or not) with the whole request in view."""
+        try:
+            return rp.set_request(self, parameters, atomic, self._specs, self._refuse)
+        except Exception as e:  # answer, never crash the service
+            self._internal_error('_set_request', e)
+            failed = SetParametersResult(successful=False, reason='internal error: %s' % e)
+            return failed if atomic else [failed] * len(parameters)
 
     def _validate_parameters(self, parameters):
         """Validate a request without side effects: build the candidate model or refuse."""
@@ -378,9 +388,6 @@ class StabilityNode(Node):
         """Return the :class:`_Candidate` for the current values with ``changes``."""
         values = dict(self._values)
         values.update(changes)
-        if nc.PRESET in changes and changes[nc.PRESET] not in PRESETS:
-            raise ParameterError('unknown preset %r; known: %s'
-                                 % (changes[nc.PRESET], ', '.join(PRESETS)))
         try:
             config = nc.Config(values, self._check_topic)
         except ValueError as e:
@@ -456,12 +463,12 @@ class StabilityNode(Node):
 
     @_guarded_service
     def _on_reset(self, request, response):
-        """Reset every model parameter to the current preset's values."""
+        """Set every writable parameter back to the value the node started with."""
         result = self.set_parameters_atomically(
-            [Parameter(nc.PRESET, Parameter.Type.STRING, self._values[nc.PRESET])])
+            [rp.ros_parameter(name, value) for name, value in self._start_values.items()])
         response.success = result.successful
-        response.message = ('model parameters reset to preset %s; stable speed ranges: %s'
-                            % (self._values[nc.PRESET], self._ranges_text())
+        response.message = ('parameters reset to their start values (preset %s); stable '
+                            'speed ranges: %s' % (self._values[nc.PRESET], self._ranges_text())
                             if result.successful else result.reason)
         return response
 

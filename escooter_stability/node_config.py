@@ -45,9 +45,10 @@ SPEED_RELIABILITIES = ('best_effort', 'reliable')
 
 PRESET_SPEC = Spec(
     PRESET, 'string', DEFAULT_PRESET, '-',
-    'Named parameter set the model parameters start from. Setting it (ros2 param set) '
-    'loads that preset into every model parameter at once; other parameters set in the '
-    'same atomic request are applied on top of it.', choices=tuple(PRESETS))
+    'Named parameter set the model parameters take their defaults from, chosen at start. '
+    'To switch at run time, load its file: ros2 param load <node> '
+    'share/escooter_stability/config/presets/NAME.yaml.', choices=tuple(PRESETS),
+    read_only=True)
 
 #: Analysis and interface parameters of the node.
 ANALYSIS_SPECS = (

@@ -20,6 +20,7 @@ Conventions:
   lists of any element type for ``double[]`` (:func:`coerce_parameter`).
 """
 
+import array
 import sys
 
 from escooter_stability.parameters import MODEL_SPECS
@@ -29,8 +30,10 @@ from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
 from rcl_interfaces.msg import ParameterType
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.exceptions import InvalidParameterValueException
+from rclpy.exceptions import ParameterNotDeclaredException
 from rclpy.parameter import Parameter
 
 _DOUBLE_MAX = sys.float_info.max
@@ -175,3 +178,81 @@ def parameter_value(parameter):
     if parameter.type_ in _ARRAY_TYPES:
         return tuple(value)
     return value
+
+
+def _same(a, b):
+    if isinstance(a, (list, tuple, array.array)) or isinstance(b, (list, tuple, array.array)):
+        return a is not None and b is not None and list(a) == list(b)
+    return a == b
+
+
+def _triage(node, parameter, specs):
+    """
+    Return (kind, reason) for one parameter of a request, judged on its own.
+
+    kind is 'unchanged' (read-only, same value), 'refused' or 'ok'; reason is the
+    spec's refusal (None when rclpy is to give its own).
+    """
+    name = parameter.name
+    if not node.has_parameter(name):
+        return 'refused', None
+    d = node.describe_parameter(name)
+    p = coerce_parameter(parameter, d.type)
+    if d.read_only:
+        same = _same(p.value, node.get_parameter(name).value)
+        return ('unchanged', None) if same else ('refused', None)
+    if p.type_ != Parameter.Type(d.type):
+        return 'refused', None
+    spec = specs.get(name)
+    if spec is not None:
+        try:
+            spec.check(parameter_value(p))
+        except ValueError as e:
+            return 'refused', str(e)
+    return 'ok', None
+
+
+def set_request(node, parameters, atomic, specs, refuse):
+    """
+    Apply one ``~/set_parameters`` (or atomic) request as a whole; return its result(s).
+
+    A read-only parameter given its current value is a success that changes
+    nothing, so that a dump loads back. A value outside its spec is refused
+    with the spec's reason (``refuse(reason)`` makes the result), before
+    rclpy's range check could give its terser one. In a non-atomic request,
+    the parameters that are refused on their own get their reasons one by one;
+    the others are first tried together, as one atomic update, so that values
+    that are only valid together (a file's) all apply whatever their order.
+    When they are refused together, they are set one by one in order, as
+    rclpy does.
+
+    :param specs: {name: Spec} of the parameters the node checks.
+    :param refuse: callable(reason) -> ``SetParametersResult`` of a refusal.
+    """
+    triage = [_triage(node, p, specs) for p in parameters]
+    unchanged = SetParametersResult(successful=True, reason='unchanged (read-only)')
+    if atomic:
+        for kind, reason in triage:
+            if reason is not None:
+                return refuse(reason)
+        rest = [p for p, (kind, _) in zip(parameters, triage) if kind != 'unchanged']
+        return _set_together(node, rest) if rest else unchanged
+    results = [unchanged if kind == 'unchanged' else refuse(reason) if reason else None
+               for kind, reason in triage]
+    together = [i for i, (kind, _) in enumerate(triage) if kind == 'ok']
+    if len(together) > 1:
+        result = _set_together(node, [parameters[i] for i in together])
+        if result.successful:
+            for i in together:
+                results[i] = SetParametersResult(successful=True, reason=result.reason)
+    for i, p in enumerate(parameters):
+        if results[i] is None:
+            results[i] = _set_together(node, [p])
+    return results
+
+
+def _set_together(node, parameters):
+    try:
+        return node.set_parameters_atomically(parameters)
+    except ParameterNotDeclaredException as e:
+        return SetParametersResult(successful=False, reason=str(e))

@@ -34,6 +34,8 @@ from rcl_interfaces.srv import SetParametersAtomically
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
+from rclpy.parameter import parameter_value_to_python
+from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import HistoryPolicy
 from rclpy.qos import QoSProfile
@@ -43,6 +45,7 @@ from std_msgs.msg import Bool
 from std_msgs.msg import Float64
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
+import yaml
 
 NODE = '/escooter_stability'
 LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
@@ -154,6 +157,7 @@ class StabilityClient:
         self.clients = {key: self.node.create_client(srv, '%s/%s' % (node, name))
                         for key, (srv, name) in self._services.items()}
         self._publishers = {}
+        self._parameter_client = None
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self._thread = threading.Thread(target=self._spin, daemon=True)
@@ -300,6 +304,51 @@ class StabilityClient:
         """Return the names of every parameter of the node."""
         response = self.call('list_parameters', ListParameters.Request(), timeout)
         return list(response.result.names)
+
+    # -- parameter files, as ros2 param dump / load -----------------------------------
+    def dump(self, path):
+        """
+        Write the node's parameters to ``path`` as ``ros2 param dump`` does; return them.
+
+        Jazzy's dump verb: every name from ``list_parameters``, sorted, nested at
+        the dots, ``yaml.dump(..., default_flow_style=False)`` (keys sorted).
+        """
+        names = sorted(self.list_parameters())
+        response = self.call('get_parameters', GetParameters.Request(names=names))
+        values = {name: parameter_value_to_python(v) for name, v in zip(names, response.values)}
+        tree = {}
+        for name, value in values.items():
+            node = tree
+            *groups, leaf = name.split('.')
+            for group in groups:
+                node = node.setdefault(group, {})
+            node[leaf] = value
+        with open(path, 'w') as f:
+            f.write(yaml.dump({self.target: {'ros__parameters': tree}},
+                              default_flow_style=False))
+        return values
+
+    def load(self, path, atomic=False, timeout=30.0):
+        """
+        Load a parameter file as ``ros2 param load`` does; return the results.
+
+        This is the code ``ros2 param load`` runs (Jazzy's ros2param calls
+        ``AsyncParameterClient.load_parameter_file``): one ``SetParameters``
+        request with the file's parameters in file order, values typed by
+        ``rclpy.parameter.get_parameter_value`` (so ``[]`` is a bool array).
+        ``atomic``: the same parameters in one ``SetParametersAtomically``.
+        """
+        if self._parameter_client is None:
+            self._parameter_client = AsyncParameterClient(self.node, self.target)
+            assert self._parameter_client.wait_for_services(timeout_sec=timeout)
+        client = self._parameter_client
+        future = (client.load_parameter_file_atomically(path) if atomic
+                  else client.load_parameter_file(path))
+        done = threading.Event()
+        future.add_done_callback(lambda _: done.set())
+        assert done.wait(timeout), 'no answer to loading %s within %.0f s' % (path, timeout)
+        response = future.result()
+        return [response.result] if atomic else list(response.results)
 
     # -- speed input ---------------------------------------------------------------------
     def speed_publisher(self, message_type='TwistStamped', topic='/speed', wait=True,

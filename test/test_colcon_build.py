@@ -30,6 +30,9 @@ INSTALLED_FILES = [
     'share/ament_index/resource_index/packages/escooter_stability',
     'share/escooter_stability/package.xml',
     'share/escooter_stability/config/escooter_params.yaml',
+    'share/escooter_stability/config/presets/seat-exs-es2.yaml',
+    'share/escooter_stability/config/presets/seat-exs-es2-full.yaml',
+    'share/escooter_stability/config/presets/meijaard2007-bicycle.yaml',
     'share/escooter_stability/launch/escooter_stability.launch.py',
 ]
 

@@ -20,7 +20,6 @@ from escooter_stability import analysis
 from escooter_stability.model import LinearizedModel
 from escooter_stability.node_config import ANALYSIS_SPECS
 from escooter_stability.parameters import parameter_specs
-from escooter_stability.parameters import preset
 from escooter_stability.parameters import ScooterParameters
 import numpy as np
 import pytest
@@ -242,7 +241,7 @@ INVALID = [
     ('handlebar.inertia_scale', 0.0, 'handlebar.inertia_scale = 0.0 is refused'),
     ('suspension.enabled', 'yes', 'Wrong parameter type'),
     ('gravity', -9.81, 'gravity'),
-    ('preset', 'unicycle', 'unknown preset'),
+    ('preset', 'unicycle', 'read-only'),
     ('sweep.v_max', -1.0, 'sweep.v_max'),
     ('sweep.step', 0.0, 'sweep.step must be a finite number > 0'),
     ('sweep.v_min', float('nan'), '(not finite)'),
@@ -323,34 +322,6 @@ def test_integer_values_are_accepted_for_doubles(node):
     assert result.successful, result.reason
     assert node.get_parameters(['rear_body.mass', 'rear_body.inertia']) == {
         'rear_body.mass': 80.0, 'rear_body.inertia': (14.0, 13.0, 1.0, 0.0)}
-
-
-def test_preset_parameter_loads_a_preset_and_reset_restores_it(node):
-    """Setting ``preset`` loads every model parameter; ``~/reset_parameters`` reloads."""
-    before = node.count('stable_speed_ranges')
-    result = node.set_parameter('preset', 'meijaard2007-bicycle')
-    assert result.successful, result.reason
-    msg = node.wait_for_message('stable_speed_ranges', after=before)
-    ranges = ranges_of(msg)
-    assert same_ranges(ranges, [(4.29238253634111, 6.02426201538837)], tol=1e-6), ranges
-    bicycle = preset('meijaard2007-bicycle')
-    values = node.get_parameters(['rear_body.mass', 'rear_wheel.inertia', 'preset'])
-    assert values == {'rear_body.mass': bicycle.get('rear_body.mass'),
-                      'rear_wheel.inertia': bicycle.get('rear_wheel.inertia'),
-                      'preset': 'meijaard2007-bicycle'}
-    # Explicit values in the same atomic request win over the preset's.
-    result = node.set_atomically({'preset': 'meijaard2007-bicycle',
-                                  'handlebar.inertia_scale': 0.5})
-    assert result.successful, result.reason
-    assert node.get_parameters(['handlebar.inertia_scale'])['handlebar.inertia_scale'] == 0.5
-    response = node.call('reset_parameters')
-    assert response.success and 'meijaard2007-bicycle' in response.message, response
-    assert node.get_parameters(['handlebar.inertia_scale'])['handlebar.inertia_scale'] == 1.0
-    assert node.set_parameter('preset', 'seat-exs-es2').successful
-    assert node.get_parameters(['rear_body.mass', 'rear_wheel.inertia']) == {
-        'rear_body.mass': 77.0, 'rear_wheel.inertia': ()}
-    node.wait_for_message('stable_speed_ranges', lambda m: ranges_of(m) == [],
-                          after=before + 3)
 
 
 def test_suspended_model_has_14_states(node):
