@@ -84,10 +84,7 @@ class NonlinearEquations:
                          (self.index['xi_F'], self.index['theta_F'])]
         self._build_body_matrices(bodies)
         self.drive = drive
-        wheel = self.index['theta_R' if drive == 'rear' else 'theta_F']
-        self._input_map = np.zeros((self.n, len(INPUTS)))
-        for column, k in enumerate((self.index['phi_b'], self.index['delta'], wheel)):
-            self._input_map[k, column] = 1.0
+        self._motor = self.index['theta_R' if drive == 'rear' else 'theta_F']
 
     def _build_body_matrices(self, bodies):
         """Block-diagonal mass/inertia matrix of the stacked rows V = [H_j; G_j]."""
@@ -200,8 +197,14 @@ class NonlinearEquations:
         return T @ np.asarray(u_independent, dtype=float)
 
     # -- dynamics ------------------------------------------------------------------
-    def generalized_forces(self, q, u, V, bias, inputs) -> np.ndarray:
-        """Return Q(x, x', inputs): gravity, gyroscopic, suspension and input forces."""
+    def generalized_forces(self, q, u, V, bias, E, inputs) -> np.ndarray:
+        """
+        Return Q(x, x', inputs): gravity, gyroscopic, suspension and input forces.
+
+        ``inputs`` = (T_phi, T_delta, motor torque); E(x) maps the first two (the
+        derivation's ``input_forces``), the motor torque acts on the driven wheel's
+        angle, reacted by its carrier (S_R or H).
+        """
         velocity = V @ u
         force = self._gravity + self.body_mass @ bias[:, 0]
         for row, tensor in self._rotations:
@@ -219,7 +222,8 @@ class NonlinearEquations:
             Q[i_t] -= (pp.rear_suspension_stiffness * q[i_t]
                        + pp.rear_suspension_damping * u[i_t])
         if inputs is not None:
-            Q += self._input_map @ np.asarray(inputs, dtype=float)
+            Q += E @ np.asarray(inputs[:2], dtype=float)
+            Q[self._motor] += inputs[2]
         return Q
 
     def accelerations(self, q, u, T, dep, D_dep, inputs=None):
@@ -233,9 +237,9 @@ class NonlinearEquations:
 
     def evaluate(self, q, u, T, dep, D_dep, inputs=None):
         """Return (u_i', x'', M, Q, V) at a state (see :meth:`accelerations`)."""
-        V, bias, gamma = self._dynamics(q, u, self.p, self.sigma)
+        V, bias, gamma, E = self._dynamics(q, u, self.p, self.sigma)
         M = V.T @ self.body_mass @ V
-        Q = self.generalized_forces(q, u, V, bias, inputs)
+        Q = self.generalized_forces(q, u, V, bias, E, inputs)
         w = np.zeros(self.n)
         w[dep] = -np.linalg.solve(D_dep, gamma[:, 0])
         du_i = np.linalg.solve(T.T @ M @ T, T.T @ (Q - M @ w))
