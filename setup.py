@@ -40,6 +40,7 @@ setup(
     entry_points={
         'console_scripts': [
             'stability_node = escooter_stability.node:main',
+            'simulator_node = escooter_stability.simulator_node:main',
             'escooter-stability = escooter_stability.cli:main',
         ],
     },

@@ -21,7 +21,7 @@ os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
 from escooter_stability.model import LinearizedModel  # noqa: E402
 from escooter_stability.parameters import preset, PRESETS  # noqa: E402
-from escooter_stability.simulation import Simulator, simulate_nonlinear  # noqa: E402
+from escooter_stability.simulation import simulate_nonlinear, Simulator  # noqa: E402
 
 TARGETS = {'seat-exs-es2': 5.0, 'seat-exs-es2-full': 2.0}
 SPEED, KICK = 5.0, {'omega_phi': 0.3}

@@ -1,0 +1,335 @@
+"""
+ROS 2 simulator node ``escooter_sim`` and its ``simulator_node`` entry point.
+
+Runs the nonlinear model (:mod:`escooter_stability.simulation`) in real time and
+publishes what a scooter's sensors would: ``odom`` (nav_msgs/Odometry: the rear
+contact point in the ground plane, the heading, twist.linear.x the forward speed and
+twist.angular.z the yaw rate) and ``joint_states`` (lean, steer, pitch, both wheel
+angles and the suspension coordinates) at ``publish_rate``.  A PI controller on the
+hub motor holds the speed commanded on ``cmd_vel`` (geometry_msgs/Twist, linear.x);
+``~/perturb`` kicks the lean rate by ``perturbation.lean_rate``; ``~/reset`` returns
+to straight running at ``initial_speed``.  /diagnostics says how far the simulation
+lags real time, and whether the scooter fell.
+
+The model parameters and presets are declared exactly as by the stability node
+(:mod:`escooter_stability.ros_parameters`).  A change is validated at once (refused
+with a reason if the model cannot be built) and takes effect at the next ``~/reset``.
+The process ends like the stability node's (:mod:`escooter_stability.ros_process`).
+"""
+
+import math
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import KeyValue
+from escooter_stability import ros_parameters as rp
+from escooter_stability.model import ModelError
+from escooter_stability.parameters import ParameterError
+from escooter_stability.parameters import preset as make_preset
+from escooter_stability.parameters import PRESETS
+from escooter_stability.ros_process import run_node
+from escooter_stability.simulation import ConstraintError
+from escooter_stability.simulation import FallError
+from escooter_stability.simulation import Simulator
+from escooter_stability.simulation import SpeedController
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.exceptions import InvalidParameterTypeException
+from rclpy.exceptions import InvalidParameterValueException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+NODE_NAME = 'escooter_sim'
+#: Joints of ``joint_states``: (name, coordinate).
+JOINTS = (('lean', 'phi_b'), ('steer', 'delta'), ('pitch', 'theta_b'),
+          ('rear_wheel', 'theta_R'), ('front_wheel', 'theta_F'),
+          ('front_suspension', 's'), ('rear_suspension', 'theta_SR'))
+#: Simulator parameters: (name, default, unit, description, minimum, maximum,
+#: read_only, constraints).
+SIMULATOR_SPECS = (
+    ('publish_rate', 100.0, 'Hz', 'Rate of odom and joint_states.', 1.0, 1000.0, True,
+     'read-only'),
+    ('initial_speed', 5.0, 'm/s', 'Forward speed of the straight running the '
+     'simulation starts from (and ~/reset returns to); also the first speed command.',
+     0.0, 30.0, False, 'finite'),
+    ('perturbation.lean_rate', 0.5, 'rad/s', 'Lean-rate kick of ~/perturb.', -10.0,
+     10.0, False, 'finite'),
+    ('speed_controller.k_p', SpeedController.k_p, 'N m s/m', 'Proportional gain of '
+     'the PI controller of the motor torque on the forward speed.', 0.0, None, False,
+     '>= 0'),
+    ('speed_controller.k_i', SpeedController.k_i, 'N m/m', 'Integral gain of that '
+     'controller.', 0.0, None, False, '>= 0'),
+    ('speed_controller.max_torque', SpeedController.max_torque, 'N m', 'Motor torque '
+     'limit.', 0.0, None, False, '> 0'),
+    ('motor.drive', 'rear', '-', 'Wheel with the hub motor: rear or front (applies '
+     'at ~/reset).', None, None, False, 'rear or front'),
+    ('fall_lean', math.pi / 3, 'rad', '|lean| at which the scooter counts as fallen.',
+     0.01, math.pi / 2, False, 'in (0, pi/2]'),
+    ('odom.frame_id', 'odom', '-', 'Frame of the odometry pose.', None, None, True,
+     'read-only'),
+    ('odom.child_frame_id', 'base_link', '-', 'Frame of the odometry twist.', None,
+     None, True, 'read-only'),
+)
+_LAG_WARN = 0.05   # s behind real time that counts as not keeping up
+_LAG_RESYNC = 1.0  # s behind real time after which the clock is re-based
+
+
+def simulator_declarations():
+    """Return [(name, default, descriptor)] of the simulator's own parameters."""
+    return [(spec[0], spec[1], rp._descriptor(*spec)) for spec in SIMULATOR_SPECS]
+
+
+class SimulatorNode(Node):
+    """Real-time simulator of the nonlinear e-scooter model."""
+
+    def __init__(self, **kwargs):
+        """Declare the parameters, build the simulation and start the timers."""
+        super().__init__(NODE_NAME, automatically_declare_parameters_from_overrides=False,
+                         **kwargs)
+        self._types = {}
+        self._values = self._declare_parameters()
+        try:
+            self._sim = self._build(self._values)
+        except (ParameterError, ModelError, ValueError, ConstraintError) as e:
+            raise StartupError('no usable model: %s' % e) from None
+        self._pending = None
+        self._fall = None
+        self._command = self._values['initial_speed']
+        self._rebase()
+        self._counts = {'steps': 0, 'resyncs': 0, 'perturbations': 0}
+        self._lag = 0.0
+        self._pub_odom = self.create_publisher(Odometry, 'odom', 10)
+        self._pub_joints = self.create_publisher(JointState, 'joint_states', 10)
+        self._pub_diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, 10)
+        self.create_service(Trigger, '~/perturb', self._on_perturb)
+        self.create_service(Trigger, '~/reset', self._on_reset)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._store_parameters)
+        self.create_timer(1.0 / self._values['publish_rate'], self._on_tick)
+        self.create_timer(1.0, self._publish_diagnostics)
+        self.get_logger().info(
+            'escooter_sim started: preset %s, %s, %g m/s, publishing at %g Hz' % (
+                self._values[rp.PRESET],
+                'suspensions' if self._values['suspension.enabled'] else 'rigid',
+                self._command, self._values['publish_rate']))
+
+    # -- parameters ---------------------------------------------------------------------
+    def _declare_parameters(self):
+        name, default, descriptor = rp.preset_declaration()
+        chosen = self._declare(name, default, descriptor)
+        if chosen not in PRESETS:
+            raise StartupError('unknown preset %r; known: %s' % (chosen, ', '.join(PRESETS)))
+        values = {rp.PRESET: chosen}
+        for name, default, descriptor in (rp.model_declarations(make_preset(chosen))
+                                          + simulator_declarations()):
+            values[name] = self._declare(name, default, descriptor)
+        return values
+
+    def _declare(self, name, default, descriptor):
+        self._types[name] = descriptor.type
+        overrides = self._parameter_overrides
+        if name in overrides:
+            overrides[name] = rp.coerce_parameter(overrides[name], descriptor.type)
+        try:
+            if isinstance(default, list):
+                value = self.declare_parameter(
+                    name, Parameter.Type.DOUBLE_ARRAY, descriptor).value
+                return tuple(default if value is None else value)
+            return self.declare_parameter(name, default, descriptor).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as e:
+            raise StartupError('parameter %s: %s' % (name, e)) from None
+
+    def _build(self, values):
+        """Return a Simulator for ``values`` (raises on unusable values)."""
+        model = {k: v for k, v in values.items() if k in rp.model_parameter_names()}
+        params = make_preset(values[rp.PRESET]).updated(model)
+        for key in ('initial_speed', 'perturbation.lean_rate', 'fall_lean'):
+            if not math.isfinite(values[key]):
+                raise ValueError('%s must be finite' % key)
+        if values['motor.drive'] not in ('rear', 'front'):
+            raise ValueError("motor.drive must be 'rear' or 'front'")
+        if not values['speed_controller.max_torque'] > 0:
+            raise ValueError('speed_controller.max_torque must be > 0')
+        controller = SpeedController(values['initial_speed'], values['speed_controller.k_p'],
+                                     values['speed_controller.k_i'],
+                                     values['speed_controller.max_torque'])
+        return Simulator(params, values['initial_speed'], controller=controller,
+                         drive=values['motor.drive'], fall_lean=values['fall_lean'])
+
+    def _validate_parameters(self, parameters):
+        values = dict(self._values)
+        for p in parameters:
+            if p.name in self._types:
+                values[p.name] = rp.parameter_value(rp.coerce_parameter(p, self._types[p.name]))
+        if any(p.name == rp.PRESET for p in parameters):
+            if values[rp.PRESET] not in PRESETS:
+                return SetParametersResult(successful=False, reason='unknown preset %r' % (
+                    values[rp.PRESET],))
+            explicit = {p.name for p in parameters}
+            values.update({k: v for k, v in make_preset(values[rp.PRESET]).as_dict().items()
+                           if k not in explicit})
+        try:
+            self._build(values)
+        except (ParameterError, ModelError, ValueError, ConstraintError,
+                ArithmeticError, np.linalg.LinAlgError) as e:
+            return SetParametersResult(successful=False, reason=' '.join(str(e).split()))
+        self._pending = values
+        return SetParametersResult(successful=True)
+
+    def _store_parameters(self, parameters):
+        if self._pending is not None:
+            self._values, self._pending = self._pending, None
+            sim = self._sim.controller
+            sim.k_p = self._values['speed_controller.k_p']
+            sim.k_i = self._values['speed_controller.k_i']
+            sim.max_torque = self._values['speed_controller.max_torque']
+
+    # -- commands -----------------------------------------------------------------------
+    def _on_cmd_vel(self, msg):
+        v = msg.linear.x
+        if not math.isfinite(v):
+            self.get_logger().warning('cmd_vel linear.x %r ignored: not finite' % (v,))
+            return
+        self._command = v
+        self._sim.controller.command = v
+
+    def _on_perturb(self, request, response):
+        if self._fall:
+            response.success, response.message = False, 'fallen: call ~/reset first'
+            return response
+        kick = self._values['perturbation.lean_rate']
+        try:
+            self._sim.perturb(omega_phi=kick)
+        except (ValueError, ConstraintError, np.linalg.LinAlgError) as e:
+            response.success, response.message = False, str(e)
+            return response
+        self._counts['perturbations'] += 1
+        response.success = True
+        response.message = 'lean rate kicked by %g rad/s at t = %.3f s' % (kick, self._sim.t)
+        return response
+
+    def _on_reset(self, request, response):
+        try:
+            self._sim = self._build(self._values)
+        except (ParameterError, ModelError, ValueError, ConstraintError) as e:
+            response.success, response.message = False, str(e)
+            return response
+        self._fall = None
+        self._command = self._values['initial_speed']
+        self._rebase()
+        response.success = True
+        response.message = 'straight running at %g m/s' % self._command
+        return response
+
+    # -- the real-time loop -------------------------------------------------------------
+    def _rebase(self):
+        """Tie simulation time t to the wall clock from now."""
+        self._wall0 = time.monotonic() - self._sim.t
+        self._dense = None
+
+    def _on_tick(self):
+        if not self.context.ok():  # shutting down
+            return
+        try:
+            self._advance()
+        except Exception as e:  # the node must not die of a numerical surprise
+            self._fall = self._fall or 'simulation stopped: %s' % (e,)
+            self.get_logger().error(self._fall)
+
+    def _advance(self):
+        sim = self._sim
+        target = time.monotonic() - self._wall0
+        if self._fall is None:
+            deadline = time.monotonic() + 0.8 / self._values['publish_rate']
+            try:
+                while sim.t < target and time.monotonic() < deadline:
+                    t_old, self._dense = sim.step()
+                    self._counts['steps'] += 1
+                    message = sim.check_fall(sim.position[1])
+                    if message:
+                        self._fall = message
+                        break
+            except FallError as e:
+                self._fall = str(e)
+            if self._fall:
+                self.get_logger().warning('%s (t = %.3f s); call ~/reset' % (
+                    self._fall, sim.t))
+        self._lag = max(0.0, target - sim.t) if self._fall is None else 0.0
+        if self._lag > _LAG_RESYNC:
+            self._counts['resyncs'] += 1
+            self._rebase()
+        t = min(target, sim.t)
+        if self._dense is not None and self._fall is None and t >= self._dense.t_min:
+            q, u, *_ = sim._state(self._dense(t))
+        else:
+            t, q, u = sim.t, sim.position[1], sim.position[2]
+        self._publish(t, q, u)
+
+    def _publish(self, t, q, u):
+        eq = self._sim.eq
+        k = eq.index
+        stamp = self.get_clock().now().to_msg()
+        odom = Odometry()
+        odom.header.stamp = stamp
+        odom.header.frame_id = self._values['odom.frame_id']
+        odom.child_frame_id = self._values['odom.child_frame_id']
+        rear, _ = eq.contacts(q)
+        odom.pose.pose.position.x, odom.pose.pose.position.y = float(rear[0]), float(rear[1])
+        psi = float(q[k['psi_b']])
+        odom.pose.pose.orientation.z = math.sin(psi / 2)
+        odom.pose.pose.orientation.w = math.cos(psi / 2)
+        odom.twist.twist.linear.x = eq.forward_speed(q, u)
+        odom.twist.twist.angular.z = float(u[k['psi_b']])
+        self._pub_odom.publish(odom)
+        joints = JointState()
+        joints.header.stamp = stamp
+        fixed = {'s': self._sim.parameters.geometry.spring_natural_length, 'theta_SR': 0.0}
+        for name, coordinate in JOINTS:
+            joints.name.append(name)
+            i = k.get(coordinate)
+            joints.position.append(float(q[i]) if i is not None else fixed[coordinate])
+            joints.velocity.append(float(u[i]) if i is not None else 0.0)
+        self._pub_joints.publish(joints)
+
+    def _publish_diagnostics(self):
+        status = DiagnosticStatus(name='%s: simulation' % self.get_name(),
+                                  hardware_id='escooter_sim')
+        if self._fall:
+            status.level, status.message = DiagnosticStatus.ERROR, '%s; call ~/reset' % (
+                self._fall,)
+        elif self._lag > _LAG_WARN:
+            status.level = DiagnosticStatus.WARN
+            status.message = 'not keeping up with real time: %.3f s behind' % self._lag
+        else:
+            status.level, status.message = DiagnosticStatus.OK, 'real time'
+        sim = self._sim
+        values = {'sim_time': '%.3f' % sim.t, 'lag': '%.4f' % self._lag,
+                  'speed_command': '%g' % self._command,
+                  'fallen': str(bool(self._fall)).lower(),
+                  'independent_speeds': ' '.join(sim.partitions[-1][1]),
+                  **{k: str(v) for k, v in self._counts.items()}}
+        status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self._pub_diagnostics.publish(msg)
+
+
+class StartupError(RuntimeError):
+    """The node cannot start with the parameters given."""
+
+
+def main(args=None):
+    """Run the simulator until SIGINT or SIGTERM; return the exit code (0, or 2)."""
+    return run_node(SimulatorNode, args=args, startup_errors=(StartupError,),
+                    name=NODE_NAME)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
