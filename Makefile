@@ -78,15 +78,12 @@ bench: install
 
 generate: install
 	$(VPY) -m escooter_stability.model.codegen
-<<<<<<< HEAD
 	$(VPY) -m escooter_stability.simulation.codegen
 	$(VPY) -m escooter_stability.turning.codegen
-=======
 	$(VPY) -m escooter_stability.generate_params
 
 params: install
 	$(VPY) -m escooter_stability.generate_params
->>>>>>> main
 
 clean:
 	rm -rf $(VENV) build install log .pytest_cache *.egg-info
