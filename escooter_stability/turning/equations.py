@@ -76,7 +76,6 @@ class TurnEquations:
         self.k = len(self.shape)
         self.size = 2 * self.k + 1
         self._x, self._y, self._psi = k['x_b'], k['y_b'], k['psi_b']
-        self._delta = k['delta']
         self._dep_q = np.array([k[n] for n in DEPENDENT])
         ref = self._reference()
         self.reference_coordinates = ref
@@ -161,10 +160,10 @@ class TurnEquations:
         T, D_dep = self.velocity_basis(q)
         u = T @ Z[k:]
         _, _, dynamics, _ = self._functions(q)
-        V, bias, gamma = dynamics(q, u, self.eq.p, self.eq.sigma)
+        V, bias, gamma, E = dynamics(q, u, self.eq.p, self.eq.sigma)
         M = V.T @ self.eq.body_mass @ V
-        Q = self.eq.generalized_forces(q, u, V, bias, None)
-        Q[self._delta] += steer_torque  # conjugate to delta (an H/B pair), complex-safe
+        Q = self.eq.generalized_forces(q, u, V, bias, E, None)
+        Q = Q + E[:, 1] * steer_torque  # the steer torque pair on H and B, complex-safe
         w = np.zeros(self.eq.n, dtype=M.dtype)
         w[self.dependent] = -np.linalg.solve(D_dep, gamma[:, 0])
         du = np.linalg.solve(T.T @ M @ T, T.T @ (Q - M @ w))
