@@ -8,7 +8,8 @@ steer torque of the circular motion of the rear contact at that speed and radius
 """
 
 from .equations import complex_step_jacobian, TurnEquations
+from .handsfree import hands_free_branch, HandsFreeBranch
 from .steady import linear_turn, steady_turn, SteadyTurn, TurnError, TurnSolver
 
-__all__ = ['SteadyTurn', 'TurnEquations', 'TurnError', 'TurnSolver',
-           'complex_step_jacobian', 'linear_turn', 'steady_turn']
+__all__ = ['HandsFreeBranch', 'SteadyTurn', 'TurnEquations', 'TurnError', 'TurnSolver',
+           'complex_step_jacobian', 'hands_free_branch', 'linear_turn', 'steady_turn']
