@@ -155,9 +155,11 @@ class TurnEquations:
     def rates(self, Z, steer_torque, guess=None) -> np.ndarray:
         """Return Z' of the reduced equations at Z = (x_s, w, x_s'), T_delta held."""
         Z = np.asarray(Z)
+        q = self.configuration(Z[:self.k], guess)
+        return self._rates(q, *self.velocity_basis(q), Z, steer_torque)
+
+    def _rates(self, q, T, D_dep, Z, steer_torque):
         k = self.k
-        q = self.configuration(Z[:k], guess)
-        T, D_dep = self.velocity_basis(q)
         u = T @ Z[k:]
         _, _, dynamics, _ = self._functions(q)
         V, bias, gamma, E = dynamics(q, u, self.eq.p, self.eq.sigma)
@@ -181,9 +183,10 @@ class TurnEquations:
         y = np.asarray(y)
         k = self.k
         q = self.configuration(y[:k], guess)
-        yaw, v_p = self.kinematics(q)
+        T, D_dep = self.velocity_basis(q)
+        yaw, v_p = self.kinematics(q, T)
         Z = np.concatenate([y[:k], [speed / v_p], np.zeros(k)])
-        dZ = self.rates(Z, y[k], q)
+        dZ = self._rates(q, T, D_dep, Z, y[k])
         return np.concatenate([[yaw / v_p - curvature], dZ[k + 1:]])
 
     def state(self, y, speed, guess=None):

@@ -60,7 +60,7 @@ class HandsFreeBranch:
 
     def stable_speed_ranges(self):
         """Return [(v_start, v_end)] of the stable stretches along the branch (m/s)."""
-        out, start = [], None
+        out, start, previous = [], None, None
         for v, stable in zip(self.speed, self.is_stable):
             if stable and start is None:
                 start = v
@@ -104,6 +104,8 @@ def hands_free_branch(parameters, v_max: float = 12.0, step: float = 0.02,
         Largest number of points.
     max_lean : float
         Stop when |lean| passes this (rad).
+    solver : TurnSolver, optional
+        The solver of ``parameters``, if already built.
 
     Raises
     ------

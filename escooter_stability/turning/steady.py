@@ -167,24 +167,27 @@ class TurnSolver:
         raise TurnError(f'no steady turn: Newton did not converge at speed {speed:g} m/s, '
                         f'curvature {curvature:g} 1/m')
 
-    def path(self, speed, curvature, steps: int = _STEPS):
+    def path(self, speed, curvature, steps: int = _STEPS, start=None):
         """
-        Continue from straight running to ``curvature``; yield (kappa, y, q) per step.
+        Continue to ``curvature``; yield (kappa, y, q) per step.
 
-        The step in kappa starts at curvature / steps and is halved where Newton fails
-        (down to curvature / 512), with a secant predictor between steps.
+        From ``start`` = (kappa, y, q), a solved turn at this speed (not yielded), or
+        from straight running (yielded first).  The step in kappa starts at 1/steps of
+        the way and is halved where Newton fails (down to 1/512), with the linear
+        solution as the first predictor and a secant predictor after.
         """
         speed = _finite('speed', speed)
         curvature = _finite('curvature', curvature)
-        y_prev, q, kappa = self._straight.copy(), None, 0.0
-        yield 0.0, y_prev, self.equations.configuration(y_prev[:self.k])
-        slope = None
-        fraction = 1.0 / steps
-        while kappa != curvature:
-            target = kappa + fraction * curvature
-            if (target - curvature) * curvature >= 0 or abs(target - curvature) < 1e-12 * abs(
-                    curvature):
-                target = curvature
+        if start is None:
+            y = self._straight.copy()
+            start = (0.0, y, self.equations.configuration(y[:self.k]))
+            yield start
+        kappa, y_prev, q = start
+        kappa0, span = kappa, curvature - kappa
+        slope, fraction, done = None, 1.0 / steps, 0.0
+        while done < 1.0:
+            f = min(1.0, done + fraction)
+            target = curvature if f == 1.0 else kappa0 + f * span
             h = target - kappa
             if slope is None:
                 phi, delta, torque = linear_turn(self.model, speed, h)
@@ -201,7 +204,7 @@ class TurnSolver:
                     raise
                 continue
             slope = (y - y_prev) / h
-            y_prev, kappa = y, target
+            y_prev, kappa, done = y, target, f
             yield kappa, y, q
 
     # -- stability -----------------------------------------------------------------
