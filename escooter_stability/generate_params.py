@@ -23,6 +23,7 @@ from escooter_stability.node_config import node_specs
 from escooter_stability.node_config import PRESET_SPEC
 from escooter_stability.parameters import MODEL_SPECS
 from escooter_stability.parameters import PRESETS
+from escooter_stability.simulator_config import SIMULATOR_SPECS
 from escooter_stability.specs import spec_table
 import yaml
 
@@ -32,6 +33,7 @@ NODE_NAME = 'escooter_stability'
 TABLES = (
     ('model parameters', MODEL_SPECS),
     ('node parameters', (PRESET_SPEC,) + ANALYSIS_SPECS),
+    ('simulator parameters', SIMULATOR_SPECS),
 )
 
 _PARAMS_HEADER = """\

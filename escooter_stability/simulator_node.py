@@ -11,9 +11,12 @@ hub motor holds the speed commanded on ``cmd_vel`` (geometry_msgs/Twist, linear.
 to straight running at ``initial_speed``.  /diagnostics says how far the simulation
 lags real time, and whether the scooter fell.
 
-The model parameters and presets are declared exactly as by the stability node
-(:mod:`escooter_stability.ros_parameters`).  A change is validated at once (refused
-with a reason if the model cannot be built) and takes effect at the next ``~/reset``.
+The ``preset`` and the model parameters are declared exactly as by the stability node,
+from the same specs (:mod:`escooter_stability.node_config`,
+:mod:`escooter_stability.ros_parameters`), then the simulator's own
+(:mod:`escooter_stability.simulator_config`).  A change is validated at once (refused
+with a reason if the simulation cannot be built); the controller gains apply at once,
+the vehicle at the next ``~/reset``.
 The process ends like the stability node's (:mod:`escooter_stability.ros_process`).
 """
 
@@ -24,7 +27,10 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
+from escooter_stability import node_config as nc
+from escooter_stability import rclpy_private
 from escooter_stability import ros_parameters as rp
+from escooter_stability import simulator_config as sc
 from escooter_stability.model import ModelError
 from escooter_stability.parameters import ParameterError
 from escooter_stability.parameters import preset as make_preset
@@ -32,16 +38,11 @@ from escooter_stability.parameters import PRESETS
 from escooter_stability.ros_process import run_node
 from escooter_stability.simulation import ConstraintError
 from escooter_stability.simulation import FallError
-from escooter_stability.simulation import Simulator
-from escooter_stability.simulation import SpeedController
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.exceptions import InvalidParameterTypeException
-from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
@@ -50,39 +51,10 @@ NODE_NAME = 'escooter_sim'
 JOINTS = (('lean', 'phi_b'), ('steer', 'delta'), ('pitch', 'theta_b'),
           ('rear_wheel', 'theta_R'), ('front_wheel', 'theta_F'),
           ('front_suspension', 's'), ('rear_suspension', 'theta_SR'))
-#: Simulator parameters: (name, default, unit, description, minimum, maximum,
-#: read_only, constraints).
-SIMULATOR_SPECS = (
-    ('publish_rate', 100.0, 'Hz', 'Rate of odom and joint_states.', 1.0, 1000.0, True,
-     'read-only'),
-    ('initial_speed', 5.0, 'm/s', 'Forward speed of the straight running the '
-     'simulation starts from (and ~/reset returns to); also the first speed command.',
-     0.0, 30.0, False, 'finite'),
-    ('perturbation.lean_rate', 0.5, 'rad/s', 'Lean-rate kick of ~/perturb.', -10.0,
-     10.0, False, 'finite'),
-    ('speed_controller.k_p', SpeedController.k_p, 'N m s/m', 'Proportional gain of '
-     'the PI controller of the motor torque on the forward speed.', 0.0, None, False,
-     '>= 0'),
-    ('speed_controller.k_i', SpeedController.k_i, 'N m/m', 'Integral gain of that '
-     'controller.', 0.0, None, False, '>= 0'),
-    ('speed_controller.max_torque', SpeedController.max_torque, 'N m', 'Motor torque '
-     'limit.', 0.0, None, False, '> 0'),
-    ('motor.drive', 'rear', '-', 'Wheel with the hub motor: rear or front (applies '
-     'at ~/reset).', None, None, False, 'rear or front'),
-    ('fall_lean', math.pi / 3, 'rad', '|lean| at which the scooter counts as fallen.',
-     0.01, math.pi / 2, False, 'in (0, pi/2]'),
-    ('odom.frame_id', 'odom', '-', 'Frame of the odometry pose.', None, None, True,
-     'read-only'),
-    ('odom.child_frame_id', 'base_link', '-', 'Frame of the odometry twist.', None,
-     None, True, 'read-only'),
-)
 _LAG_WARN = 0.05   # s behind real time that counts as not keeping up
 _LAG_RESYNC = 1.0  # s behind real time after which the clock is re-based
-
-
-def simulator_declarations():
-    """Return [(name, default, descriptor)] of the simulator's own parameters."""
-    return [(spec[0], spec[1], rp._descriptor(*spec)) for spec in SIMULATOR_SPECS]
+_BUILD_ERRORS = (ParameterError, ModelError, ValueError, ConstraintError, ArithmeticError,
+                 np.linalg.LinAlgError)
 
 
 class SimulatorNode(Node):
@@ -90,13 +62,13 @@ class SimulatorNode(Node):
 
     def __init__(self, **kwargs):
         """Declare the parameters, build the simulation and start the timers."""
-        super().__init__(NODE_NAME, automatically_declare_parameters_from_overrides=False,
-                         **kwargs)
-        self._types = {}
+        # Parameter services of our own: ~/set_parameters judges a request as a whole.
+        start_parameter_services = kwargs.pop('start_parameter_services', True)
+        super().__init__(NODE_NAME, start_parameter_services=False, **kwargs)
         self._values = self._declare_parameters()
         try:
-            self._sim = self._build(self._values)
-        except (ParameterError, ModelError, ValueError, ConstraintError) as e:
+            self._sim = sc.build_simulator(self._values)
+        except _BUILD_ERRORS as e:
             raise StartupError('no usable model: %s' % e) from None
         self._pending = None
         self._fall = None
@@ -110,86 +82,74 @@ class SimulatorNode(Node):
         self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, 10)
         self.create_service(Trigger, '~/perturb', self._on_perturb)
         self.create_service(Trigger, '~/reset', self._on_reset)
+        self.add_pre_set_parameters_callback(self._pre_set_parameters)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._store_parameters)
+        if start_parameter_services:
+            rclpy_private.RequestParameterService(self, self._set_request)
         self.create_timer(1.0 / self._values['publish_rate'], self._on_tick)
         self.create_timer(1.0, self._publish_diagnostics)
         self.get_logger().info(
             'escooter_sim started: preset %s, %s, %g m/s, publishing at %g Hz' % (
-                self._values[rp.PRESET],
+                self._values[nc.PRESET],
                 'suspensions' if self._values['suspension.enabled'] else 'rigid',
                 self._command, self._values['publish_rate']))
 
     # -- parameters ---------------------------------------------------------------------
     def _declare_parameters(self):
-        name, default, descriptor = rp.preset_declaration()
-        chosen = self._declare(name, default, descriptor)
-        if chosen not in PRESETS:
-            raise StartupError('unknown preset %r; known: %s' % (chosen, ', '.join(PRESETS)))
-        values = {rp.PRESET: chosen}
-        for name, default, descriptor in (rp.model_declarations(make_preset(chosen))
-                                          + simulator_declarations()):
-            values[name] = self._declare(name, default, descriptor)
+        """Declare the preset, the model parameters and the simulator's (as the monitor)."""
+        try:
+            preset_declaration = rp.declarations([nc.PRESET_SPEC])
+            chosen = rp.declare(self, preset_declaration)[nc.PRESET]
+            if chosen not in PRESETS:
+                raise StartupError('unknown preset %r; known: %s'
+                                   % (chosen, ', '.join(PRESETS)))
+            declared = rp.declarations(nc.MODEL_SPECS + sc.SIMULATOR_SPECS,
+                                       make_preset(chosen).as_dict())
+            values = {nc.PRESET: chosen}
+            values.update(rp.declare(self, declared))
+        except rp.DeclarationError as e:
+            raise StartupError(str(e)) from None
+        self._types = {name: d.type for name, _, d in preset_declaration + declared}
+        self._specs = {spec.name: spec for spec in sc.simulator_specs()}
         return values
 
-    def _declare(self, name, default, descriptor):
-        self._types[name] = descriptor.type
-        overrides = self._parameter_overrides
-        if name in overrides:
-            overrides[name] = rp.coerce_parameter(overrides[name], descriptor.type)
-        try:
-            if isinstance(default, list):
-                value = self.declare_parameter(
-                    name, Parameter.Type.DOUBLE_ARRAY, descriptor).value
-                return tuple(default if value is None else value)
-            return self.declare_parameter(name, default, descriptor).value
-        except (InvalidParameterTypeException, InvalidParameterValueException) as e:
-            raise StartupError('parameter %s: %s' % (name, e)) from None
+    def _pre_set_parameters(self, parameters):
+        return [rp.coerce_parameter(p, self._types[p.name]) if p.name in self._types
+                else p for p in parameters]
 
-    def _build(self, values):
-        """Return a Simulator for ``values`` (raises on unusable values)."""
-        model = {k: v for k, v in values.items() if k in rp.model_parameter_names()}
-        params = make_preset(values[rp.PRESET]).updated(model)
-        for key in ('initial_speed', 'perturbation.lean_rate', 'fall_lean'):
-            if not math.isfinite(values[key]):
-                raise ValueError('%s must be finite' % key)
-        if values['motor.drive'] not in ('rear', 'front'):
-            raise ValueError("motor.drive must be 'rear' or 'front'")
-        if not values['speed_controller.max_torque'] > 0:
-            raise ValueError('speed_controller.max_torque must be > 0')
-        controller = SpeedController(values['initial_speed'], values['speed_controller.k_p'],
-                                     values['speed_controller.k_i'],
-                                     values['speed_controller.max_torque'])
-        return Simulator(params, values['initial_speed'], controller=controller,
-                         drive=values['motor.drive'], fall_lean=values['fall_lean'])
+    def _set_request(self, parameters, atomic):
+        try:
+            return rp.set_request(self, parameters, atomic, self._specs, self._refuse)
+        except Exception as e:  # answer, never crash the service
+            failed = SetParametersResult(successful=False, reason='internal error: %s' % e)
+            return failed if atomic else [failed] * len(parameters)
+
+    def _refuse(self, reason):
+        return SetParametersResult(successful=False, reason=' '.join(str(reason).split()))
 
     def _validate_parameters(self, parameters):
+        """Build the simulation of the changed values, or refuse with the reason."""
         values = dict(self._values)
-        for p in parameters:
-            if p.name in self._types:
-                values[p.name] = rp.parameter_value(rp.coerce_parameter(p, self._types[p.name]))
-        if any(p.name == rp.PRESET for p in parameters):
-            if values[rp.PRESET] not in PRESETS:
-                return SetParametersResult(successful=False, reason='unknown preset %r' % (
-                    values[rp.PRESET],))
-            explicit = {p.name for p in parameters}
-            values.update({k: v for k, v in make_preset(values[rp.PRESET]).as_dict().items()
-                           if k not in explicit})
+        values.update({p.name: rp.parameter_value(p) for p in parameters
+                       if p.name in self._types})
         try:
-            self._build(values)
-        except (ParameterError, ModelError, ValueError, ConstraintError,
-                ArithmeticError, np.linalg.LinAlgError) as e:
-            return SetParametersResult(successful=False, reason=' '.join(str(e).split()))
+            sc.build_simulator(values)
+        except _BUILD_ERRORS as e:
+            return self._refuse(e)
+        except Exception as e:  # a bug must refuse the update, not crash the node
+            return self._refuse('internal error while validating: %s' % (e,))
         self._pending = values
         return SetParametersResult(successful=True)
 
     def _store_parameters(self, parameters):
+        """Keep the new values; the gains apply at once, the vehicle at ~/reset."""
         if self._pending is not None:
             self._values, self._pending = self._pending, None
-            sim = self._sim.controller
-            sim.k_p = self._values['speed_controller.k_p']
-            sim.k_i = self._values['speed_controller.k_i']
-            sim.max_torque = self._values['speed_controller.max_torque']
+            controller = self._sim.controller
+            controller.k_p = self._values['speed_controller.k_p']
+            controller.k_i = self._values['speed_controller.k_i']
+            controller.max_torque = self._values['speed_controller.max_torque']
 
     # -- commands -----------------------------------------------------------------------
     def _on_cmd_vel(self, msg):
@@ -217,8 +177,8 @@ class SimulatorNode(Node):
 
     def _on_reset(self, request, response):
         try:
-            self._sim = self._build(self._values)
-        except (ParameterError, ModelError, ValueError, ConstraintError) as e:
+            self._sim = sc.build_simulator(self._values)
+        except _BUILD_ERRORS as e:
             response.success, response.message = False, str(e)
             return response
         self._fall = None

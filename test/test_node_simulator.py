@@ -6,7 +6,8 @@ design (alpha = 0.1, rigid, hoop wheels), whose self-stable range contains 6 m/s
 not 3 m/s (the reference: the eigenvalues of ``LinearizedModel`` computed here).
 A test client checks the odometry rate, the monitor's verdict at the simulated speed
 before and after a speed command on ``cmd_vel``, and a decaying lean oscillation in
-``joint_states`` after ``~/perturb``; then both processes exit 0 on SIGINT.
+``joint_states`` after ``~/perturb``, the refusal of a bad parameter, the lag in
+/diagnostics; then both processes exit 0 on a double SIGINT.
 """
 
 import os
@@ -22,8 +23,9 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
+from rcl_interfaces.srv import SetParameters
 from sensor_msgs.msg import JointState
-from stability_client import StabilityClient, start_node
+from stability_client import StabilityClient, start_node, to_parameter_msg
 from std_srvs.srv import Trigger
 
 SIM = '/escooter_sim'
@@ -59,12 +61,19 @@ class SimClient(StabilityClient):
         self.cmd_vel = self.node.create_publisher(Twist, 'cmd_vel', 10)
         self.sim_services = {name: self.node.create_client(Trigger, '%s/%s' % (SIM, name))
                              for name in ('perturb', 'reset')}
+        self.sim_services['set_parameters'] = self.node.create_client(
+            SetParameters, '%s/set_parameters' % SIM)
 
-    def trigger(self, name, timeout=20.0):
+    def set_sim_parameter(self, name, value):
+        """Set one parameter of the simulator; return its SetParametersResult."""
+        request = SetParameters.Request(parameters=[to_parameter_msg(name, value)])
+        return self.trigger('set_parameters', request=request).results[0]
+
+    def trigger(self, name, timeout=20.0, request=None):
         """Call ``~/name`` of the simulator; return the response."""
         client = self.sim_services[name]
         assert client.wait_for_service(timeout_sec=timeout), name
-        future = client.call_async(Trigger.Request())
+        future = client.call_async(request or Trigger.Request())
         deadline = time.monotonic() + timeout
         while not future.done() and time.monotonic() < deadline:
             time.sleep(0.01)
@@ -122,9 +131,20 @@ def test_simulator_drives_the_monitor(tmp_path, start_process):
                           'is_stable false at 3 m/s')
         assert client.latest('odom').twist.twist.linear.x < 4.5
         assert client.trigger('reset').success
+        # Bad input is refused with the parameter named; good input is taken.
+        refused = client.set_sim_parameter('fall_lean', 3.0)
+        assert not refused.successful and 'fall_lean' in refused.reason
+        assert client.set_sim_parameter('perturbation.lean_rate', 0.8).successful
+        status = client.wait_until(lambda: [
+            st for _, m in client.messages['diagnostics'] for st in m.status
+            if st.name.startswith('escooter_sim')], 10, 'simulator diagnostics')[-1]
+        assert 'lag' in {kv.key for kv in status.values}
     finally:
         client.close()
     for process, log in ((sim, sim_log), (monitor, tmp_path / 'stability.log')):
+        # A second signal during the shutdown (as under ros2 launch) still exits 0.
+        process.send_signal(signal.SIGINT)
+        time.sleep(0.005)
         process.send_signal(signal.SIGINT)
         assert process.wait(timeout=30) == 0, log.read_text()
         assert 'Traceback' not in log.read_text(), log.read_text()
