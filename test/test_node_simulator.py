@@ -24,6 +24,7 @@ from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
 from rcl_interfaces.srv import SetParameters
+from scipy.optimize import brentq
 from sensor_msgs.msg import JointState
 from stability_client import StabilityClient, start_node, to_parameter_msg
 from std_srvs.srv import Trigger
@@ -40,12 +41,15 @@ def simulator_executable():
     return path
 
 
-def linear_verdict(speed):
-    """Return whether the linear model of the vehicle is stable at ``speed``."""
+def linear_margin(speed):
+    """Return the largest real part of the lateral eigenvalues at ``speed``."""
     model = LinearizedModel(preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.1}))
     lateral = list(model.lateral_indices)
-    return bool(np.max(np.linalg.eigvals(
-        model.jacobian(speed)[np.ix_(lateral, lateral)]).real) < 0)
+    return np.max(np.linalg.eigvals(model.jacobian(speed)[np.ix_(lateral, lateral)]).real)
+
+
+#: Lower end of the self-stable range, from the linear model (m/s).
+WEAVE_SPEED = brentq(linear_margin, 3.0, 6.0)
 
 
 class SimClient(StabilityClient):
@@ -57,7 +61,7 @@ class SimClient(StabilityClient):
         for topic, msg_type in (('odom', Odometry), ('joint_states', JointState)):
             self.messages[topic] = []
             self._subscriptions.append(self.node.create_subscription(
-                msg_type, topic, self._recorder(topic), 100))
+                msg_type, topic, self._recorder(topic), 1000))
         self.cmd_vel = self.node.create_publisher(Twist, 'cmd_vel', 10)
         self.sim_services = {name: self.node.create_client(Trigger, '%s/%s' % (SIM, name))
                              for name in ('perturb', 'reset')}
@@ -88,7 +92,7 @@ class SimClient(StabilityClient):
 
 @pytest.mark.slow
 def test_simulator_drives_the_monitor(tmp_path, start_process):
-    assert linear_verdict(6.0) and not linear_verdict(3.0)
+    assert linear_margin(6.0) < 0 < linear_margin(3.0)
     sim_log = tmp_path / 'simulator.log'
     with open(sim_log, 'w') as log:
         sim = start_process([simulator_executable(), '--ros-args', *VEHICLE,
@@ -100,13 +104,14 @@ def test_simulator_drives_the_monitor(tmp_path, start_process):
     try:
         client.wait_until(lambda: len(client.messages['odom']) > 10, 60,
                           lambda: 'odometry; simulator output:\n' + sim_log.read_text())
-        # Odometry at its rate (100 Hz; a shared machine may drop a few).
-        start = time.monotonic()
-        time.sleep(2.0)
-        odom = client.since('odom', start)
-        rate = len(odom) / 2.0
+        # Odometry at its rate (100 Hz), from the stamps (this client may lag behind).
+        time.sleep(3.0)
+        stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+                           for _, m in client.since('odom', 0.0)])
+        window = stamps[(stamps >= stamps[-1] - 2.5) & (stamps < stamps[-1] - 0.5)]
+        rate = len(window) / 2.0
         assert 80.0 <= rate <= 110.0, rate
-        assert abs(odom[-1][1].twist.twist.linear.x - 6.0) < 0.05
+        assert abs(client.latest('odom').twist.twist.linear.x - 6.0) < 0.05
         # The monitor judges the simulated speed as the analysis does.
         client.wait_until(lambda: client.latest('is_stable') is not None
                           and client.latest('is_stable').data is True, 30,
@@ -126,10 +131,11 @@ def test_simulator_drives_the_monitor(tmp_path, start_process):
         msg = Twist()
         msg.linear.x = 3.0
         client.cmd_vel.publish(msg)
+        client.wait_until(lambda: client.latest('odom').twist.twist.linear.x < WEAVE_SPEED,
+                          30, 'the simulated speed below the weave speed')
         client.wait_until(lambda: client.latest('is_stable') is not None
                           and client.latest('is_stable').data is False, 30,
-                          'is_stable false at 3 m/s')
-        assert client.latest('odom').twist.twist.linear.x < 4.5
+                          'is_stable false below the weave speed')
         assert client.trigger('reset').success
         # Bad input is refused with the parameter named; good input is taken.
         refused = client.set_sim_parameter('fall_lean', 3.0)
