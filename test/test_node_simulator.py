@@ -6,7 +6,8 @@ design (alpha = 0.1, rigid, hoop wheels), whose self-stable range contains 6 m/s
 not 3 m/s (the reference: the eigenvalues of ``LinearizedModel`` computed here).
 A test client checks the odometry rate, the monitor's verdict at the simulated speed
 before and after a speed command on ``cmd_vel``, and a decaying lean oscillation in
-``joint_states`` after ``~/perturb``; then both processes exit 0 on SIGINT.
+``joint_states`` after ``~/perturb``, the refusal of a bad parameter, the lag in
+/diagnostics; then both processes exit 0 on a double SIGINT.
 """
 
 import os
@@ -22,8 +23,10 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
+from rcl_interfaces.srv import SetParameters
+from scipy.optimize import brentq
 from sensor_msgs.msg import JointState
-from stability_client import StabilityClient, start_node
+from stability_client import StabilityClient, start_node, to_parameter_msg
 from std_srvs.srv import Trigger
 
 SIM = '/escooter_sim'
@@ -38,12 +41,15 @@ def simulator_executable():
     return path
 
 
-def linear_verdict(speed):
-    """Return whether the linear model of the vehicle is stable at ``speed``."""
+def linear_margin(speed):
+    """Return the largest real part of the lateral eigenvalues at ``speed``."""
     model = LinearizedModel(preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.1}))
     lateral = list(model.lateral_indices)
-    return bool(np.max(np.linalg.eigvals(
-        model.jacobian(speed)[np.ix_(lateral, lateral)]).real) < 0)
+    return np.max(np.linalg.eigvals(model.jacobian(speed)[np.ix_(lateral, lateral)]).real)
+
+
+#: Lower end of the self-stable range, from the linear model (m/s).
+WEAVE_SPEED = brentq(linear_margin, 3.0, 6.0)
 
 
 class SimClient(StabilityClient):
@@ -55,16 +61,23 @@ class SimClient(StabilityClient):
         for topic, msg_type in (('odom', Odometry), ('joint_states', JointState)):
             self.messages[topic] = []
             self._subscriptions.append(self.node.create_subscription(
-                msg_type, topic, self._recorder(topic), 100))
+                msg_type, topic, self._recorder(topic), 1000))
         self.cmd_vel = self.node.create_publisher(Twist, 'cmd_vel', 10)
         self.sim_services = {name: self.node.create_client(Trigger, '%s/%s' % (SIM, name))
                              for name in ('perturb', 'reset')}
+        self.sim_services['set_parameters'] = self.node.create_client(
+            SetParameters, '%s/set_parameters' % SIM)
 
-    def trigger(self, name, timeout=20.0):
+    def set_sim_parameter(self, name, value):
+        """Set one parameter of the simulator; return its SetParametersResult."""
+        request = SetParameters.Request(parameters=[to_parameter_msg(name, value)])
+        return self.trigger('set_parameters', request=request).results[0]
+
+    def trigger(self, name, timeout=20.0, request=None):
         """Call ``~/name`` of the simulator; return the response."""
         client = self.sim_services[name]
         assert client.wait_for_service(timeout_sec=timeout), name
-        future = client.call_async(Trigger.Request())
+        future = client.call_async(request or Trigger.Request())
         deadline = time.monotonic() + timeout
         while not future.done() and time.monotonic() < deadline:
             time.sleep(0.01)
@@ -79,7 +92,7 @@ class SimClient(StabilityClient):
 
 @pytest.mark.slow
 def test_simulator_drives_the_monitor(tmp_path, start_process):
-    assert linear_verdict(6.0) and not linear_verdict(3.0)
+    assert linear_margin(6.0) < 0 < linear_margin(3.0)
     sim_log = tmp_path / 'simulator.log'
     with open(sim_log, 'w') as log:
         sim = start_process([simulator_executable(), '--ros-args', *VEHICLE,
@@ -91,13 +104,14 @@ def test_simulator_drives_the_monitor(tmp_path, start_process):
     try:
         client.wait_until(lambda: len(client.messages['odom']) > 10, 60,
                           lambda: 'odometry; simulator output:\n' + sim_log.read_text())
-        # Odometry at its rate (100 Hz; a shared machine may drop a few).
-        start = time.monotonic()
-        time.sleep(2.0)
-        odom = client.since('odom', start)
-        rate = len(odom) / 2.0
+        # Odometry at its rate (100 Hz), from the stamps (this client may lag behind).
+        time.sleep(3.0)
+        stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+                           for _, m in client.since('odom', 0.0)])
+        window = stamps[(stamps >= stamps[-1] - 2.5) & (stamps < stamps[-1] - 0.5)]
+        rate = len(window) / 2.0
         assert 80.0 <= rate <= 110.0, rate
-        assert abs(odom[-1][1].twist.twist.linear.x - 6.0) < 0.05
+        assert abs(client.latest('odom').twist.twist.linear.x - 6.0) < 0.05
         # The monitor judges the simulated speed as the analysis does.
         client.wait_until(lambda: client.latest('is_stable') is not None
                           and client.latest('is_stable').data is True, 30,
@@ -117,14 +131,26 @@ def test_simulator_drives_the_monitor(tmp_path, start_process):
         msg = Twist()
         msg.linear.x = 3.0
         client.cmd_vel.publish(msg)
+        client.wait_until(lambda: client.latest('odom').twist.twist.linear.x < WEAVE_SPEED,
+                          30, 'the simulated speed below the weave speed')
         client.wait_until(lambda: client.latest('is_stable') is not None
                           and client.latest('is_stable').data is False, 30,
-                          'is_stable false at 3 m/s')
-        assert client.latest('odom').twist.twist.linear.x < 4.5
+                          'is_stable false below the weave speed')
         assert client.trigger('reset').success
+        # Bad input is refused with the parameter named; good input is taken.
+        refused = client.set_sim_parameter('fall_lean', 3.0)
+        assert not refused.successful and 'fall_lean' in refused.reason
+        assert client.set_sim_parameter('perturbation.lean_rate', 0.8).successful
+        status = client.wait_until(lambda: [
+            st for _, m in client.messages['diagnostics'] for st in m.status
+            if st.name.startswith('escooter_sim')], 10, 'simulator diagnostics')[-1]
+        assert 'lag' in {kv.key for kv in status.values}
     finally:
         client.close()
     for process, log in ((sim, sim_log), (monitor, tmp_path / 'stability.log')):
+        # A second signal during the shutdown (as under ros2 launch) still exits 0.
+        process.send_signal(signal.SIGINT)
+        time.sleep(0.005)
         process.send_signal(signal.SIGINT)
         assert process.wait(timeout=30) == 0, log.read_text()
         assert 'Traceback' not in log.read_text(), log.read_text()
