@@ -65,3 +65,9 @@ escooter_stability:
     speed.message_type: TwistStamped
     speed.reliability: best_effort
     speed.timeout: 0.0  # s
+
+    turning.enabled: true
+    turning.min_curvature: 0.002  # 1/m
+    turning.min_speed: 2.0  # m/s
+    turning.speed_step: 0.5  # m/s
+    turning.max_lateral_acceleration: 6.0  # m/s^2

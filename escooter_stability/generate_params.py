@@ -21,6 +21,7 @@ from escooter_stability.node_config import ANALYSIS_SPECS
 from escooter_stability.node_config import DEFAULT_PRESET
 from escooter_stability.node_config import node_specs
 from escooter_stability.node_config import PRESET_SPEC
+from escooter_stability.node_config import TURNING_SPECS
 from escooter_stability.parameters import MODEL_SPECS
 from escooter_stability.parameters import PRESETS
 from escooter_stability.simulator_config import SIMULATOR_SPECS
@@ -32,7 +33,7 @@ NODE_NAME = 'escooter_stability'
 #: README tables: (marker, specs) in the order the README shows them.
 TABLES = (
     ('model parameters', MODEL_SPECS),
-    ('node parameters', (PRESET_SPEC,) + ANALYSIS_SPECS),
+    ('node parameters', (PRESET_SPEC,) + ANALYSIS_SPECS + TURNING_SPECS),
     ('simulator parameters', SIMULATOR_SPECS),
 )
 

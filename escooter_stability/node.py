@@ -64,6 +64,7 @@ from escooter_stability.parameters import ParameterError
 from escooter_stability.parameters import preset as make_preset
 from escooter_stability.parameters import PRESETS
 from escooter_stability.ros_process import run_node
+from escooter_stability.turning.monitor import TurnMonitor
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -108,6 +109,10 @@ _SPEED_TYPES = {
 }
 
 
+#: Layout of ``~/turn``: lean, steer (rad), steer torque (N m), curvature (1/m).
+_TURN_QUANTITIES = ('lean', 'steer', 'steer_torque', 'curvature')
+
+
 class StartupError(RuntimeError):
     """The node cannot start with the parameters it was given (wrong types)."""
 
@@ -119,6 +124,10 @@ def _dimension(label, size, stride):
 def _labelled(kind, names):
     """Return a dimension label ``kind:name,name,...`` (``kind`` alone without names)."""
     return kind + ':' + ','.join(names) if names else kind
+
+
+_TURN_LAYOUT = MultiArrayLayout(dim=[_dimension(
+    _labelled('quantity', _TURN_QUANTITIES), len(_TURN_QUANTITIES), len(_TURN_QUANTITIES))])
 
 
 def _as_doubles(values):
@@ -249,6 +258,7 @@ class StabilityNode(Node):
                         'internal_errors': 0}
         self._last_status = None
         self._warned = {}
+        self._turns = TurnMonitor()
 
         self._values = self._declare_parameters()
         candidate = self._build_candidate({}, force=True)
@@ -271,10 +281,13 @@ class StabilityNode(Node):
         self._pub_sweep_speeds = self.create_publisher(
             Float64MultiArray, '~/sweep/speeds', LATCHED_QOS)
         self._pub_diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._pub_turn = self.create_publisher(Float64MultiArray, '~/turn', LATCHED_QOS)
         self._msg_eigenvalues = Float64MultiArray()
         self._msg_jacobian = Float64MultiArray()
         self._msg_is_stable = Bool()
         self._msg_margin = Float64()
+        self._msg_turn = Float64MultiArray()
+        self._yaw = None
 
         self._subscription = None
         self._subscription_error = None
@@ -298,6 +311,7 @@ class StabilityNode(Node):
         with self._lock:
             if self._analysis is not None:
                 self._pub_ranges.publish(self._analysis.ranges_msg)
+            self._turns.rebuild(self._analysis, self._config, self._on_turn_table)
             self._publish_diagnostics(force=True)
         self.get_logger().info(
             'escooter_stability %s started: preset %s, %s; stable speed ranges %s; '
@@ -316,7 +330,7 @@ class StabilityNode(Node):
             if chosen not in PRESETS:
                 raise StartupError('unknown preset %r; known: %s'
                                    % (chosen, ', '.join(PRESETS)))
-            declared = rp.declarations(nc.MODEL_SPECS + nc.ANALYSIS_SPECS,
+            declared = rp.declarations(nc.MODEL_SPECS + nc.ANALYSIS_SPECS + nc.TURNING_SPECS,
                                        make_preset(chosen).as_dict())
             values = {nc.PRESET: chosen}
             values.update(rp.declare(self, declared))
@@ -435,6 +449,8 @@ class StabilityNode(Node):
             self._analysis = candidate.analysis
             self._model_error = candidate.model_error
             self._counts['parameter_updates'] += 1
+            if model_changed or candidate.config.turn_key() != old_config.turn_key():
+                self._turns.rebuild(self._analysis, self._config, self._on_turn_table)
             if model_changed and self._analysis is not None:
                 self._pub_ranges.publish(self._analysis.ranges_msg)
                 if self._speed is not None:
@@ -516,6 +532,7 @@ class StabilityNode(Node):
         self._counts['speed_messages'] += 1
         try:
             v = float(extract(msg))
+            yaw = float(msg.twist.twist.angular.z) if isinstance(msg, Odometry) else None
         except (AttributeError, TypeError, ValueError):
             self._drop('dropped_unusable', 'speed message without a usable speed')
             return
@@ -529,7 +546,7 @@ class StabilityNode(Node):
                            % self._model_error)
                 return
             try:
-                self._publish_results(state, v)
+                self._publish_results(state, v, yaw)
             except (ArithmeticError, ValueError, np.linalg.LinAlgError) as e:
                 self._drop('dropped_unusable', 'speed %r dropped: %s' % (v, e))
                 return
@@ -537,9 +554,23 @@ class StabilityNode(Node):
             self._speed_stamp = time.monotonic()
             self._publish_diagnostics()
 
-    def _publish_results(self, state, v):
-        """Publish the results at speed ``v`` for the analysis ``state`` (lock held)."""
-        result = analysis.eigenvalues(state.model, v)
+    def _publish_results(self, state, v, yaw=None):
+        """
+        Publish the results at speed ``v`` for the analysis ``state`` (lock held).
+
+        With a yaw rate (Odometry) and ``turning.enabled`` the eigenvalues, verdict and
+        margin are those of the steady turn at (v, yaw / v) where the turn table has it
+        (``~/turn`` then carries its lean, steer and steer torque), else straight
+        running's.
+        """
+        self._yaw = yaw
+        turn = self._turns.judge(state, self._config, v, yaw)
+        result = turn if turn is not None else analysis.eigenvalues(state.model, v)
+        if turn is not None:
+            tmsg = self._msg_turn
+            tmsg.layout = _TURN_LAYOUT
+            tmsg.data = [turn.lean, turn.steer, turn.steer_torque, turn.curvature]
+            self._pub_turn.publish(tmsg)
         eig = np.asarray(result.eigenvalues, dtype=np.complex128)
         if not np.all(np.isfinite(eig)):
             raise ArithmeticError('eigenvalues are not finite')
@@ -691,6 +722,7 @@ class StabilityNode(Node):
                        ('is_stable', str(bool(result.is_stable)).lower()),
                        ('dominant_unstable_mode',
                         result.dominant_mode if not result.is_stable else 'none')]
+        values += self._turns.diagnostics(self._speed, self._yaw)
         if self._model_error:
             values.append(('model_error', self._model_error))
         values += [(key, str(count)) for key, count in sorted(self._counts.items())]
@@ -701,6 +733,12 @@ class StabilityNode(Node):
             hardware_id='e-scooter model (%s)' % self._values[nc.PRESET],
             values=[KeyValue(key=k, value=v) for k, v in values])]
         self._pub_diagnostics.publish(msg)
+
+    @_guarded
+    def _on_turn_table(self):
+        """Announce a finished turn table in the diagnostics (called by its thread)."""
+        with self._lock:
+            self._publish_diagnostics(force=True)
 
     @_guarded
     def _on_diagnostics_timer(self):

@@ -11,6 +11,8 @@ limits (:data:`RANGE_GRID_POINTS`, ``sweep.max_points`` up to
 is tested without a ROS graph, and another node can reuse it.
 """
 
+import math
+
 from escooter_stability import analysis
 from escooter_stability.model import LinearizedModel
 from escooter_stability.parameters import MODEL_SPECS
@@ -22,6 +24,7 @@ from escooter_stability.specs import Spec
 __all__ = [
     'ANALYSIS_SPECS', 'Config', 'DEFAULT_PRESET', 'MODEL_NAMES', 'PRESET', 'PRESET_SPEC',
     'RANGE_GRID_POINTS', 'SPEED_MESSAGE_TYPES', 'SPEED_RELIABILITIES', 'SWEEP_NAMES',
+    'TURNING_NAMES', 'TURNING_SPECS',
     'build_analysis', 'node_specs', 'range_stability',
 ]
 
@@ -75,16 +78,35 @@ ANALYSIS_SPECS = (
          'stale (diagnostics ERROR); 0 disables the check.', minimum=0.0),
 )
 
+#: Steady-turn parameters (see :mod:`escooter_stability.turning`).
+TURNING_SPECS = (
+    Spec('turning.enabled', 'bool', True, '-', 'Judge each Odometry speed message as the '
+         'steady turn at its speed and yaw rate (twist.twist.angular.z); other message '
+         'types carry no yaw rate and stay straight running.'),
+    Spec('turning.min_curvature', 'double', 0.002, '1/m', 'Below this |yaw rate / speed| '
+         'the straight-running result is published.', minimum=0.0),
+    Spec('turning.min_speed', 'double', 2.0, 'm/s', 'Lowest speed of the turn table; below '
+         'it (and above sweep.v_max) the straight-running result is published.',
+         minimum=0.0, minimum_exclusive=True, constraints='below sweep.v_max'),
+    Spec('turning.speed_step', 'double', 0.5, 'm/s', 'Speed step of the turn table, '
+         'rebuilt in the background on every model change.', minimum=0.0,
+         minimum_exclusive=True),
+    Spec('turning.max_lateral_acceleration', 'double', 6.0, 'm/s^2', 'Largest lateral '
+         'acceleration v^2 |curvature| of the turn table (13 points from 0); beyond it the '
+         'straight-running result is published.', minimum=0.0, minimum_exclusive=True),
+)
+
 MODEL_NAMES = frozenset(s.name for s in MODEL_SPECS)
+TURNING_NAMES = frozenset(s.name for s in TURNING_SPECS)
 SWEEP_NAMES = frozenset(('sweep.v_min', 'sweep.v_max', 'sweep.step'))
 
 
 def node_specs():
     """Return the specs of every parameter of the node, in declaration order."""
-    return (PRESET_SPEC,) + MODEL_SPECS + ANALYSIS_SPECS
+    return (PRESET_SPEC,) + MODEL_SPECS + ANALYSIS_SPECS + TURNING_SPECS
 
 
-_ANALYSIS = {s.name: s for s in ANALYSIS_SPECS}
+_ANALYSIS = {s.name: s for s in ANALYSIS_SPECS + TURNING_SPECS}
 
 
 class Config:
@@ -98,7 +120,8 @@ class Config:
     """
 
     __slots__ = ('v_min', 'v_max', 'step', 'max_points', 'topic', 'message_type',
-                 'reliability', 'timeout')
+                 'reliability', 'timeout', 'turning', 'min_curvature', 'turn_min_speed',
+                 'turn_speed_step', 'turn_max_acceleration')
 
     def __init__(self, values, topic_check=None):
         """Check ``values`` and keep them."""
@@ -111,6 +134,15 @@ class Config:
         self.message_type = checked['speed.message_type']
         self.reliability = checked['speed.reliability']
         self.topic = checked['speed.topic']
+        self.turning = checked['turning.enabled']
+        self.min_curvature = checked['turning.min_curvature']
+        self.turn_min_speed = checked['turning.min_speed']
+        self.turn_speed_step = checked['turning.speed_step']
+        self.turn_max_acceleration = checked['turning.max_lateral_acceleration']
+        if not self.v_max > self.turn_min_speed:
+            raise ParameterError(
+                'turning.min_speed = %r m/s is refused: it must be below sweep.v_max = %r '
+                'm/s' % (self.turn_min_speed, self.v_max))
         if not self.v_max > self.v_min:
             raise ParameterError(
                 'sweep.v_max = %r m/s is refused: it must be above sweep.v_min = %r m/s; '
@@ -131,6 +163,20 @@ class Config:
     def range_step(self):
         """Return the grid step used for the stable speed ranges (<= RANGE_GRID_POINTS)."""
         return max(self.step, (self.v_max - self.v_min) / (RANGE_GRID_POINTS - 1))
+
+    def turn_key(self):
+        """Return what decides the turn table (None: no table needed)."""
+        if not (self.turning and self.message_type == 'Odometry'):
+            return None
+        return (self.turn_min_speed, self.v_max, self.turn_speed_step,
+                self.turn_max_acceleration)
+
+    def turn_speeds(self):
+        """Return the speeds of the turn table: turning.min_speed to sweep.v_max."""
+        n = max(int(math.ceil((self.v_max - self.turn_min_speed) / self.turn_speed_step
+                              - 1e-9)), 1)
+        return [self.turn_min_speed + (self.v_max - self.turn_min_speed) * k / n
+                for k in range(n + 1)]
 
     def speed_key(self):
         """Return what decides the speed subscription."""

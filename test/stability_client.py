@@ -58,6 +58,7 @@ TOPICS = {
     'stability_margin': Float64,
     'jacobian': Float64MultiArray,
     'stable_speed_ranges': Float64MultiArray,
+    'turn': Float64MultiArray,
     'sweep/eigenvalues': Float64MultiArray,
     'sweep/speeds': Float64MultiArray,
 }

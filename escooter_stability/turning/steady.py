@@ -162,8 +162,11 @@ class TurnSolver:
             y = y - step
             if not np.all(np.isfinite(y)):
                 break
-            guess = eq.configuration(y[:self.k], guess) if np.all(
-                np.abs(y[:2]) < _RIGHT_ANGLE) else guess
+            if np.all(np.abs(y[:2]) < _RIGHT_ANGLE):
+                try:
+                    guess = eq.configuration(y[:self.k], guess)
+                except ConstraintError as err:
+                    raise TurnError(f'no steady turn: lost contact ({err})') from None
         raise TurnError(f'no steady turn: Newton did not converge at speed {speed:g} m/s, '
                         f'curvature {curvature:g} 1/m')
 
