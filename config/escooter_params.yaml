@@ -68,6 +68,6 @@ escooter_stability:
 
     turning.enabled: true
     turning.min_curvature: 0.002  # 1/m
-    turning.min_speed: 2.0  # m/s
+    turning.min_speed: 3.0  # m/s
     turning.speed_step: 0.5  # m/s
     turning.max_lateral_acceleration: 6.0  # m/s^2

@@ -85,7 +85,7 @@ TURNING_SPECS = (
          'types carry no yaw rate and stay straight running.'),
     Spec('turning.min_curvature', 'double', 0.002, '1/m', 'Below this |yaw rate / speed| '
          'the straight-running result is published.', minimum=0.0),
-    Spec('turning.min_speed', 'double', 2.0, 'm/s', 'Lowest speed of the turn table; below '
+    Spec('turning.min_speed', 'double', 3.0, 'm/s', 'Lowest speed of the turn table; below '
          'it (and above sweep.v_max) the straight-running result is published.',
          minimum=0.0, minimum_exclusive=True, constraints='below sweep.v_max'),
     Spec('turning.speed_step', 'double', 0.5, 'm/s', 'Speed step of the turn table, '
