@@ -51,8 +51,8 @@ def main():
     for name in PRESETS:
         p = preset(name, **ALPHA, **CHANGES.get(name, {}))
         sim = Simulator(p, SPEED, initial=KICK)
-        y = sim._solver.y.copy()
-        rhs = per_call(lambda: sim._rhs(0.0, y), 500)
+        y = sim.y
+        rhs = per_call(lambda: sim.derivative(0.0, y), 500)
         start = time.perf_counter()
         r = simulate_nonlinear(p, SPEED, args.duration, dt=0.01, initial=KICK)
         elapsed = time.perf_counter() - start

@@ -227,7 +227,7 @@ class SimulatorNode(Node):
             self._rebase()
         t = min(target, sim.t)
         if self._dense is not None and self._fall is None and t >= self._dense.t_min:
-            q, u, *_ = sim._state(self._dense(t))
+            q, u = sim.configuration(self._dense(t))
         else:
             t, q, u = sim.t, sim.position[1], sim.position[2]
         self._publish(t, q, u)

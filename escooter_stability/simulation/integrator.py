@@ -278,6 +278,20 @@ class Simulator:
         u = T @ y[len(eq.free):-1]
         return q, u, D, T, dep, D_dep
 
+    @property
+    def y(self):
+        """Return the integrated state (x_f, u_i, z) at the end of the last step."""
+        return self._solver.y.copy()
+
+    def derivative(self, t, y):
+        """Return y' of the integrated state ``y`` = (x_f, u_i, z) at time ``t``."""
+        return self._rhs(t, np.asarray(y, dtype=float))
+
+    def configuration(self, y):
+        """Return (x, x') (all coordinates and their rates) of an integrated state y."""
+        q, u, *_ = self._state(np.asarray(y, dtype=float))
+        return q, u
+
     def _rhs(self, t, y):
         q, u, _, T, dep, D_dep = self._state(y)
         self._qdep = q

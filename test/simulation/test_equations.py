@@ -25,12 +25,12 @@ CASES = {
 
 def numeric_linearization(sim, h=1e-6):
     """Return (A, B) of the RHS about the simulator's start, B for the 3 inputs."""
-    y0 = sim._solver.y.copy()
+    y0 = sim.y
     n = len(y0) - 1  # without the controller's integral
 
     def f(y, inputs=(0.0, 0.0, 0.0)):
         sim.set_inputs(dict(zip(('lean_torque', 'steer_torque', 'motor_torque'), inputs)))
-        return sim._rhs(0.0, np.append(y, 0.0))[:n]
+        return sim.derivative(0.0, np.append(y, 0.0))[:n]
 
     A = np.column_stack([(f(y0[:n] + h * e) - f(y0[:n] - h * e)) / (2 * h)
                          for e in np.eye(n)])
