@@ -6,7 +6,9 @@ alpha = 0.1, the default turn table 2-10 m/s), waits for the turn table, then
 publishes Odometry messages at 100 Hz: first with no yaw rate (straight running, the
 baseline of the same run), then with a yaw rate (lateral acceleration 0.5-4.5 m/s^2,
 each one a steady turn from the table).  The latency is the time from publishing a
-message to receiving the node's ``~/eigenvalues`` answer (one per message, in order).
+message to receiving the node's answer to it: the ``~/eigenvalues`` of that speed when
+straight, the ``~/turn`` with that curvature in a turn (the node answers only the
+newest of the messages queued while it was busy; those count as not answered).
 Also reports how long the table took and the interpolation error it states.
 Target (issue 14): p99 < 10 ms at 100 Hz for turns.
 
@@ -40,6 +42,9 @@ def main(argv=None):
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from std_msgs.msg import Float64MultiArray
 
+    from escooter_stability.model import LinearizedModel
+    from escooter_stability.parameters import preset
+    model = LinearizedModel(preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.1}))
     exe = shutil.which('stability_node', path=os.path.dirname(sys.executable))
     log = tempfile.NamedTemporaryFile('w', suffix='.log', delete=False)
     node = subprocess.Popen([exe, '--ros-args', '-p', 'speed.message_type:=Odometry',
@@ -48,19 +53,23 @@ def main(argv=None):
     rclpy.init()
     client = rclpy.create_node('bench_turning')
     reliable = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE)
-    arrivals, diagnostics, lock = [], {}, threading.Lock()
+    arrivals = {'eigenvalues': [], 'turn': []}
+    diagnostics, lock = {}, threading.Lock()
 
-    def on_eigen(msg):
-        with lock:
-            arrivals.append(time.monotonic())
+    def recorder(topic):
+        def record(msg):
+            with lock:
+                arrivals[topic].append((time.monotonic(), tuple(msg.data)))
+        return record
 
     def on_diag(msg):
         for status in msg.status:
             if status.name.startswith('escooter_stability'):
                 diagnostics.update({kv.key: kv.value for kv in status.values})
 
-    client.create_subscription(Float64MultiArray, NODE + '/eigenvalues', on_eigen,
-                               reliable)
+    for topic in arrivals:
+        client.create_subscription(Float64MultiArray, NODE + '/' + topic, recorder(topic),
+                                   reliable)
     client.create_subscription(DiagnosticArray, '/diagnostics', on_diag, 10)
     publisher = client.create_publisher(Odometry, '/speed', reliable)
     executor = SingleThreadedExecutor()
@@ -80,7 +89,8 @@ def main(argv=None):
         results = {}
         for label, turning in (('straight running (yaw rate 0)', False),
                                ('steady turns (table lookup)', True)):
-            results[label] = run(publisher, arrivals, lock, args.count, turning, Odometry)
+            results[label] = run(publisher, arrivals, lock, args.count, turning, Odometry,
+                                 model)
         print('turn table: built in %s (%.1f s from start, shared machine); stated '
               'interpolation error: %s' % (
                   diagnostics.get('turn_table_build_time'), table_wait,
@@ -103,18 +113,30 @@ def main(argv=None):
         log.close()
 
 
-def run(publisher, arrivals, lock, count, turning, Odometry):
+def _key(values):
+    return tuple(np.round(np.asarray(values, dtype=float)[:8], 7))
+
+
+def run(publisher, arrivals, lock, count, turning, Odometry, model):
     """Publish ``count`` messages at 100 Hz; return the latency figures."""
+    from escooter_stability import analysis
+    topic = 'turn' if turning else 'eigenvalues'
     with lock:
-        first = len(arrivals)
-    sent = []
+        first = len(arrivals[topic])
+    sent, expected = [], {}
     msg = Odometry()
     start = time.monotonic() + 0.05
     for k in range(count):
-        v = 3.0 + 6.0 * (k % 97) / 97
+        v = 3.0 + 6.0 * (k % 997) / 997 + 1e-7 * (k // 997)
         msg.twist.twist.linear.x = v
-        # Lateral acceleration 0.5-4.5 m/s^2: yaw rate a / v.
-        msg.twist.twist.angular.z = (0.5 + 4.0 * (k % 89) / 89) / v if turning else 0.0
+        if turning:   # lateral acceleration 0.5-4.5 m/s^2: yaw rate a / v
+            yaw = (0.5 + 4.0 * (k % 89) / 89) / v
+            expected[round(yaw / v, 9)] = k
+        else:
+            yaw = 0.0
+            e = analysis.eigenvalues(model, v).eigenvalues
+            expected[_key(np.column_stack([e.real, e.imag]).ravel())] = k
+        msg.twist.twist.angular.z = yaw
         target = start + k * 0.01
         while time.monotonic() < target:
             time.sleep(max(0.0, target - time.monotonic() - 0.0002))
@@ -122,10 +144,15 @@ def run(publisher, arrivals, lock, count, turning, Odometry):
         publisher.publish(msg)
     time.sleep(1.0)
     with lock:
-        got = arrivals[first:first + count]
-    latency = (np.array(got) - np.array(sent[:len(got)])) * 1e3
-    return {'sent': count, 'answered': len(got), 'median': float(np.median(latency)),
-            'p99': float(np.percentile(latency, 99)), 'max': float(latency.max())}
+        got = arrivals[topic][first:]
+    latency = {}
+    for t, data in got:
+        k = expected.get(round(data[3], 9) if turning else _key(data))
+        if k is not None and k not in latency:
+            latency[k] = (t - sent[k]) * 1e3
+    values = np.array(list(latency.values()))
+    return {'sent': count, 'answered': len(latency), 'median': float(np.median(values)),
+            'p99': float(np.percentile(values, 99)), 'max': float(values.max())}
 
 
 if __name__ == '__main__':

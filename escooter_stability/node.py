@@ -454,7 +454,7 @@ class StabilityNode(Node):
             if model_changed and self._analysis is not None:
                 self._pub_ranges.publish(self._analysis.ranges_msg)
                 if self._speed is not None:
-                    self._publish_results(self._analysis, self._speed)
+                    self._publish_results(self._analysis, self._speed, self._yaw)
             self._publish_diagnostics(force=True)
         if candidate.config.speed_key() != old_config.speed_key():
             self._subscribe(candidate.config)

@@ -86,8 +86,8 @@ TURNING_SPECS = (
     Spec('turning.min_curvature', 'double', 0.002, '1/m', 'Below this |yaw rate / speed| '
          'the straight-running result is published.', minimum=0.0),
     Spec('turning.min_speed', 'double', 3.0, 'm/s', 'Lowest speed of the turn table; below '
-         'it (and above sweep.v_max) the straight-running result is published.',
-         minimum=0.0, minimum_exclusive=True, constraints='below sweep.v_max'),
+         'it (and above sweep.v_max) the straight-running result is published; no table '
+         'when it is not below sweep.v_max.', minimum=0.0, minimum_exclusive=True),
     Spec('turning.speed_step', 'double', 0.5, 'm/s', 'Speed step of the turn table, '
          'rebuilt in the background on every model change.', minimum=0.0,
          minimum_exclusive=True),
@@ -125,7 +125,11 @@ class Config:
 
     def __init__(self, values, topic_check=None):
         """Check ``values`` and keep them."""
-        checked = {name: spec.check(values[name]) for name, spec in _ANALYSIS.items()}
+        # The turn parameters are optional here (their defaults), for callers that
+        # predate them.
+        checked = {name: spec.check(values[name] if name in values or name not in
+                                    TURNING_NAMES else spec.default)
+                   for name, spec in _ANALYSIS.items()}
         self.v_min = checked['sweep.v_min']
         self.v_max = checked['sweep.v_max']
         self.step = checked['sweep.step']
@@ -139,10 +143,6 @@ class Config:
         self.turn_min_speed = checked['turning.min_speed']
         self.turn_speed_step = checked['turning.speed_step']
         self.turn_max_acceleration = checked['turning.max_lateral_acceleration']
-        if not self.v_max > self.turn_min_speed:
-            raise ParameterError(
-                'turning.min_speed = %r m/s is refused: it must be below sweep.v_max = %r '
-                'm/s' % (self.turn_min_speed, self.v_max))
         if not self.v_max > self.v_min:
             raise ParameterError(
                 'sweep.v_max = %r m/s is refused: it must be above sweep.v_min = %r m/s; '
@@ -166,7 +166,8 @@ class Config:
 
     def turn_key(self):
         """Return what decides the turn table (None: no table needed)."""
-        if not (self.turning and self.message_type == 'Odometry'):
+        if not (self.turning and self.message_type == 'Odometry'
+                and self.v_max > self.turn_min_speed):
             return None
         return (self.turn_min_speed, self.v_max, self.turn_speed_step,
                 self.turn_max_acceleration)

@@ -43,6 +43,10 @@ SIMULATOR_SPECS = (
     Spec('fall_lean', 'double', math.pi / 3, 'rad', '|lean| at which the scooter counts '
          'as fallen; the simulation then stops until ~/reset.', minimum=0.0,
          maximum=math.pi / 2, minimum_exclusive=True),
+    Spec('steer_torque', 'double', 0.0, 'N m', 'Constant steer torque T_delta the rider '
+         'holds (on the handlebar, reacted on the deck; applies at once). Where the steady '
+         'turn it holds is stable the scooter settles into it: escooter-stability turn '
+         'gives the torque of a turn.', minimum=-50.0, maximum=50.0),
     Spec('odom.frame_id', 'string', 'odom', '-', 'Frame of the odometry pose.',
          read_only=True),
     Spec('odom.child_frame_id', 'string', 'base_link', '-', 'Frame of the odometry '
@@ -70,4 +74,5 @@ def build_simulator(values):
                                  checked['speed_controller.k_i'],
                                  checked['speed_controller.max_torque'])
     return Simulator(parameters, checked['initial_speed'], controller=controller,
-                     drive=checked['motor.drive'], fall_lean=checked['fall_lean'])
+                     drive=checked['motor.drive'], fall_lean=checked['fall_lean'],
+                     inputs={'steer_torque': checked['steer_torque']})

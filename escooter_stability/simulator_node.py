@@ -143,13 +143,14 @@ class SimulatorNode(Node):
         return SetParametersResult(successful=True)
 
     def _store_parameters(self, parameters):
-        """Keep the new values; the gains apply at once, the vehicle at ~/reset."""
+        """Keep the new values; gains and steer torque apply at once, the vehicle at ~/reset."""
         if self._pending is not None:
             self._values, self._pending = self._pending, None
             controller = self._sim.controller
             controller.k_p = self._values['speed_controller.k_p']
             controller.k_i = self._values['speed_controller.k_i']
             controller.max_torque = self._values['speed_controller.max_torque']
+            self._sim.set_inputs({'steer_torque': self._values['steer_torque']})
 
     # -- commands -----------------------------------------------------------------------
     def _on_cmd_vel(self, msg):

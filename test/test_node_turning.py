@@ -49,10 +49,9 @@ def test_an_odometry_yaw_rate_gives_the_steady_turn_verdict(tmp_path, start_proc
     c = StabilityClient()
     try:
         publisher = c.speed_publisher('Odometry')
-        c.wait_for_diagnostics(
-            lambda s: diagnostic_values(s).get('turn_table') == 'ready', timeout=120)
+        # The first turn starts the table; until it is ready the node answers straight.
         turn = drive(c, publisher, odometry(5.0, 0.5), 'turn',
-                     lambda m: m.data[3] == pytest.approx(0.1))
+                     lambda m: m.data[3] == pytest.approx(0.1), timeout=120)
         data, labels = multiarray(turn)
         assert labels == ['quantity:lean,steer,steer_torque,curvature']
         status = c.wait_for_diagnostics(

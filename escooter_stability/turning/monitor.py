@@ -1,9 +1,11 @@
 """
 The node's steady-turn judge (ROS-free): a turn table per model, built in the background.
 
-:class:`TurnMonitor` keeps the :class:`~.table.TurnTable` of the current model, rebuilt
-in a daemon thread on every model or turn-parameter change (the previous answers stay
-straight running until it is ready), and judges a measured (v, yaw rate): the steady
+:class:`TurnMonitor` keeps the :class:`~.table.TurnTable` of the current model.  It is
+built in a daemon thread when the first turn is measured after a model or
+turn-parameter change (answers stay straight running until it is ready; the thread
+sleeps as long as it computes, so it takes at most half a processor from the node and
+its neighbours), and judges a measured (v, yaw rate): the steady
 turn at curvature kappa = yaw rate / v where |kappa| >= ``turning.min_curvature`` and
 the table covers it, else None (straight running).  A lookup costs tens of
 microseconds; the table states its interpolation error (:attr:`TurnTable.error`).
@@ -31,29 +33,35 @@ class TurnMonitor:
         self.status = 'disabled'
         self.build_time = math.nan
         self.last = 'straight running'
+        self._pending = None
 
     def rebuild(self, state, config, done=None):
-        """Start building the table of ``state`` (an analysis with .parameters)."""
+        """Drop the table; the next turn builds that of ``state`` (.parameters)."""
         with self._lock:
             self._generation += 1
-            generation = self._generation
-            self.table = None
+            self.table, self._pending = None, None
             key = config.turn_key() if config is not None else None
             if state is None or key is None:
                 self.status = 'disabled' if key is None else 'no valid model'
                 return
+            self.status = 'waiting for the first turn'
+            self._pending = (self._generation, state.parameters, config.turn_speeds(),
+                             config.turn_max_acceleration, done)
+
+    def _start(self):
+        with self._lock:
+            pending, self._pending = self._pending, None
+            if pending is None:
+                return
             self.status = 'building the turn table'
-        speeds = config.turn_speeds()
-        worker = threading.Thread(
-            target=self._build, args=(generation, state.parameters, speeds,
-                                      config.turn_max_acceleration, done),
-            name='turn-table', daemon=True)
-        worker.start()
+        threading.Thread(target=self._build, args=pending, name='turn-table',
+                         daemon=True).start()
 
     def _build(self, generation, parameters, speeds, max_acceleration, done):
         start = time.monotonic()
         try:
-            table = TurnTable(TurnSolver(parameters), speeds, max_acceleration)
+            table = TurnTable(TurnSolver(parameters), speeds, max_acceleration,
+                              pause=time.sleep)
             status = 'ready'
         except Exception as e:  # a model the turn code cannot handle: stay straight
             table, status = None, 'turn table failed: %s' % ' '.join(str(e).split())
@@ -72,11 +80,11 @@ class TurnMonitor:
             self.last = 'straight running'
             return None
         kappa = yaw_rate / speed
-        self.curvature = kappa
         if not math.isfinite(kappa) or abs(kappa) < config.min_curvature:
             self.last = 'straight: |curvature| below turning.min_curvature'
             return None
         if table is None:
+            self._start()
             self.last = 'straight: %s' % self.status
             return None
         turn = table.lookup(speed, kappa)

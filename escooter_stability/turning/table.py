@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+import time
 from typing import Dict, Optional, Tuple
 
 import numpy as np
@@ -73,12 +74,16 @@ class TurnTable:
     check_every : int
         Check the interpolation at the centre of every ``check_every``-th cell
         (in both directions); 0 skips the check.
+    pause : callable, optional
+        Called with the seconds each turn took, after it (a background build can
+        sleep as long, to leave the processor to others).
 
     """
 
     def __init__(self, solver: TurnSolver, speeds, max_acceleration: float = 6.0,
-                 acceleration_points: int = 13, check_every: int = 2):
+                 acceleration_points: int = 13, check_every: int = 2, pause=None):
         self.speeds = np.asarray(speeds, dtype=float)
+        self._pause = pause
         if (self.speeds.ndim != 1 or self.speeds.size < 2 or np.any(np.diff(self.speeds) <= 0)
                 or self.speeds[0] <= 0):
             raise TurnError('the table needs at least two increasing speeds above 0')
@@ -108,6 +113,7 @@ class TurnTable:
         unit = np.array(linear_turn(solver.model, v, 1.0))
         point = None
         for j, kappa in enumerate(self.accelerations / v ** 2):
+            self._rest()
             try:
                 if point is None:
                     path = solver.path(v, 0.0, steps=1)
@@ -130,6 +136,14 @@ class TurnTable:
             self.eig[i, j] = ordered - start
         return names
 
+    def _rest(self):
+        """Let ``pause`` sleep as long as the work since the last call took."""
+        now = time.perf_counter()
+        if self._pause is not None and hasattr(self, '_since'):
+            self._pause(now - self._since)
+            now = time.perf_counter()
+        self._since = now
+
     def _check(self, solver, every) -> Dict[str, float]:
         """Max |interpolated - exact| at checked cell centres, per quantity."""
         worst = {'lean': 0.0, 'steer': 0.0, 'steer_torque': 0.0, 'margin': 0.0,
@@ -141,6 +155,7 @@ class TurnTable:
                 got = self.lookup(v, kappa)
                 if got is None:
                     continue
+                self._rest()
                 try:
                     exact = solver.turn(v, curvature=kappa, steps=max(j + 1, 1))
                 except TurnError:

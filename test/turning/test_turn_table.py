@@ -61,13 +61,16 @@ class _State:
     parameters = solver('bicycle').parameters
 
 
-def test_the_judge_builds_in_the_background_and_falls_back_to_straight():
+def test_the_judge_builds_at_the_first_turn_and_falls_back_to_straight():
     monitor, done = TurnMonitor(), threading.Event()
     config = _config()
     assert config.turn_speeds() == [4.0, 5.0]
     monitor.rebuild(_State(), config, done.set)
+    assert monitor.status == 'waiting for the first turn'
+    assert monitor.judge(_State(), config, 4.5, 0.001) is None   # straight: no build
+    assert monitor.status == 'waiting for the first turn'
+    assert monitor.judge(_State(), config, 4.5, 0.3) is None     # starts the build
     assert monitor.status == 'building the turn table'
-    assert monitor.judge(_State(), config, 4.5, 0.3) is None     # not ready yet
     assert done.wait(120) and monitor.status == 'ready'
     turn = monitor.judge(_State(), config, 4.5, 0.3)
     assert turn.curvature == pytest.approx(0.3 / 4.5) and monitor.last == 'steady turn'
@@ -80,8 +83,7 @@ def test_the_judge_builds_in_the_background_and_falls_back_to_straight():
 
 
 def test_turn_parameters_are_checked():
-    with pytest.raises(ParameterError, match='turning.min_speed'):
-        _config(**{'turning.min_speed': 6.0})
+    assert _config(**{'turning.min_speed': 6.0}).turn_key() is None   # no table speeds
     with pytest.raises(ParameterError):
         _config(**{'turning.speed_step': 0.0})
     assert _config(**{'speed.message_type': 'TwistStamped'}).turn_key() is None
