@@ -34,6 +34,7 @@ INSTALLED_FILES = [
     'share/escooter_stability/config/presets/seat-exs-es2-full.yaml',
     'share/escooter_stability/config/presets/meijaard2007-bicycle.yaml',
     'share/escooter_stability/launch/escooter_stability.launch.py',
+    'share/escooter_stability/launch/sim_and_monitor.launch.py',
 ]
 
 
@@ -100,6 +101,7 @@ def test_installed_where_ros2_run_and_launch_look(install):
     assert not (prefix / 'bin' / 'stability_node').exists()
     shebang = script.read_text().splitlines()[0]
     assert shebang == '#!' + sys.executable, shebang
+    assert os.access(prefix / 'lib' / PACKAGE / 'simulator_node', os.X_OK)
 
 
 @pytest.mark.slow
