@@ -6,11 +6,14 @@ publisher (this script with ``--publisher``, a child process) and the
 receiver (this process). It measures
 
 * the latency from a speed message (``geometry_msgs/TwistStamped`` on
-  ``/speed``) to the matching ``~/eigenvalues`` message, at 100 Hz and 1 kHz
-  input: median, p99, max, and the messages that got no answer (drops). A
-  reply is matched to its speed by content: every speed is distinct and the
-  receiver knows the eigenvalues each speed must give (analysis API,
-  in-process), so a drop cannot shift the pairing;
+  ``/speed``) to the matching ``~/eigenvalues`` message at 100 Hz input:
+  median, p99, max. A reply is matched to its speed by content: every speed
+  is distinct and the receiver knows the eigenvalues each speed must give
+  (analysis API, in-process), so a missing answer cannot shift the pairing;
+* at 1 kHz and 5 kHz input, where the node coalesces (answers the newest
+  speed, supersedes the ones that arrived while it was busy): the age of each
+  published result, from the publish of the speed it answers to its arrival
+  (p99), the answers per second and whether any answer came out of order;
 * the latency from an accepted parameter update (the standard
   ``set_parameters`` service, as ``ros2 param set`` calls it) to the new
   ``~/stable_speed_ranges``, and the service round trip;
@@ -20,11 +23,14 @@ receiver (this process). It measures
   ratio to it, which is what the model and analysis add to rclpy and DDS.
 
 Timestamps are CLOCK_MONOTONIC in every process (one clock on one machine).
-Targets (issue 5): median < 1 ms and p99 < 5 ms at 100 Hz, no drops at 1 kHz.
+Targets (issue 8): at 100 Hz a median <= 1.2x the relay's and a p99 < 5 ms;
+at 1 kHz and 5 kHz a p99 age of the newest result < 10 ms with >= 200
+answers/s.
 
 Usage::
 
     .venv/bin/python benchmarks/bench_node.py [--count-100 1000] [--count-1k 5000]
+        [--count-5k 10000]
     make bench
 
 DDS stays on this host: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a domain id
@@ -279,15 +285,20 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
         received = replies[first:]
     latencies = {}
     unknown = 0
+    order = []
     for t, data in received:
         k = expected.get(float(data[0]) if relay else key_of(data))
         if k is None:
             unknown += 1
         elif k not in latencies:
             latencies[k] = t - sent[k]
+            order.append(k)
     values = np.array(sorted(latencies.values())) * 1e3
+    duration = sent[-1] - sent[0] if len(sent) > 1 else float('nan')
     return {
         'rate_hz': rate, 'sent': len(sent), 'answered': len(latencies),
+        'answers_per_s': len(latencies) / duration,
+        'out_of_order': int(sum(1 for a, b in zip(order, order[1:]) if b < a)),
         'drops': len(sent) - len(latencies), 'unmatched_replies': unknown,
         'median_ms': float(np.median(values)) if values.size else float('nan'),
         'p99_ms': float(np.percentile(values, 99)) if values.size else float('nan'),
@@ -353,6 +364,8 @@ def main(argv=None):
                         help='speed messages at 100 Hz (default 1000: 10 s)')
     parser.add_argument('--count-1k', type=int, default=5000,
                         help='speed messages at 1 kHz (default 5000: 5 s)')
+    parser.add_argument('--count-5k', type=int, default=10000,
+                        help='speed messages at 5 kHz (default 10000: 2 s)')
     parser.add_argument('--count-sweeps', type=int, default=500,
                         help='speed messages at 100 Hz while 20001-speed sweeps run back to '
                         'back (default 500: 5 s; 0 skips)')
@@ -402,11 +415,15 @@ def main(argv=None):
             'speed_100hz': latency_run(receiver, model, 100.0, args.count_100, 0),
             'speed_1khz': latency_run(receiver, model, 1000.0, args.count_1k,
                                       args.count_100),
+            'baseline_5khz': latency_run(receiver, model, 5000.0, args.count_5k,
+                                         args.count_100 + args.count_1k, relay=True),
+            'speed_5khz': latency_run(receiver, model, 5000.0, args.count_5k,
+                                      args.count_100 + args.count_1k),
         }
         if args.count_sweeps:
             report['speed_100hz_during_sweeps'] = during_sweeps_run(
-                receiver, model, 100.0, args.count_sweeps, args.count_100 + args.count_1k,
-                0.0005)
+                receiver, model, 100.0, args.count_sweeps,
+                args.count_100 + args.count_1k + args.count_5k, 0.0005)
         report['parameter_update'] = parameter_run(receiver, args.updates)
     finally:
         if receiver is not None:
@@ -428,25 +445,31 @@ def main(argv=None):
         return 0
     print('escooter_stability node benchmark (%s; ROS_DOMAIN_ID=%s, loopback)' % (
         report['machine'], report['domain_id']))
-    for key, base, target in (
-            ('speed_100hz', 'baseline_100hz', 'target median < 1 ms, p99 < 5 ms'),
-            ('speed_1khz', 'baseline_1khz', 'target: no drops')):
-        b = report[base]
-        print('  baseline relay (bare rclpy, same QoS and size) at %4.0f Hz: median %.3f '
-              'ms, p99 %.3f ms, max %.3f ms; %d dropped' % (
-                  b['rate_hz'], b['median_ms'], b['p99_ms'], b['max_ms'], b['drops']))
-        r = report[key]
-        print('  speed -> ~/eigenvalues at %4.0f Hz: median %.3f ms (%.2fx baseline), p99 '
-              '%.3f ms (%.2fx), max %.3f ms; %d sent, %d answered, %d dropped (%s)' % (
-                  r['rate_hz'], r['median_ms'], r['median_ms'] / b['median_ms'],
-                  r['p99_ms'], r['p99_ms'] / b['p99_ms'], r['max_ms'], r['sent'],
-                  r['answered'], r['drops'], target))
+    b, r = report['baseline_100hz'], report['speed_100hz']
+    print('  baseline relay (bare rclpy, same QoS and size) at  100 Hz: median %.3f ms, '
+          'p99 %.3f ms, max %.3f ms; %d of %d answered' % (
+              b['median_ms'], b['p99_ms'], b['max_ms'], b['answered'], b['sent']))
+    print('  speed -> ~/eigenvalues at  100 Hz: median %.3f ms (%.2fx the relay; target '
+          '<= 1.2x), p99 %.3f ms (%.2fx; target < 5 ms), max %.3f ms; %d of %d answered' % (
+              r['median_ms'], r['median_ms'] / b['median_ms'], r['p99_ms'],
+              r['p99_ms'] / b['p99_ms'], r['max_ms'], r['answered'], r['sent']))
+    for rate in ('1khz', '5khz'):
+        b, r = report['baseline_' + rate], report['speed_' + rate]
+        print('  baseline relay at %4.0f Hz: age of results median %.3f ms, p99 %.3f ms; '
+              '%.0f answers/s (%d of %d)' % (
+                  b['rate_hz'], b['median_ms'], b['p99_ms'], b['answers_per_s'],
+                  b['answered'], b['sent']))
+        print('  node (coalescing) at %4.0f Hz: age of the newest result median %.3f ms, '
+              'p99 %.3f ms (%.2fx the relay; target < 10 ms); %.0f answers/s (target >= '
+              '200), %d of %d speeds answered, the rest superseded; %d out of order' % (
+                  r['rate_hz'], r['median_ms'], r['p99_ms'], r['p99_ms'] / b['p99_ms'],
+                  r['answers_per_s'], r['answered'], r['sent'], r['out_of_order']))
     r = report.get('speed_100hz_during_sweeps')
     if r:
         print('  the same at 100 Hz while %d sweeps of %d speeds ran back to back (%.2f s '
-              'each): median %.3f ms, p99 %.3f ms, max %.3f ms; %d dropped' % (
+              'each): median %.3f ms, p99 %.3f ms, max %.3f ms; %d of %d answered' % (
                   r['sweeps'], r['sweep_points'], r['sweep_median_s'], r['median_ms'],
-                  r['p99_ms'], r['max_ms'], r['drops']))
+                  r['p99_ms'], r['max_ms'], r['answered'], r['sent']))
     p = report['parameter_update']
     print('  set_parameters -> new ~/stable_speed_ranges: median %.2f ms, p99 %.2f ms, '
           'max %.2f ms over %d updates (service round trip median %.2f ms)' % (

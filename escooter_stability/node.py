@@ -31,9 +31,10 @@ Threads: :func:`main` spins the node in a
 executor costs milliseconds per callback; the single-threaded one keeps the
 speed-to-eigenvalues path well under one). ``~/sweep`` is a coroutine that
 hands the sweep to a worker thread and awaits it, so a long sweep never blocks
-speed handling or the parameter services. The speed callback also takes the
-messages already queued behind the one it was called for, so bursts do not
-overflow the queue. The current analysis is one immutable :class:`_Analysis`
+speed handling or the parameter services. The speed callback also reads the
+messages already queued behind the one it was called for and answers only
+the newest (coalescing), so at sensor rates the answer stays fresh instead of
+working through a backlog. The current analysis is one immutable :class:`_Analysis`
 object, swapped by reference; a lock keeps the swap and the publication of
 results in order. Callback groups (parameters, speed, sweep) keep the node
 correct under a multi-threaded executor too.
@@ -96,7 +97,7 @@ from std_srvs.srv import Trigger
 NODE_NAME = 'escooter_stability'
 #: History depth of the speed subscription (100 ms of input at 1 kHz).
 SPEED_QUEUE_DEPTH = 100
-#: Most queued speed messages handled in one callback (see ``_on_speed``).
+#: Most queued speed messages read in one callback (see ``_on_speed``).
 SPEED_DRAIN = 1000
 #: Period of the diagnostics (s); they are also published on every change.
 DIAGNOSTICS_PERIOD = 1.0
@@ -256,8 +257,8 @@ class StabilityNode(Node):
         self._speed = None
         self._speed_stamp = None
         self._result = None
-        self._counts = {'speed_messages': 0, 'dropped_non_finite': 0,
-                        'dropped_unusable': 0, 'dropped_no_model': 0,
+        self._counts = {'speed_messages': 0, 'speeds_superseded': 0,
+                        'dropped_non_finite': 0, 'dropped_unusable': 0, 'dropped_no_model': 0,
                         'parameter_updates': 0, 'parameters_refused': 0, 'sweeps': 0,
                         'internal_errors': 0}
         self._last_status = None
@@ -508,33 +509,46 @@ class StabilityNode(Node):
     @_guarded
     def _on_speed(self, extract, msg):
         """
-        Handle a speed message, then every further one already queued.
+        Answer the newest speed: this message's or that of the last one queued behind it.
 
-        Taking the queued messages here (up to :data:`SPEED_DRAIN`) spares an
-        executor round per message: at high rates the node keeps up instead of
-        letting the queue overflow. Each message is still answered on its own.
+        Speeds that arrived while the node was busy are all read, in order, and
+        counted (drops included), but only the newest usable one is answered;
+        the others count as ``speeds_superseded``. So at any input rate the
+        answer is at most one computation old, and since the queue is read in
+        order no answer is for a speed older than one already answered.
+        At most :data:`SPEED_DRAIN` queued messages are read per callback.
         """
-        self._handle_speed(extract, msg)
+        newest = self._read_speed(extract, msg)
+        usable = 0 if newest is None else 1
         subscription = self._subscription
-        if subscription is None:
-            return
-        for _ in range(SPEED_DRAIN):
-            taken = rclpy_private.take_message(subscription)
-            if taken is None:
-                return
-            self._handle_speed(extract, taken)
+        if subscription is not None:
+            for _ in range(SPEED_DRAIN):
+                taken = rclpy_private.take_message(subscription)
+                if taken is None:
+                    break
+                v = self._read_speed(extract, taken)
+                if v is not None:
+                    newest, usable = v, usable + 1
+        if usable > 1:
+            self._counts['speeds_superseded'] += usable - 1
+        if newest is not None:
+            self._answer(newest)
 
-    def _handle_speed(self, extract, msg):
-        """Turn one speed message into eigenvalues, verdict, margin and Jacobian."""
+    def _read_speed(self, extract, msg):
+        """Return the finite speed of ``msg``, or None (counted as dropped)."""
         self._counts['speed_messages'] += 1
         try:
             v = float(extract(msg))
         except (AttributeError, TypeError, ValueError):
             self._drop('dropped_unusable', 'speed message without a usable speed')
-            return
+            return None
         if not math.isfinite(v):
             self._drop('dropped_non_finite', 'non-finite speed %r dropped' % v)
-            return
+            return None
+        return v
+
+    def _answer(self, v):
+        """Turn speed ``v`` into eigenvalues, verdict, margin and Jacobian."""
         with self._lock:
             state = self._analysis
             if state is None:
@@ -704,8 +718,7 @@ class StabilityNode(Node):
                        ('is_stable', str(bool(result.is_stable)).lower()),
                        ('dominant_unstable_mode',
                         result.dominant_mode if not result.is_stable else 'none')]
-        if self._model_error:
-            values.append(('model_error', self._model_error))
+        values.append(('model_error', self._model_error or ''))
         values += [(key, str(count)) for key, count in sorted(self._counts.items())]
         msg = DiagnosticArray()
         msg.header.stamp = self.get_clock().now().to_msg()
