@@ -529,8 +529,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_map)
 
-    from .commands import modes
-    for command in (modes,):
+    from .commands import modes, simulate
+    for command in (modes, simulate):
         command.register(sub, common)
     return parser
 

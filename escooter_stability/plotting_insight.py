@@ -96,25 +96,30 @@ def plot_modes(result, path: str, title: Optional[str] = None) -> str:
     return path
 
 
-def plot_response(response, path: str, states: Sequence[str] = ('phi_b', 'delta', 'psi_b'),
+def plot_response(response, path: str,
+                  panels: Sequence[Sequence[str]] = (('phi_b', 'delta'), ('psi_b',)),
                   title: Optional[str] = None) -> str:
-    """Plot the chosen states and the inputs of a linear time response."""
+    """Plot groups of states (one panel each: lean and steer, yaw) and the inputs."""
     plt = _pyplot()
-    fig, (ax, ax_u) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 5.6),
-                                   gridspec_kw={'height_ratios': [3, 1]})
-    for state in states:
-        colour, label = STATE_STYLE.get(state, (None, state))
-        ax.plot(response.time, response.state(state), color=colour, lw=1.4, label=label)
-    ax.axhline(0.0, color='k', lw=0.5)
-    ax.set_ylabel('state [rad, m]')
-    ax.legend(fontsize=8)
+    n = len(panels)
+    fig, axes = plt.subplots(n + 1, 1, sharex=True, figsize=(7.0, 2.2 * n + 2.0),
+                             gridspec_kw={'height_ratios': [3] * n + [1.4]})
+    for ax, states in zip(axes[:-1], panels):
+        for state in states:
+            colour, label = STATE_STYLE.get(state, (None, state))
+            ax.plot(response.time, response.states[:, response.state_names.index(state)],
+                    color=colour, lw=1.4, label=label)
+        ax.axhline(0.0, color='k', lw=0.5)
+        ax.set_ylabel('[rad, m]')
+        ax.legend(fontsize=8)
+    ax_u = axes[-1]
     for name, colour in zip(response.input_names, ('#17becf', '#e377c2')):
         ax_u.plot(response.time, response.inputs[:, response.input_names.index(name)],
                   color=colour, lw=1.2, label=name)
     ax_u.set_ylabel('input [N m]')
     ax_u.set_xlabel('t [s]')
     ax_u.legend(fontsize=7)
-    for a in (ax, ax_u):
+    for a in axes:
         a.grid(True, lw=0.3, alpha=0.5)
     fig.suptitle((title + ': ' if title else '') +
                  f'linear response at v = {response.speed:g} m/s', fontsize=10)

@@ -10,6 +10,7 @@ names and :mod:`.blocks` for the block structure of J(v) the analysis relies on.
 from .boundaries import stability
 from .design import design_map, DesignMap
 from .modes import Mode, mode_shapes, ModeShapes
+from .responses import Impulse, LinearResponse, MAX_TIMES, simulate_linear, Step
 from .results import (AnalysisError, Boundary, CAPSIZE, CASTERING, EigenResult,
                       FRONT_SUSPENSION, MODES, REAR_SUSPENSION, StabilityResult, Sweep,
                       TRIVIAL, WEAVE)
@@ -19,9 +20,9 @@ from .sweeps import eigenvalues, stability_margin, sweep
 
 __all__ = [
     'AnalysisError', 'Boundary', 'CAPSIZE', 'CASTERING', 'Curve', 'DesignMap',
-    'EigenResult', 'FRONT_SUSPENSION', 'MAX_SPEEDS', 'MODES', 'Mode', 'ModeShapes', 'Panel',
-    'REAR_SUSPENSION',
-    'STUDIES', 'StabilityResult', 'Study', 'Sweep', 'TRIVIAL', 'WEAVE', 'design_map',
-    'eigenvalues', 'mode_shapes', 'run_study', 'speed_grid', 'speed_grid_size', 'stability',
-    'stability_margin', 'sweep',
+    'EigenResult', 'FRONT_SUSPENSION', 'Impulse', 'LinearResponse', 'MAX_SPEEDS',
+    'MAX_TIMES', 'MODES', 'Mode', 'ModeShapes', 'Panel', 'REAR_SUSPENSION', 'STUDIES',
+    'StabilityResult', 'Step', 'Study', 'Sweep', 'TRIVIAL', 'WEAVE', 'design_map',
+    'eigenvalues', 'mode_shapes', 'run_study', 'simulate_linear', 'speed_grid',
+    'speed_grid_size', 'stability', 'stability_margin', 'sweep',
 ]
