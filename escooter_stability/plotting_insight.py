@@ -129,37 +129,56 @@ def plot_response(response, path: str,
     return path
 
 
+def _bars(ax, items, xlabel, title):
+    items = items[::-1]
+    values = [x for _, x in items]
+    ax.barh(range(len(items)), values,
+            color=['#2ca02c' if x > 0 else '#d62728' for x in values])
+    ax.set_yticks(range(len(items)))
+    ax.set_yticklabels([n for n, _ in items], fontsize=7)
+    ax.axvline(0.0, color='k', lw=0.6)
+    ax.set_xlabel(xlabel, fontsize=7)
+    ax.set_title(title, fontsize=8)
+    ax.tick_params(axis='x', labelsize=7)
+    ax.grid(True, axis='x', lw=0.3, alpha=0.5)
+
+
 def plot_sensitivities(result, path: str, top: int = 12, title: Optional[str] = None) -> str:
     """
-    Bar charts of the elasticities of each boundary, largest |elasticity| first.
+    Bar charts: the width change of the stable range, then each boundary's elasticities.
 
-    One panel per boundary of :class:`Sensitivities` (the stable-range ends and the
-    weave and capsize speeds), at most ``top`` parameters each.
+    The first panel ranks the parameters by the change of the width of the widest
+    self-stable range per +1 % (when there is one); then one panel per distinct
+    boundary speed of :class:`Sensitivities`, the ``top`` largest |elasticities|.
     """
     plt = _pyplot()
-    rows = result.boundaries
-    if not rows:
+    rows, seen = [], set()
+    for row in result.boundaries:
+        key = round(row.speed, 9)
+        if key not in seen:
+            seen.add(key)
+            rows.append(row)
+    panels = len(rows) + (1 if result.ranking else 0)
+    if not panels:
         fig, ax = plt.subplots(figsize=(6.0, 2.0))
         ax.text(0.5, 0.5, 'no boundary in the speed range: nothing to differentiate',
                 ha='center', va='center')
         ax.set_axis_off()
     else:
-        fig, axes = plt.subplots(1, len(rows), figsize=(4.6 * len(rows), 0.32 * top + 1.6),
+        fig, axes = plt.subplots(1, panels, figsize=(4.4 * panels, 0.3 * top + 1.8),
                                  squeeze=False)
-        for ax, row in zip(axes[0], rows):
-            items = sorted(row.sensitivities.items(),
-                           key=lambda kv: -abs(kv[1]['elasticity']))[:top][::-1]
-            names = [k for k, _ in items]
-            values = [v['elasticity'] for _, v in items]
-            colours = ['#2ca02c' if x > 0 else '#d62728' for x in values]
-            ax.barh(range(len(items)), values, color=colours)
-            ax.set_yticks(range(len(items)))
-            ax.set_yticklabels(names, fontsize=7)
-            ax.axvline(0.0, color='k', lw=0.6)
-            ax.set_xlabel('elasticity (% change of the speed per % change)', fontsize=7)
-            ax.set_title(f'{row.label}: {row.speed:.3f} m/s', fontsize=8)
-            ax.tick_params(axis='x', labelsize=7)
-            ax.grid(True, axis='x', lw=0.3, alpha=0.5)
+        axes = list(axes[0])
+        if result.ranking:
+            ranked = sorted(result.ranking, key=lambda kv: -abs(kv[1]))[:top]
+            lo, hi = result.stable_range
+            _bars(axes.pop(0), sorted(ranked, key=lambda kv: -kv[1]),
+                  'width change [m/s] per +1 %', f'stable range {lo:.2f}-{hi:.2f} m/s')
+        for ax, row in zip(axes, rows):
+            items = [(k, v['elasticity']) for k, v in row.sensitivities.items()
+                     if v['elasticity'] is not None]
+            items = sorted(items, key=lambda kv: -abs(kv[1]))[:top]
+            _bars(ax, sorted(items, key=lambda kv: -kv[1]), 'elasticity [% per %]',
+                  f'{row.mode} {row.direction} at {row.speed:.3f} m/s')
     fig.suptitle((title + ': ' if title else '') + 'sensitivities of the self-stable range',
                  fontsize=10)
     fig.tight_layout()

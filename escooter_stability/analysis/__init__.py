@@ -14,15 +14,17 @@ from .responses import Impulse, LinearResponse, MAX_TIMES, simulate_linear, Step
 from .results import (AnalysisError, Boundary, CAPSIZE, CASTERING, EigenResult,
                       FRONT_SUSPENSION, MODES, REAR_SUSPENSION, StabilityResult, Sweep,
                       TRIVIAL, WEAVE)
+from .sensitivities import BoundarySensitivity, Sensitivities, sensitivities
 from .speeds import MAX_SPEEDS, speed_grid, speed_grid_size
 from .studies import Curve, Panel, run_study, STUDIES, Study
 from .sweeps import eigenvalues, stability_margin, sweep
 
 __all__ = [
-    'AnalysisError', 'Boundary', 'CAPSIZE', 'CASTERING', 'Curve', 'DesignMap',
-    'EigenResult', 'FRONT_SUSPENSION', 'Impulse', 'LinearResponse', 'MAX_SPEEDS',
-    'MAX_TIMES', 'MODES', 'Mode', 'ModeShapes', 'Panel', 'REAR_SUSPENSION', 'STUDIES',
-    'StabilityResult', 'Step', 'Study', 'Sweep', 'TRIVIAL', 'WEAVE', 'design_map',
-    'eigenvalues', 'mode_shapes', 'run_study', 'simulate_linear', 'speed_grid',
-    'speed_grid_size', 'stability', 'stability_margin', 'sweep',
+    'AnalysisError', 'Boundary', 'BoundarySensitivity', 'CAPSIZE', 'CASTERING', 'Curve',
+    'DesignMap', 'EigenResult', 'FRONT_SUSPENSION', 'Impulse', 'LinearResponse',
+    'MAX_SPEEDS', 'MAX_TIMES', 'MODES', 'Mode', 'ModeShapes', 'Panel',
+    'REAR_SUSPENSION', 'STUDIES', 'Sensitivities', 'StabilityResult', 'Step', 'Study',
+    'Sweep', 'TRIVIAL', 'WEAVE', 'design_map', 'eigenvalues', 'mode_shapes',
+    'run_study', 'sensitivities', 'simulate_linear', 'speed_grid', 'speed_grid_size',
+    'stability', 'stability_margin', 'sweep',
 ]

@@ -169,13 +169,18 @@ def _build(p: ScooterParameters):
     return reference, values, coords, Cx, B, dynamic_terms, input_terms(values, ref)
 
 
+def _tr(A):
+    return np.swapaxes(A, -1, -2)
+
+
 class Partition:
     """
     Coordinate partition of Eq. (50) on the reference motion.
 
     Built from the constraint Jacobians, which do not depend on the speed: the
     holonomic map x~ = P x~_a, J32 of Eq. (52) and the admissible velocities T
-    (D T = 0) that eliminate the multipliers.
+    (D T = 0) that eliminate the multipliers.  Every array may carry leading batch
+    axes (a stack of parameter sets) and be complex (complex-step derivatives).
     """
 
     def __init__(self, coords, Cx, B):
@@ -184,14 +189,16 @@ class Partition:
         self.n_ai, self.n_ad = len(ai), len(_AD)
         a_idx = [index[n] for n in ai + list(_AD)]
         d_idx = [index[n] for n in _D]
-        P = np.zeros((len(coords), len(a_idx)))
-        P[a_idx, np.arange(len(a_idx))] = 1.0
-        P[d_idx, :] = -np.linalg.solve(Cx[:, d_idx], Cx[:, a_idx])
+        batch = np.broadcast_shapes(Cx.shape[:-2], B.shape[:-2])
+        P = np.zeros(batch + (len(coords), len(a_idx)), dtype=np.result_type(Cx, B))
+        P[..., a_idx, np.arange(len(a_idx))] = 1.0
+        P[..., d_idx, :] = -np.linalg.solve(Cx[..., d_idx], Cx[..., a_idx])
         BP = B @ P
-        self.B_ad_inv = np.linalg.inv(BP[:, self.n_ai:])
-        self.J32 = -self.B_ad_inv @ BP[:, :self.n_ai]
+        self.B_ad_inv = np.linalg.inv(BP[..., self.n_ai:])
+        self.J32 = -self.B_ad_inv @ BP[..., :self.n_ai]
         self.P = P
-        self.T = P @ np.vstack([np.eye(self.n_ai), self.J32])
+        eye = np.broadcast_to(np.eye(self.n_ai), self.J32.shape[:-2] + (self.n_ai,) * 2)
+        self.T = P @ np.concatenate([eye, self.J32], axis=-2)
 
     def reduce(self, M, C, K, N):
         """
@@ -203,20 +210,21 @@ class Partition:
         n_ai, P, T, J32 = self.n_ai, self.P, self.T, self.J32
         NP = N @ P
         # x_ad' = J31 x_ai + J32 x_ai' + J33 x_ad (Eq. 52).
-        J31, J33 = -self.B_ad_inv @ NP[:, :n_ai], -self.B_ad_inv @ NP[:, n_ai:]
-        TM, TC, TK = T.T @ M, T.T @ C, T.T @ K
-        Mi, Md = TM @ P[:, :n_ai], TM @ P[:, n_ai:]
-        Ci, Cd = TC @ P[:, :n_ai], TC @ P[:, n_ai:]
-        Ki, Kd = TK @ P[:, :n_ai], TK @ P[:, n_ai:]
+        J31, J33 = -self.B_ad_inv @ NP[..., :n_ai], -self.B_ad_inv @ NP[..., n_ai:]
+        TM, TC, TK = _tr(T) @ M, _tr(T) @ C, _tr(T) @ K
+        Mi, Md = TM @ P[..., :n_ai], TM @ P[..., n_ai:]
+        Ci, Cd = TC @ P[..., :n_ai], TC @ P[..., n_ai:]
+        Ki, Kd = TK @ P[..., :n_ai], TK @ P[..., n_ai:]
         # x_ad'' follows from differentiating Eq. (52).
         Mr = Mi + Md @ J32
         Cr = Md @ (J31 + J33 @ J32) + Ci + Cd @ J32
         Kr = Md @ J33 @ J31 + Cd @ J31 + Ki
         Kad = Md @ J33 @ J33 + Cd @ J33 + Kd
-        J = np.zeros((2 * n_ai + self.n_ad,) * 2)
-        J[:n_ai, n_ai:2 * n_ai] = np.eye(n_ai)
-        J[n_ai:2 * n_ai] = -np.linalg.solve(Mr, np.hstack([Kr, Cr, Kad]))
-        J[2 * n_ai:] = np.hstack([J31, J32, J33])
+        n = 2 * n_ai + self.n_ad
+        J = np.zeros(Mr.shape[:-2] + (n, n), dtype=Mr.dtype)
+        J[..., :n_ai, n_ai:2 * n_ai] = np.eye(n_ai)
+        J[..., n_ai:2 * n_ai, :] = -np.linalg.solve(Mr, np.concatenate([Kr, Cr, Kad], -1))
+        J[..., 2 * n_ai:, :] = np.concatenate([J31, J32, J33], axis=-1)
         return J, Mr, Cr, Kr
 
     def input_matrix(self, Mr, E):

@@ -1,0 +1,102 @@
+"""
+Sensitivities of the boundaries (analysis/sensitivities.py) against finite differences.
+
+Reference: central finite differences of the boundaries that stability() finds on
+re-built models (Richardson-extrapolated, so their truncation error is far below the
+tolerance; one-sided next to a bound of the parameter set), for every parameter.
+"""
+
+from escooter_stability.analysis import AnalysisError, sensitivities, stability
+from escooter_stability.model import LinearizedModel
+from escooter_stability.model.derivatives import parameter_names, parameter_value
+from escooter_stability.parameters import ParameterError, preset
+import numpy as np
+import pytest
+
+from .common import model_of
+
+REL = 1e-6
+
+
+def speeds_of(p):
+    """Return the boundary speeds in the order sensitivities() lists them."""
+    r = stability(LinearizedModel(p))
+    return [b.speed for b in r.boundaries] + [x for x in (r.weave_speed, r.capsize_speed)
+                                              if x is not None]
+
+
+def changed(p, name, value):
+    base, _, index = name.partition('[')
+    if not index:
+        return p.updated({base: value})
+    values = list(p.get(base))
+    values[int(index[:-1])] = value
+    return p.updated({base: values})
+
+
+def finite_difference(p, name, h):
+    """Richardson-extrapolated central (or one-sided) difference of every boundary."""
+    q = parameter_value(p, name)
+
+    def at(k):
+        try:
+            return np.array(speeds_of(changed(p, name, q + k * h)))
+        except ParameterError:
+            return None
+
+    plus, minus, plus2, minus2 = at(1), at(-1), at(2), at(-2)
+    if minus is not None and minus2 is not None:
+        d1, d2 = (plus - minus) / (2 * h), (plus2 - minus2) / (4 * h)
+        return (4 * d1 - d2) / 3
+    base = np.array(speeds_of(p))
+    # One-sided: second-order differences with steps h and 2h, extrapolated.
+    d1 = (-3 * base + 4 * plus - plus2) / (2 * h)
+    d2 = (-3 * base + 4 * plus2 - at(4)) / (4 * h)
+    return (4 * d1 - d2) / 3
+
+
+@pytest.mark.parametrize('name, changes', [
+    ('seat-exs-es2', {'handlebar.inertia_scale': 0.1}), ('meijaard2007-bicycle', {})])
+def test_sensitivities_equal_finite_differences_of_stability(name, changes):
+    p = preset(name, **changes)
+    result = sensitivities(LinearizedModel(p))
+    assert [b.kind for b in result.boundaries] == ['stable_range_end'] * 2 + [
+        'weave_speed', 'capsize_speed']
+    assert [b.speed for b in result.boundaries] == speeds_of(p)
+    names = [n for n in parameter_names(p) if n not in result.skipped]
+    assert set(result.skipped) <= {'rear_wheel.torus_aspect_ratio',
+                                   'front_wheel.torus_aspect_ratio'}
+    assert len(names) >= 34
+    for param in names:
+        q = parameter_value(p, param)
+        h = 2e-4 * max(abs(q), 0.01)
+        fd = finite_difference(p, param, h)
+        for b, ref in zip(result.boundaries, fd):
+            ours = b.sensitivities[param]['derivative']
+            # stability() is exact to ~1e-12 m/s (its docstring); the extrapolated
+            # difference amplifies that by 1.5 / h: the difference's own noise.
+            assert abs(ours - ref) <= REL * abs(ref) + 3e-12 / h, (param, b.kind, ours, ref)
+            if q != 0:
+                assert b.sensitivities[param]['elasticity'] == pytest.approx(
+                    q * ours / b.speed, rel=1e-12)
+
+
+def test_ranking_is_the_width_change_per_percent():
+    p = preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.1})
+    result = sensitivities(LinearizedModel(p))
+    lo, hi = result.stable_range
+    ends = {b.speed: b for b in result.boundaries if b.kind == 'stable_range_end'}
+    changes = [change for _, change in result.ranking]
+    assert changes == sorted(changes, reverse=True)
+    for param, change in result.ranking[:5]:
+        d = ends[hi].sensitivities[param]['derivative'] - \
+            ends[lo].sensitivities[param]['derivative']
+        assert change == pytest.approx(d * parameter_value(p, param) / 100, rel=1e-12)
+
+
+def test_no_boundary_no_sensitivity_and_bad_model():
+    result = sensitivities(model_of())  # alpha = 1: never self-stable
+    assert result.stable_range is None and result.ranking == ()
+    assert all(b.kind in ('weave_speed', 'capsize_speed') for b in result.boundaries)
+    with pytest.raises(AnalysisError, match='LinearizedModel'):
+        sensitivities(object())
