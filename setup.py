@@ -29,7 +29,7 @@ setup(
         (os.path.join('share', package_name, 'config'), glob('config/*.yaml')),
         (os.path.join('share', package_name, 'launch'), glob('launch/*.py')),
     ],
-    install_requires=['numpy', 'scipy', 'sympy'],
+    install_requires=['numpy', 'scipy', 'sympy', 'yeadon'],
     extras_require={'plot': ['matplotlib']},
     zip_safe=True,
     maintainer='escooter_stability maintainers',
