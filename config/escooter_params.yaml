@@ -60,6 +60,22 @@ escooter_stability:
 
     gravity: 9.81  # m/s^2
 
+    # Body B from a rider model (rider.model: yeadon); unused with table.
+    rider.model: table
+    rider.measurements: ''
+    rider.mass: 75.0  # kg
+    rider.height: 0.0  # m
+    rider.feet_x: 0.4  # m
+    rider.feet_width: 0.1  # m
+    rider.knee_flexion: 0.15  # rad
+    rider.trunk_lean: 0.15  # rad
+    rider.grips: [0.628, 0.19, 1.02]  # m
+    deck.mass: 2.0  # kg
+    deck.com: [0.4, 0.085]  # m
+    deck.inertia: [0.0042, 0.042, 0.045, 0.0]  # kg m^2
+    deck.top: [0.15, 0.65, 0.11]  # m
+    deck.width: 0.15  # m
+
     # Analysis and interface
     sweep.v_min: 0.0  # m/s
     sweep.v_max: 10.0  # m/s

@@ -28,6 +28,7 @@ __all__ = [
     'DerivedGeometry',
     'ParameterError',
     'PRESETS',
+    'RearBody',
     'ScooterParameters',
     'WheelGeometry',
     'parameter_specs',
@@ -179,6 +180,55 @@ class ScooterParameters:
         'd_f (15 coordinates, 14 states); false: the rigid case k_r, k_f -> inf.'))
     gravity: float = field(default=9.81, metadata=_spec(
         'gravity', 'm/s^2', 'Gravitational acceleration g.', minimum=0.0))
+    rider_model: str = field(default='table', metadata=_spec(
+        'rider.model', '-', "Source of B's mass, centre of mass and inertia: table = "
+        'rear_body.mass, rear_body.com, rear_body.inertia as given (Table 1); yeadon = '
+        'the deck (deck.*) and a yeadon rider (rider.*) combined by the parallel-axis '
+        'theorem.'))
+    rider_measurements: str = field(default='', metadata=_spec(
+        'rider.measurements', '-', 'Path of a yeadon measurement file (rider.model '
+        "yeadon); empty: the bundled rider, yeadon's sample male3 (80.1 kg, 1.781 m)."))
+    rider_mass: float = field(default=75.0, metadata=_spec(
+        'rider.mass', 'kg', 'Rider mass m_h (Table 1: 75 kg), by scaling all densities; '
+        "0 keeps the measured mass (the file's totalmass, or yeadon's densities).",
+        minimum=0.0))
+    rider_height: float = field(default=0.0, metadata=_spec(
+        'rider.height', 'm', 'Rider stature, head top to heel, by scaling all '
+        'measurements; 0 keeps the measured one.', minimum=0.0))
+    rider_feet_x: float = field(default=0.40, metadata=_spec(
+        'rider.feet_x', 'm', 'Distance of both ankle joint centres ahead of the rear '
+        'contact point; the hips are above them.'))
+    rider_feet_width: float = field(default=0.10, metadata=_spec(
+        'rider.feet_width', 'm', 'Lateral distance between the ankle joint centres (the '
+        'feet stand side by side: B is symmetric about its xz plane).', minimum=0.0))
+    rider_knee_flexion: float = field(default=0.15, metadata=_spec(
+        'rider.knee_flexion', 'rad', "Knee flexion of both legs (yeadon's J1J2flexion, "
+        'K1K2flexion); sets the hip height.', minimum=0.0, maximum=math.pi))
+    rider_trunk_lean: float = field(default=0.15, metadata=_spec(
+        'rider.trunk_lean', 'rad', "Forward lean of the trunk on the pelvis (yeadon's "
+        'PTsagittalFlexion); the arms then reach the grips.', minimum=-math.pi / 2,
+        maximum=math.pi))
+    rider_grips: Tuple[float, float, float] = field(
+        default=(0.628, 0.19, 1.02), metadata=_spec(
+            'rider.grips', 'm', 'Left grip [x, y, z] from the rear contact point, the right '
+            'one mirrored: where the palms hold the handlebar (ES2: 1.02 m high, on the '
+            'steer axis, 0.38 m apart; estimates, not in the paper).'))
+    deck_mass: float = field(default=2.0, metadata=_spec(
+        'deck.mass', 'kg', 'Deck mass in B (Table 1 m_d = 2.5 kg less the rear suspension '
+        'arm, 0.5 kg, which the rigid case merges back).', minimum=0.0))
+    deck_com: Tuple[float, float] = field(default=(0.40, 0.085), metadata=_spec(
+        'deck.com', 'm', 'Centre of mass of the deck as [x, z] from the rear contact '
+        'point.'))
+    deck_inertia: Tuple[float, float, float, float] = field(
+        default=(0.0042, 0.042, 0.045, 0.0), metadata=_spec(
+            'deck.inertia', 'kg m^2', 'Inertia of the deck about its centre of mass in '
+            'frame B as [Ixx, Iyy, Izz, Ixz] (ES2 estimate: a uniform 0.50 x 0.15 x 0.05 m '
+            'box).'))
+    deck_top: Tuple[float, float, float] = field(default=(0.15, 0.65, 0.11), metadata=_spec(
+        'deck.top', 'm', 'Standing surface as [x_rear, x_front, z]: where the feet may '
+        'stand, and its height above the ground.'))
+    deck_width: float = field(default=0.15, metadata=_spec(
+        'deck.width', 'm', 'Width of the standing surface.', minimum=0.0))
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -206,6 +256,13 @@ class ScooterParameters:
             value = getattr(self, f.name)
             out[f.metadata['name']] = list(value) if isinstance(value, tuple) else value
         return out
+
+    @cached_property
+    def rear_body(self) -> 'RearBody':
+        """Body B as the model uses it: Table 1's values or deck plus yeadon rider."""
+        if self.rider_model == 'table':
+            return RearBody(self.rear_body_mass, self.rear_body_com, self.rear_body_inertia)
+        return _yeadon_rear_body(self)
 
     @property
     def is_rigid(self) -> bool:
@@ -235,16 +292,16 @@ class ScooterParameters:
     @property
     def total_mass(self) -> float:
         """Total mass of the vehicle and rider (kg), the same rigid or suspended."""
-        return (self.rear_body_mass + self.handlebar_mass + self.rear_wheel_mass
+        return (self.rear_body.mass + self.handlebar_mass + self.rear_wheel_mass
                 + self.front_wheel_mass + self.rear_suspension_mass
                 + self.front_suspension_mass)
 
     def body_masses(self) -> Dict[str, float]:
         """Masses of B, H, S_R, S_F as the model uses them (merged when rigid)."""
         if self.suspension_enabled:
-            return {'B': self.rear_body_mass, 'H': self.handlebar_mass,
+            return {'B': self.rear_body.mass, 'H': self.handlebar_mass,
                     'SR': self.rear_suspension_mass, 'SF': self.front_suspension_mass}
-        return {'B': self.rear_body_mass + self.rear_suspension_mass,
+        return {'B': self.rear_body.mass + self.rear_suspension_mass,
                 'H': self.handlebar_mass + self.front_suspension_mass,
                 'SR': 0.0, 'SF': 0.0}
 
@@ -278,6 +335,44 @@ class WheelGeometry:
 
 
 @dataclass(frozen=True)
+class RearBody:
+    """
+    Body B as the model takes it: m_B, G_B = (x_B, z_B), [Ixx, Iyy, Izz, Ixz] about G_B.
+
+    ``rider`` is the posed :class:`escooter_stability.rider.human.Rider` when
+    ``rider.model`` is ``yeadon`` (None for ``table``).
+    """
+
+    mass: float
+    com: Tuple[float, float]
+    inertia: Tuple[float, float, float, float]
+    rider: Any = None
+
+
+def _yeadon_rear_body(p: ScooterParameters) -> RearBody:
+    """Combine the deck and the posed yeadon rider into B (rider/mass_properties.py)."""
+    import numpy as np
+    from escooter_stability.rider import combine, MassProperties, model_tensor, RiderError
+    from escooter_stability.rider.human import build_rider, DeckSurface, Posture
+    ixx, iyy, izz, ixz = p.deck_inertia
+    deck = MassProperties(mass=p.deck_mass, com=np.array([p.deck_com[0], 0.0, p.deck_com[1]]),
+                          inertia=np.array([[ixx, 0.0, ixz], [0.0, iyy, 0.0],
+                                            [ixz, 0.0, izz]]))
+    try:
+        rider = build_rider(
+            p.rider_measurements, p.rider_mass, p.rider_height,
+            Posture(feet_x=p.rider_feet_x, feet_width=p.rider_feet_width,
+                    knee_flexion=p.rider_knee_flexion, trunk_lean=p.rider_trunk_lean,
+                    grips=p.rider_grips),
+            DeckSurface(x_rear=p.deck_top[0], x_front=p.deck_top[1], z=p.deck_top[2],
+                        width=p.deck_width))
+        mass, com, inertia = model_tensor(combine([deck, rider.mass_properties]))
+    except RiderError as e:
+        raise ParameterError(f'rider.model yeadon: {e}') from None
+    return RearBody(mass, com, inertia, rider)
+
+
+@dataclass(frozen=True)
 class DerivedGeometry:
     """
     Appendix A quantities at the current steer axis tilt nu (Eqs. 74-79).
@@ -307,7 +402,7 @@ def _steer_frame_coordinates(nu, x_I_abs, z_I, point):
 
 def _axis_distances(p: ScooterParameters, nu: float):
     """Return (l, x_I) for tilt nu: the front wheel centre stays at (w, R_F)."""
-    x_B, z_B = p.rear_body_com
+    x_B, z_B = p.rear_body.com
     f_o, R_F = p.fork_offset, p.front_wheel_radius
     # G_F = I + R_y(-nu) (f_o, 0, -l) with I at the height of G_B (Eq. 5).
     l = (z_B - R_F + f_o * math.sin(nu)) / math.cos(nu)  # noqa: E741
@@ -316,7 +411,7 @@ def _axis_distances(p: ScooterParameters, nu: float):
 
 
 def _derive_geometry(p: ScooterParameters) -> DerivedGeometry:
-    x_B, z_B = p.rear_body_com
+    x_B, z_B = p.rear_body.com
     nu, nu_ref = p.steer_axis_tilt, p.reference_steer_axis_tilt
     f_o, R_F = p.fork_offset, p.front_wheel_radius
     # G_H relative to the steer axis at nu* (Eq. 78 is the axial part of this).
@@ -353,7 +448,11 @@ def _wheel(radius, mass, mu, sigma, explicit) -> WheelGeometry:
 # -- coercion and validation --------------------------------------------------------------
 _ARRAY_LENGTHS = {'rear_body_com': (2,), 'handlebar_com': (2,),
                   'rear_body_inertia': (4,), 'handlebar_inertia': (4,),
-                  'rear_wheel_inertia': (0, 2), 'front_wheel_inertia': (0, 2)}
+                  'rear_wheel_inertia': (0, 2), 'front_wheel_inertia': (0, 2),
+                  'rider_grips': (3,), 'deck_com': (2,), 'deck_inertia': (4,),
+                  'deck_top': (3,)}
+#: Text parameters and their allowed values (None: any text).
+_TEXT = {'rider_model': ('table', 'yeadon'), 'rider_measurements': None}
 
 
 def _coerce(f: dataclasses.Field, value: Any) -> Any:
@@ -361,6 +460,12 @@ def _coerce(f: dataclasses.Field, value: Any) -> Any:
     if f.name == 'suspension_enabled':
         if not isinstance(value, bool):
             raise ParameterError(f'{name} must be true or false, got {value!r}')
+        return value
+    if f.name in _TEXT:
+        allowed = _TEXT[f.name]
+        if not isinstance(value, str) or (allowed and value not in allowed):
+            expected = ' or '.join(allowed) if allowed else 'a text'
+            raise ParameterError(f'{name} must be {expected}, got {value!r}')
         return value
     if f.name in _ARRAY_LENGTHS:
         if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
@@ -433,6 +538,9 @@ def _validate(p: ScooterParameters) -> None:
                     f'{wheel}.inertia {list(explicit)} must be [Ixx, Iyy] with 0 < Iyy <= '
                     '2 Ixx (triangle inequality of a body symmetric about its axle)')
     _check_inertia('rear_body.inertia', p.rear_body_inertia)
+    if p.rider_model == 'yeadon':
+        _check_inertia('deck.inertia', p.deck_inertia)
+        _check_inertia('rear_body.inertia of the deck and yeadon rider', p.rear_body.inertia)
     if p.handlebar_inertia_scale <= 0.0:
         raise ParameterError('handlebar.inertia_scale must be positive, got '
                              f'{p.handlebar_inertia_scale:g}')
@@ -440,7 +548,7 @@ def _validate(p: ScooterParameters) -> None:
     for attr in ('steer_axis_tilt', 'reference_steer_axis_tilt'):
         if abs(getattr(p, attr)) >= math.pi / 2 - 1e-6:
             raise ParameterError(f'geometry.{attr} must be within (-pi/2, pi/2)')
-    x_B, z_B = p.rear_body_com
+    x_B, z_B = p.rear_body.com
     if z_B <= 0.0:
         raise ParameterError(f'rear_body.com z_B must be above the ground, got {z_B:g} m')
     if p.suspension_enabled and (p.rear_suspension_stiffness <= 0.0

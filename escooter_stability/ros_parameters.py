@@ -130,6 +130,10 @@ def _descriptor(name, default, unit, description, minimum, maximum,
 def _model_constraints(name, default, minimum, maximum):
     if isinstance(default, bool):
         return 'true or false'
+    if name == 'rider.model':
+        return 'table or yeadon'
+    if isinstance(default, str):
+        return 'a path, or empty; checked with the whole set (the rider must build)'
     if isinstance(default, tuple):
         if name.endswith('wheel.inertia'):
             return '[] (derived from the torus) or [Ixx, Iyy] with 0 < Iyy <= 2 Ixx'

@@ -85,6 +85,9 @@ def test_descriptors_have_units_types_and_ranges():
         elif isinstance(default, tuple):
             assert d.type == ParameterType.PARAMETER_DOUBLE_ARRAY
             assert value == list(default)
+        elif isinstance(default, str):
+            assert d.type == ParameterType.PARAMETER_STRING and value == default
+            assert d.additional_constraints, name
         else:
             assert d.type == ParameterType.PARAMETER_DOUBLE
             if minimum is None and maximum is None:

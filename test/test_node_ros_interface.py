@@ -128,6 +128,8 @@ def test_every_parameter_is_declared_with_a_descriptor(node):
             assert value == default, (name, value, default)
         elif isinstance(default, bool):
             assert d.type == ParameterType.PARAMETER_BOOL and value is default, name
+        elif isinstance(default, str):
+            assert d.type == ParameterType.PARAMETER_STRING and value == default, name
         else:
             assert d.type == ParameterType.PARAMETER_DOUBLE, name
             assert value == pytest.approx(default, rel=1e-15), (name, value, default)
@@ -246,6 +248,8 @@ INVALID = [
     ('speed.topic', 'not a topic!', 'not a valid topic name'),
     ('speed.timeout', -1.0, 'speed.timeout'),
     ('sweep.max_points', 5, 'read-only'),
+    ('rider.model', 'mannequin', 'rider.model must be table or yeadon'),
+    ('rider.measurements', 3.0, 'Wrong parameter type'),
     ('no.such.parameter', 1.0, 'undeclared'),
 ]
 
@@ -272,6 +276,28 @@ def test_no_equilibrium_is_refused_atomically(node):
     assert 'no equilibrium' in result.reason, result.reason
     assert node.get_parameters(['suspension.enabled', 'rear_suspension.stiffness']) == {
         'suspension.enabled': False, 'rear_suspension.stiffness': 1202.18}
+
+
+def test_yeadon_rider_bad_input_is_refused_and_a_good_one_applies(node):
+    """A missing file or feet off the deck: refused, nothing applied; then a yeadon rider."""
+    names = ['rider.model', 'rider.measurements', 'rider.feet_x']
+    original = node.get_parameters(names)
+    before = node.count('stable_speed_ranges')
+    for changes, reason in (
+            ({'rider.model': 'yeadon', 'rider.measurements': '/no/such/rider.txt'},
+             'cannot be read'),
+            ({'rider.model': 'yeadon', 'rider.feet_x': 0.9}, 'off the deck')):
+        result = node.set_atomically(changes)
+        assert not result.successful and reason in result.reason, result.reason
+        assert node.get_parameters(names) == original
+    assert node.count('stable_speed_ranges') == before
+    changes = {'rider.model': 'yeadon', 'handlebar.inertia_scale': 0.1}
+    assert node.set_atomically(changes).successful
+    expected = analysis.stability(model_for(changes), 0.0, 10.0, 0.01).stable_ranges
+    assert expected and expected != analysis.stability(
+        model_for({'handlebar.inertia_scale': 0.1}), 0.0, 10.0, 0.01).stable_ranges
+    node.wait_for_message('stable_speed_ranges',
+                          lambda m: same_ranges(ranges_of(m), expected), after=before)
 
 
 def test_atomic_update_is_all_or_nothing_and_rebuilds_once(node):

@@ -46,7 +46,7 @@ def numeric_parameters(p: ScooterParameters) -> Tuple[float, ...]:
     """Return the inputs of the generated code, in ``_generated.PARAMETERS`` order."""
     g, rw, fw = p.geometry, p.rear_wheel, p.front_wheel
     masses = p.body_masses()
-    ib, ih = p.rear_body_inertia, p.scaled_handlebar_inertia()
+    ib, ih = p.rear_body.inertia, p.scaled_handlebar_inertia()
     values = {
         'm_B': masses['B'], 'm_H': masses['H'], 'm_SR': masses['SR'], 'm_SF': masses['SF'],
         'm_R': p.rear_wheel_mass, 'm_F': p.front_wheel_mass,
@@ -54,7 +54,7 @@ def numeric_parameters(p: ScooterParameters) -> Tuple[float, ...]:
         'IH_xx': ih[0], 'IH_yy': ih[1], 'IH_zz': ih[2], 'IH_xz': ih[3],
         'IR_ax': rw.inertia_axial, 'IR_sp': rw.inertia_spin,
         'IF_ax': fw.inertia_axial, 'IF_sp': fw.inertia_spin,
-        'x_B': p.rear_body_com[0], 'z_B': p.rear_body_com[1],
+        'x_B': p.rear_body.com[0], 'z_B': p.rear_body.com[1],
         'd': p.rear_suspension_arm_length, 'e': p.front_suspension_com_offset,
         'x_I': g.x_I, 'b': g.b, 'p_H': g.handlebar_axis_offset, 'f_o': g.fork_offset,
         'nu': p.steer_axis_tilt,
@@ -128,7 +128,7 @@ def reference_motion(p: ScooterParameters) -> ReferenceMotion:
 def _build(p: ScooterParameters):
     values = numeric_parameters(p)
     coords, constraint_terms, dynamic_terms = _case(p)
-    x_B, z_B = p.rear_body_com
+    x_B, z_B = p.rear_body.com
     if p.suspension_enabled:
         (theta_0, theta_SR0), (z_0, s_0) = _equilibrium(p, values)
     else:  # Eq. (46)

@@ -24,7 +24,8 @@ and r_0 = (x_feet, 0, z_hip) the hip centre.
 Standing.  yeadon's shank-foot segment is straight (the foot continues the shank),
 so a foot cannot lie flat; we put each ankle joint centre (level Lj5) the
 ankle-to-heel length Lj6L above the deck top, where it is when the foot is flat,
-and take the stature as Ls5L + Ls8L + Lj5L + Lj6L (head top to heel, straight legs).
+and take the stature as Ls5L + Ls8L + Lj5L + Lj6L (head top to heel, straight legs,
+the legs' mean).
 B must be symmetric about its xz plane (the model has no I_xy, I_yz), so both feet
 stand side by side, and the arms are mirror images.
 """
@@ -148,8 +149,14 @@ def _positive_number(value) -> bool:
 
 
 def stature(meas: Dict[str, float]) -> float:
-    """Return the standing height Ls5L + Ls8L + Lj5L + Lj6L (m): head top to heel."""
-    return meas['Ls5L'] + meas['Ls8L'] + meas['Lj5L'] + meas['Lj6L']
+    """
+    Return the standing height Ls5L + Ls8L + Lj5L + Lj6L (m): head top to heel.
+
+    The legs' lengths are the mean of the left (j) and right (k) ones, as yeadon
+    averages the limbs of a symmetric human.
+    """
+    return (meas['Ls5L'] + meas['Ls8L'] + (meas['Lj5L'] + meas['Lk5L']) / 2
+            + (meas['Lj6L'] + meas['Lk6L']) / 2)
 
 
 @functools.lru_cache(maxsize=None)
@@ -244,7 +251,7 @@ def _two_link(target, upper, lower, bend, what):
     """
     v_y, v_z = lower * math.sin(bend), -upper - lower * math.cos(bend)
     if abs(target[0]) > abs(v_z):
-        raise RiderError(f'{what} cannot be reached sideways ({abs(target[0]):.3f} m '
+        raise RiderError(f'{what} are out of reach sideways ({abs(target[0]):.3f} m '
                          f'> {abs(v_z):.3f} m)')
     b = math.asin(target[0] / v_z)
     a = math.atan2(target[2], target[1]) - math.atan2(v_z * math.cos(b), v_y)
@@ -254,10 +261,11 @@ def _two_link(target, upper, lower, bend, what):
 def _bend_for_distance(distance, upper, lower, what, remedy):
     """Return the joint angle (0: straight) that puts the limb's end ``distance`` away."""
     if distance > upper + lower:
-        raise RiderError(f'{what} out of reach: {distance:.3f} m away, the limb is '
+        raise RiderError(f'{what} are out of reach: {distance:.3f} m away, the limb is '
                          f'{upper + lower:.3f} m long; {remedy}')
     if distance < abs(upper - lower):
-        raise RiderError(f'{what} too close: {distance:.3f} m < {abs(upper - lower):.3f} m')
+        raise RiderError(f'{what} are too close: {distance:.3f} m away, less than '
+                         f'{abs(upper - lower):.3f} m')
     c = (distance ** 2 - upper ** 2 - lower ** 2) / (2 * upper * lower)
     return math.acos(min(1.0, max(-1.0, c)))
 

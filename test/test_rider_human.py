@@ -1,0 +1,189 @@
+"""
+A yeadon rider in B: yeadon's own totals plus the deck, placement, scaling, bad input.
+
+The reference is yeadon itself: a plain ``yeadon.Human`` read from the same file by
+yeadon's reader, scaled by its ``scale_human_by_mass``, posed with the configuration
+angles the rider reports, summed by its ``combine_inertia`` and turned into B's frame
+here (x_B = -y_Y, y_B = x_Y, z_B = z_Y, written out below); the deck is added by
+moments about P, not by the parallel-axis sum of the code under test.
+"""
+
+import copy
+
+from escooter_stability.parameters import ParameterError, ScooterParameters
+from escooter_stability.rider.human import (BUNDLED_MEASUREMENTS, DeckSurface, elbow_flexion,
+                                            pose, Posture, scaled_human,
+                                            trunk_lean_for_elbow_flexion)
+import numpy as np
+import pytest
+import yeadon
+
+SEGMENTS = ('P', 'T', 'C', 'A1', 'A2', 'B1', 'B2', 'J1', 'J2', 'K1', 'K2')
+POSTURES = {
+    'default': {},
+    'crouched': {'rider.trunk_lean': 0.45, 'rider.knee_flexion': 0.5, 'rider.feet_x': 0.3,
+                 'rider.feet_width': 0.06, 'rider.grips': [0.6, 0.22, 0.95]},
+}
+
+
+@pytest.fixture
+def plain_yeadon():
+    """Restore yeadon's class densities, which its scale_human_by_mass scales."""
+    saved = copy.deepcopy(yeadon.Human.segmental_densities)
+    yield yeadon
+    yeadon.Human.segmental_densities = saved
+
+
+def yeadon_rider(changes):
+    return ScooterParameters(rider_model='yeadon').updated(changes)
+
+
+def to_b(hip, v):
+    """B's frame from yeadon's: x_B = -y_Y, y_B = x_Y, z_B = z_Y, shifted to the hip."""
+    v = np.asarray(v, float).reshape(3)
+    return hip + np.array([-v[1], v[0], v[2]])
+
+
+def reference_human(p, plain):
+    human = plain.Human(BUNDLED_MEASUREMENTS)
+    human.scale_human_by_mass(p.rider_mass)
+    human.set_CFG_dict(dict(p.rear_body.rider.configuration))
+    return human
+
+
+@pytest.mark.parametrize('posture', POSTURES)
+def test_b_is_yeadons_total_plus_the_deck(posture, plain_yeadon):
+    p = yeadon_rider(POSTURES[posture])
+    hip = p.rear_body.rider.hip
+    human = reference_human(p, plain_yeadon)
+    m_h, c_y, i_y = human.combine_inertia(SEGMENTS)
+    c_h = to_b(hip, c_y)
+    # I_B = Q I_Y Q^T with the rows of Q the B axes in Y: (0,-1,0), (1,0,0), (0,0,1).
+    q = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    i_h = q @ i_y @ q.T
+    ixx, iyy, izz, ixz = p.deck_inertia
+    i_d = np.array([[ixx, 0, ixz], [0, iyy, 0], [ixz, 0, izz]])
+    c_d = np.array([p.deck_com[0], 0.0, p.deck_com[1]])
+    m = m_h + p.deck_mass
+    c = (m_h * c_h + p.deck_mass * c_d) / m
+
+    def about_p(inertia, mass, r):  # second moment about P plus the central tensor
+        return inertia + mass * (np.dot(r, r) * np.eye(3) - np.outer(r, r))
+
+    i_b = about_p(i_h, m_h, c_h) + about_p(i_d, p.deck_mass, c_d) - m * (
+        np.dot(c, c) * np.eye(3) - np.outer(c, c))
+    body = p.rear_body
+    assert body.mass == pytest.approx(m, abs=1e-12)
+    assert m == pytest.approx(p.rider_mass + p.deck_mass, abs=1e-12)
+    assert body.com == pytest.approx((c[0], c[2]), abs=1e-12)
+    assert abs(c[1]) < 1e-12
+    assert body.inertia == pytest.approx((i_b[0, 0], i_b[1, 1], i_b[2, 2], i_b[0, 2]),
+                                         abs=1e-12)
+    assert np.abs(i_b[[0, 1], [1, 2]]).max() < 1e-12
+
+
+@pytest.mark.parametrize('posture', POSTURES)
+def test_posture_puts_hands_at_the_grips_and_ankles_on_the_deck(posture, plain_yeadon):
+    p = yeadon_rider(POSTURES[posture])
+    hip = p.rear_body.rider.hip
+    human = reference_human(p, plain_yeadon)
+    meas = human.meas
+    palm = meas['La4L'] - meas['La2L'] + (meas['La5L'] + meas['La6L']) / 2
+    shank = meas['Lj5L'] - meas['Lj3L']
+    gx, gy, gz = p.rider_grips
+    for seg, y in ((human.A2, gy), (human.B2, -gy)):
+        hand = to_b(hip, seg.pos + seg.rot_mat @ np.array([[0], [0], [-palm]]))
+        np.testing.assert_allclose(hand, [gx, y, gz], atol=1e-12)
+    ankle_z = p.deck_top[2] + meas['Lj6L']
+    for seg, y in ((human.J2, 0.5), (human.K2, -0.5)):
+        ankle = to_b(hip, seg.pos + seg.rot_mat @ np.array([[0], [0], [-shank]]))
+        np.testing.assert_allclose(ankle, [p.rider_feet_x, y * p.rider_feet_width, ankle_z],
+                                   atol=1e-12)
+    assert human.CFG['PTsagittalFlexion'] == p.rider_trunk_lean
+    assert human.CFG['J1J2flexion'] == human.CFG['K1K2flexion'] == p.rider_knee_flexion
+    assert human.CFG['somersault'] == 0.0
+    assert 0.0 < -human.CFG['A1A2extension'] < np.pi
+
+
+def test_scaling_to_mass_and_height(plain_yeadon):
+    measured = plain_yeadon.Human(BUNDLED_MEASUREMENTS)
+    m = measured.meas
+    assert m['Ls5L'] + m['Ls8L'] + m['Lj5L'] + m['Lj6L'] == pytest.approx(1.781, abs=1e-12)
+    p = yeadon_rider({'rider.mass': 0.0})
+    assert p.rear_body.mass == pytest.approx(measured.mass + p.deck_mass, abs=1e-12)
+    tall = yeadon_rider({'rider.mass': 95.0, 'rider.height': 1.9, 'rider.trunk_lean': 0.5})
+    assert tall.rear_body.rider.height == pytest.approx(1.9, abs=1e-12)
+    assert tall.rear_body.mass == pytest.approx(95.0 + tall.deck_mass, abs=1e-12)
+    # Geometric similarity: every length scales by 1.9 / 1.781.
+    assert tall.rear_body.rider.human.meas['La2L'] == pytest.approx(
+        m['La2L'] * 1.9 / 1.781, abs=1e-15)
+
+
+def test_trunk_lean_for_an_elbow_flexion():
+    deck = DeckSurface(0.15, 0.65, 0.11, 0.15)
+    posture = Posture(0.40, 0.10, 0.15, 0.15, (0.628, 0.19, 1.02))
+    human = scaled_human('', 75.0, 1.95)
+    lean = trunk_lean_for_elbow_flexion(human, posture, deck, 1.0)
+    posed = pose(human, Posture(0.40, 0.10, 0.15, lean, (0.628, 0.19, 1.02)), deck)
+    assert elbow_flexion(posed) == pytest.approx(1.0, abs=1e-9)
+
+
+def test_table_model_keeps_table_1_exactly():
+    p = ScooterParameters()
+    assert p.rider_model == 'table' and p.rear_body.rider is None
+    assert (p.rear_body.mass, p.rear_body.com, p.rear_body.inertia) == (
+        77.0, (0.406, 0.912), (13.54, 13.39, 1.03, -0.22))
+
+
+def write(tmp_path, text):
+    path = tmp_path / 'rider.txt'
+    path.write_text(text)
+    return str(path)
+
+
+def bundled_lines():
+    with open(BUNDLED_MEASUREMENTS) as f:
+        return f.read().splitlines()
+
+
+@pytest.mark.parametrize('case, reason', [
+    ('missing', 'cannot be read'),
+    ('not yaml', 'not a yeadon measurement file'),
+    ('a list', 'expected "name: value" lines'),
+    ('one missing', 'missing 1 of the 95 measurements (La2L)'),
+    ('unknown name', 'unknown names Lx9L'),
+    ('negative', 'must be positive numbers: Ls1L = -4.9'),
+    ('no factor', 'measurementconversionfactor must be a positive number'),
+])
+def test_bad_measurement_files_get_a_clear_error(tmp_path, case, reason):
+    lines = bundled_lines()
+    text = {
+        'missing': None,
+        'not yaml': 'Ls1L: [4.9\n',
+        'a list': '- 1\n- 2\n',
+        'one missing': '\n'.join(x for x in lines if not x.startswith('La2L')),
+        'unknown name': '\n'.join(lines + ['Lx9L: 3']),
+        'negative': '\n'.join(x if not x.startswith('Ls1L') else 'Ls1L: -4.9'
+                              for x in lines),
+        'no factor': '\n'.join(x for x in lines
+                               if not x.startswith('measurementconversionfactor')),
+    }[case]
+    path = str(tmp_path / 'none.txt') if text is None else write(tmp_path, text)
+    with pytest.raises(ParameterError, match='rider.measurements') as info:
+        yeadon_rider({'rider.measurements': path})
+    assert reason in str(info.value)
+
+
+@pytest.mark.parametrize('changes, reason', [
+    ({'rider.feet_x': 0.7}, 'puts the feet off the deck'),
+    ({'rider.feet_width': 0.2}, 'puts the feet off the deck'),
+    ({'rider.grips': [0.628, 0.19, 0.5]}, 'the grips are out of reach'),
+    ({'rider.grips': [0.40, 0.19, 1.50]}, 'CA1extension = 2.858 rad, outside its range'),
+    ({'rider.model': 'mannequin'}, 'rider.model must be table or yeadon'),
+    ({'rider.measurements': 3}, 'rider.measurements must be a text'),
+    ({'rider.grips': [0.6, 0.2]}, 'rider.grips must have 3 numbers'),
+])
+def test_bad_posture_or_values_get_a_clear_error(changes, reason):
+    base = ScooterParameters(rider_model='yeadon')
+    with pytest.raises(ParameterError, match=reason):
+        base.updated(changes)
