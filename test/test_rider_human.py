@@ -179,9 +179,9 @@ def test_bad_measurement_files_get_a_clear_error(tmp_path, case, reason):
     ({'rider.feet_width': 0.2}, 'puts the feet off the deck'),
     ({'rider.grips': [0.628, 0.19, 0.5]}, 'the grips are out of reach'),
     ({'rider.grips': [0.40, 0.19, 1.50]}, 'CA1extension = 2.858 rad, outside its range'),
-    ({'rider.model': 'mannequin'}, 'rider.model must be table or yeadon'),
-    ({'rider.measurements': 3}, 'rider.measurements must be a text'),
-    ({'rider.grips': [0.6, 0.2]}, 'rider.grips must have 3 numbers'),
+    ({'rider.model': 'mannequin'}, 'rider.model must be one of table, yeadon'),
+    ({'rider.measurements': 3}, 'rider.measurements must be a string'),
+    ({'rider.grips': [0.6, 0.2]}, 'rider.grips must be a list of 3 finite numbers'),
 ])
 def test_bad_posture_or_values_get_a_clear_error(changes, reason):
     base = ScooterParameters(rider_model='yeadon')
