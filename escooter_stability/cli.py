@@ -14,7 +14,8 @@ Machine-readable output (``--format json``), stable:
   "modes": [name per eigenvalue], "trivial": [flag per eigenvalue], "margin",
   "is_stable", "units"};
 * ``jacobian --speed V``: {"speed", "states": [n names], "matrix": [n rows of n],
-  "units"};
+  "inputs": ["lean_torque", "steer_torque"], "input_matrix": [n rows of 2] (G of
+  X' = J X + G u), "units"};
 * ``boundaries``: {"stable_ranges": [[v_low, v_high], ...] ([] when none), "boundaries":
   [{"speed", "mode", "direction"}, ...], "weave_speed", "capsize_speed", "v_min",
   "v_max", "step", "units"}.
@@ -213,10 +214,12 @@ def _ranges_text(ranges) -> str:
     return ', '.join(f'{a:.6f} < v < {b:.6f}' for a, b in ranges) or 'none'
 
 
-def _plot(kind, *args, **kwargs):
+def _plot(kind, *args, module='plotting', **kwargs):
+    import importlib
     from . import plotting
     try:
-        return getattr(plotting, kind)(*args, **kwargs)
+        return getattr(importlib.import_module(f'.{module}', __package__), kind)(
+            *args, **kwargs)
     except plotting.PlottingError as exc:
         raise _RunError(str(exc)) from None
     except OSError as exc:
@@ -249,9 +252,12 @@ def cmd_jacobian(args) -> int:
     J = model.jacobian(v)
     if args.format == 'json':
         sys.stdout.write(_json({'speed': v, 'states': list(model.states),
-                                'matrix': J.tolist(),
+                                'matrix': J.tolist(), 'inputs': list(model.inputs),
+                                'input_matrix': model.input_matrix().tolist(),
                                 'units': {'speed': 'm/s', 'matrix': 'SI, d/dt of each '
-                                          'state per unit of each state'}}))
+                                          'state per unit of each state',
+                                          'input_matrix': 'SI, d/dt of each state per '
+                                          'N m of each input'}}))
     elif args.format == 'csv':
         w = csv.writer(sys.stdout, lineterminator='\n')
         w.writerow(['state'] + list(model.states))
@@ -522,6 +528,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--json', metavar='FILE', help='write the map as JSON')
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_map)
+
+    from .commands import modes
+    for command in (modes,):
+        command.register(sub, common)
     return parser
 
 

@@ -10,11 +10,15 @@ science is in :mod:`escooter_stability.model` and
 :mod:`escooter_stability.ros_parameters`. The README's "ROS interface"
 section documents every parameter, topic and service.
 
-Parameter updates go through rclpy's three callbacks:
+``preset`` picks the defaults at start and is read-only after that; switching
+presets at run time is ``ros2 param load`` of ``config/presets/NAME.yaml``.
+The ``~/set_parameters`` service sees each request whole
+(:func:`escooter_stability.ros_parameters.set_request`), so a file loads
+exactly whatever the order of its lines. Updates then go through rclpy's
+three callbacks:
 
 * pre-set (:meth:`StabilityNode._pre_set_parameters`): integers become
-  doubles, and a change of ``preset`` is expanded into every model parameter
-  of that preset (explicit values in the same request win);
+  doubles, empty lists of any element type ``double[]``;
 * on-set (:meth:`StabilityNode._validate_parameters`): builds the candidate
   parameter set, model and stable ranges without touching the node; any
   error refuses the whole request with a reason;
@@ -35,19 +39,14 @@ results in order. Callback groups (parameters, speed, sweep) keep the node
 correct under a multi-threaded executor too.
 
 Shutdown contract of :func:`main`: SIGINT (Ctrl-C) and SIGTERM both end the
-process cleanly with exit code 0. ``rclpy.init`` installs rclpy's own SIGINT
-and SIGTERM handlers; they shut the default context down, which ends the
-executor's spin (or raises :class:`~rclpy.executors.ExternalShutdownException`
-or a :class:`KeyboardInterrupt` for SIGINT). All are caught, the node is
-destroyed and ``rclpy.try_shutdown`` is called. A SIGTERM that arrives before
-rclpy has installed its handlers is turned into the same clean path by
-:func:`_handle_sigterm`.
+process cleanly with exit code 0, also when a second one arrives during the
+shutdown, as it does under ``ros2 launch``; see
+:mod:`escooter_stability.ros_process`.
 """
 
 import array
 import functools
 import math
-import signal
 import sys
 import threading
 import time
@@ -64,23 +63,19 @@ from escooter_stability.model import ModelError
 from escooter_stability.parameters import ParameterError
 from escooter_stability.parameters import preset as make_preset
 from escooter_stability.parameters import PRESETS
+from escooter_stability.ros_process import run_node
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import InvalidTopicNameException
-from rclpy.executors import ExternalShutdownException
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.expand_topic_name import expand_topic_name
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import HistoryPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from rclpy.validate_full_topic_name import validate_full_topic_name
 from std_msgs.msg import Bool
@@ -111,11 +106,6 @@ _SPEED_TYPES = {
     'Odometry': (Odometry, lambda msg: msg.twist.twist.linear.x),
     'Float64': (Float64, lambda msg: msg.data),
 }
-
-# True once rclpy.init() has installed rclpy's signal handlers. It stays True
-# after shutdown, so that a late SIGTERM during interpreter exit is ignored
-# instead of turning into a traceback.
-_rclpy_handles_signals = False
 
 
 class StartupError(RuntimeError):
@@ -239,7 +229,10 @@ class StabilityNode(Node):
 
     def __init__(self, **kwargs):
         """Declare the parameters, build the model and create the ROS interface."""
-        super().__init__(NODE_NAME, **kwargs)
+        # The parameter services are created below, with the whole request in view.
+        kwargs.setdefault('start_parameter_services', True)
+        services = kwargs.pop('start_parameter_services')
+        super().__init__(NODE_NAME, start_parameter_services=False, **kwargs)
         self._lock = threading.RLock()
         self._parameter_group = self.default_callback_group
         self._speed_group = MutuallyExclusiveCallbackGroup()
@@ -297,6 +290,10 @@ class StabilityNode(Node):
         self.add_pre_set_parameters_callback(self._pre_set_parameters)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
+        self._start_values = {name: value for name, value in self._values.items()
+                              if not self._specs[name].read_only}
+        if services:
+            rclpy_private.RequestParameterService(self, self._set_request)
 
         with self._lock:
             if self._analysis is not None:
@@ -326,27 +323,27 @@ class StabilityNode(Node):
         except rp.DeclarationError as e:
             raise StartupError(str(e)) from None
         self._types = {name: d.type for name, _, d in preset_declaration + declared}
+        self._specs = {spec.name: spec for spec in nc.node_specs()}
         return values
 
     # -- parameters: pre-set, on-set (validate), post-set (apply) ---------------------
     def _pre_set_parameters(self, parameters):
-        """Coerce integers to doubles; expand a ``preset`` change into its values."""
+        """Coerce integers to doubles and empty lists of any type to ``double[]``."""
         try:
-            return self._expand_parameters(parameters)
+            return [rp.coerce_parameter(p, self._types[p.name]) if p.name in self._types
+                    else p for p in parameters]
         except Exception as e:  # leave the request as it came; on-set judges it
             self._internal_error('_pre_set_parameters', e)
             return parameters
 
-    def _expand_parameters(self, parameters):
-        out = [rp.coerce_parameter(p, self._types[p.name]) if p.name in self._types else p
-               for p in parameters]
-        chosen = [p.value for p in out if p.name == nc.PRESET]
-        if chosen and isinstance(chosen[-1], str) and chosen[-1] in PRESETS:
-            explicit = {p.name for p in out}
-            base = make_preset(chosen[-1]).as_dict()
-            out = [rp.ros_parameter(name, value) for name, value in base.items()
-                   if name not in explicit] + out
-        return out
+    def _set_request(self, parameters, atomic):
+        """Serve ``~/set_parameters`` (atomic or not) with the whole request in view."""
+        try:
+            return rp.set_request(self, parameters, atomic, self._specs, self._refuse)
+        except Exception as e:  # answer, never crash the service
+            self._internal_error('_set_request', e)
+            failed = SetParametersResult(successful=False, reason='internal error: %s' % e)
+            return failed if atomic else [failed] * len(parameters)
 
     def _validate_parameters(self, parameters):
         """Validate a request without side effects: build the candidate model or refuse."""
@@ -378,9 +375,6 @@ class StabilityNode(Node):
         """Return the :class:`_Candidate` for the current values with ``changes``."""
         values = dict(self._values)
         values.update(changes)
-        if nc.PRESET in changes and changes[nc.PRESET] not in PRESETS:
-            raise ParameterError('unknown preset %r; known: %s'
-                                 % (changes[nc.PRESET], ', '.join(PRESETS)))
         try:
             config = nc.Config(values, self._check_topic)
         except ValueError as e:
@@ -456,12 +450,12 @@ class StabilityNode(Node):
 
     @_guarded_service
     def _on_reset(self, request, response):
-        """Reset every model parameter to the current preset's values."""
+        """Set every writable parameter back to the value the node started with."""
         result = self.set_parameters_atomically(
-            [Parameter(nc.PRESET, Parameter.Type.STRING, self._values[nc.PRESET])])
+            [rp.ros_parameter(name, value) for name, value in self._start_values.items()])
         response.success = result.successful
-        response.message = ('model parameters reset to preset %s; stable speed ranges: %s'
-                            % (self._values[nc.PRESET], self._ranges_text())
+        response.message = ('parameters reset to their start values (preset %s); stable '
+                            'speed ranges: %s' % (self._values[nc.PRESET], self._ranges_text())
                             if result.successful else result.reason)
         return response
 
@@ -714,57 +708,24 @@ class StabilityNode(Node):
             self._publish_diagnostics(force=True)
 
 
-def _handle_sigterm(signum, frame):
-    """
-    Turn SIGTERM into the clean shutdown path of :func:`main`.
-
-    Before ``rclpy.init`` this raises :class:`KeyboardInterrupt`, which
-    :func:`main` treats like Ctrl-C. Afterwards rclpy's own handler runs first
-    (and then chains to this one): it has already shut the context down, so
-    the executor's spin returns and nothing is left to do here.
-    """
-    if not _rclpy_handles_signals:
-        raise KeyboardInterrupt
-
-
 def main(args=None):
     """
     Run the node until SIGINT or SIGTERM; return the exit code.
 
-    0 after SIGINT or SIGTERM; 2 when the parameters given at start cannot be
-    used at all (a wrong type or an unknown preset; physically invalid values
-    only put the node in its "no valid model" state).
+    0 after SIGINT or SIGTERM, also when a second one arrives during the
+    shutdown (see :mod:`escooter_stability.ros_process`); 2 when the
+    parameters given at start cannot be used at all (a wrong type or an
+    unknown preset; physically invalid values only put the node in its "no
+    valid model" state).
 
     :param args: command line arguments for rclpy (``--ros-args ...``);
         ``None`` means ``sys.argv``.
     """
-    global _rclpy_handles_signals
-    signal.signal(signal.SIGTERM, _handle_sigterm)
     # Short GIL time slices: a sweep in its own thread then delays the speed
     # callbacks by well under a millisecond.
     sys.setswitchinterval(0.0005)
-    node = None
-    executor = None
-    code = 0
-    try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.ALL)
-        _rclpy_handles_signals = True
-        node = StabilityNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except StartupError as e:
-        print('%s: cannot start: %s' % (NODE_NAME, e), file=sys.stderr)
-        code = 2
-    finally:
-        if executor is not None:
-            executor.shutdown(timeout_sec=1.0)
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    return run_node(StabilityNode, args=args, startup_errors=(StartupError,),
+                    name=NODE_NAME)
 
 
 if __name__ == '__main__':
