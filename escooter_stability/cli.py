@@ -37,7 +37,7 @@ from . import __version__
 from .analysis import (AnalysisError, design_map, eigenvalues, speed_grid, stability,
                        STUDIES, sweep)
 from .model import LinearizedModel, ModelError
-from .parameters import ParameterError, preset, PRESETS
+from .parameters import MODEL_SPECS, ParameterError, preset, PRESETS
 
 __all__ = ['main']
 
@@ -69,13 +69,16 @@ def parse_value(text: str) -> Any:
 
 
 def parse_assignments(items: Optional[Sequence[str]]) -> Dict[str, Any]:
-    """Turn ['name=value', ...] into {name: value}."""
+    """Turn ['name=value', ...] into {name: value}; string parameters take the text as is."""
+    strings = {spec.name for spec in MODEL_SPECS if spec.kind == 'string'}
     out: Dict[str, Any] = {}
     for item in items or ():
         name, sep, value = item.partition('=')
         if not sep or not name.strip():
             raise _InputError(f'--set expects name=value, got {item!r}')
-        out[name.strip()] = parse_value(value)
+        name = name.strip()
+        text = value.strip()
+        out[name] = text if name in strings and not text.startswith('"') else parse_value(value)
     return out
 
 
@@ -354,8 +357,12 @@ def cmd_boundaries(args) -> int:
 
 
 def cmd_study(args) -> int:
+    from .commands import rider_population
+    if args.name == rider_population.NAME:  # a map, not sweeps: its own module
+        return rider_population.cmd_study(args)
     if args.name not in STUDIES:
-        raise _InputError(f"unknown study {args.name!r}; known: {', '.join(STUDIES)}")
+        raise _InputError(f"unknown study {args.name!r}; known: {', '.join(STUDIES)}, "
+                          f'{rider_population.NAME}')
     speeds = parse_speeds(args.speeds)
     step = _step(args.speeds)
     changes = parse_assignments(args.set)
@@ -507,7 +514,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_boundaries)
 
-    p = sub.add_parser('study', parents=[common], help="one of the paper's studies")
+    p = sub.add_parser('study', parents=[common], help="one of the paper's studies, or "
+                       'rider-population')
     p.add_argument('name', metavar='NAME', help=f"one of: {', '.join(STUDIES)}")
     p.add_argument('--speeds', default='0:10:0.01', help=speeds_help)
     p.add_argument('--plot', metavar='PNG', help='write the figure to this PNG')
@@ -529,8 +537,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_map)
 
-    from .commands import modes
-    for command in (modes,):
+    from .commands import modes, parameters, rider_population
+    for command in (modes, parameters, rider_population):
         command.register(sub, common)
     return parser
 

@@ -45,8 +45,7 @@ import numpy as np
 from .mass_properties import MassProperties, RiderError
 
 __all__ = ['BUNDLED_MEASUREMENTS', 'DeckSurface', 'Posture', 'Rider', 'build_rider',
-           'elbow_flexion', 'pose', 'read_measurements', 'scaled_human', 'stature',
-           'trunk_lean_for_elbow_flexion']
+           'elbow_flexion', 'pose', 'read_measurements', 'scaled_human', 'stature']
 
 #: yeadon's sample rider "male3" (80.1 kg as measured, 1.781 m), BSD-licensed
 #: (data/LICENSE-yeadon.txt); also installed in share/escooter_stability/riders/.
@@ -345,13 +344,6 @@ def _legs(human, posture: Posture, deck: DeckSurface):
     return cfg, np.array([posture.feet_x, 0.0, deck.z + meas['Lj6L'] + drop])
 
 
-def _lean(human, lean):
-    cfg = dict(human.CFG)
-    cfg['PTsagittalFlexion'] = lean
-    with _quiet():
-        human.set_CFG_dict(cfg)
-
-
 def pose(human, posture: Posture, deck: DeckSurface) -> Rider:
     """
     Pose ``human`` (from :func:`scaled_human`) on the deck and return the :class:`Rider`.
@@ -397,35 +389,6 @@ def build_rider(measurements: str, mass: float, height: float, posture: Posture,
                 deck: DeckSurface) -> Rider:
     """Return ``pose(scaled_human(measurements, mass, height), posture, deck)``."""
     return pose(scaled_human(measurements, mass, height), posture, deck)
-
-
-def trunk_lean_for_elbow_flexion(human, posture: Posture, deck: DeckSurface,
-                                 elbow: float, bracket=(-0.5, 1.2)) -> float:
-    """
-    Return the trunk lean (rad) that puts the hands at the grips, elbows bent by ``elbow``.
-
-    Leaning forward brings the shoulders towards the grips; the lean is found by
-    Brent's method on the shoulder-grip distance minus the arm's reach at that elbow
-    flexion, within ``bracket``.  Used to give riders of every stature the same arms.
-    """
-    from scipy.optimize import brentq
-    legs, hip = _legs(human, posture, deck)
-    cfg = {name: 0.0 for name in human.CFGnames}
-    cfg.update(legs)
-    with _quiet():
-        human.set_CFG_dict(cfg)
-    upper, lower = _arm_lengths(human.meas)
-    reach = math.sqrt(upper ** 2 + lower ** 2 + 2 * upper * lower * math.cos(elbow))
-
-    def excess(lean):
-        _lean(human, lean)
-        return float(np.linalg.norm(_shoulder_targets(human, hip, posture.grips)[0])) - reach
-
-    lo, hi = bracket
-    if excess(lo) * excess(hi) > 0:
-        raise RiderError(f'no trunk lean in [{lo:g}, {hi:g}] rad puts the hands at the grips '
-                         f'with the elbows bent by {elbow:g} rad')
-    return brentq(excess, lo, hi, xtol=1e-12)
 
 
 def elbow_flexion(rider: Rider) -> float:

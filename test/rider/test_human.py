@@ -12,8 +12,7 @@ import copy
 
 from escooter_stability.parameters import ParameterError, ScooterParameters
 from escooter_stability.rider.human import (BUNDLED_MEASUREMENTS, DeckSurface, elbow_flexion,
-                                            pose, Posture, scaled_human,
-                                            trunk_lean_for_elbow_flexion)
+                                            pose, Posture, scaled_human)
 import numpy as np
 import pytest
 import yeadon
@@ -119,13 +118,13 @@ def test_scaling_to_mass_and_height(plain_yeadon):
         m['La2L'] * 1.9 / 1.781, abs=1e-15)
 
 
-def test_trunk_lean_for_an_elbow_flexion():
+def test_default_posture_fits_riders_from_1_5_to_1_95_m():
+    """The elbows take up the stature: bent more for short riders, never straight."""
     deck = DeckSurface(0.15, 0.65, 0.11, 0.15)
     posture = Posture(0.40, 0.10, 0.15, 0.15, (0.628, 0.19, 1.02))
-    human = scaled_human('', 75.0, 1.95)
-    lean = trunk_lean_for_elbow_flexion(human, posture, deck, 1.0)
-    posed = pose(human, Posture(0.40, 0.10, 0.15, lean, (0.628, 0.19, 1.02)), deck)
-    assert elbow_flexion(posed) == pytest.approx(1.0, abs=1e-9)
+    bends = [elbow_flexion(pose(scaled_human('', 75.0, h), posture, deck))
+             for h in (1.5, 1.75, 1.95)]
+    assert bends == sorted(bends, reverse=True) and bends[-1] > 0.3
 
 
 def test_table_model_keeps_table_1_exactly():

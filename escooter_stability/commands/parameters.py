@@ -1,0 +1,88 @@
+"""
+``escooter-stability parameters``: the effective parameter set and body B derived from it.
+
+JSON (``--format json``): {"preset", "parameters": {"<dotted name>": value, ...} (every
+model parameter, after ``--set``), "units": {"<dotted name>": unit}, "rear_body":
+{"source": "table" | "yeadon", "mass", "com": [x_B, z_B], "inertia": [Ixx, Iyy, Izz,
+Ixz], "mass_in_model"}, "rider": null or {"mass", "height", "hip": [x, y, z],
+"com": [x, y, z], "elbow_flexion", "configuration": {"<yeadon angle>": rad, ...}},
+"total_mass", "units_derived"}.  ``rear_body.mass_in_model`` is m_B as the model uses it
+(with S_R merged in when rigid); positions are from the rear contact point in B's
+frame (Sect. 2: x forward, y left, z up).
+"""
+
+from __future__ import annotations
+
+import sys
+
+from .. import cli
+from ..parameters import MODEL_SPECS
+
+__all__ = ['register']
+
+
+def effective(p, preset_name):
+    """Return the JSON document of ``p`` (a ScooterParameters) described above."""
+    body = p.rear_body
+    doc = {
+        'preset': preset_name,
+        'parameters': p.as_dict(),
+        'units': {spec.name: spec.unit for spec in MODEL_SPECS},
+        'rear_body': {'source': p.rider_model, 'mass': body.mass, 'com': list(body.com),
+                      'inertia': list(body.inertia), 'mass_in_model': p.body_masses()['B']},
+        'rider': None,
+        'total_mass': p.total_mass,
+        'units_derived': {'mass': 'kg', 'com': 'm', 'inertia': 'kg m^2', 'hip': 'm',
+                          'height': 'm', 'elbow_flexion': 'rad', 'configuration': 'rad'},
+    }
+    if body.rider is not None:
+        from ..rider.human import elbow_flexion
+        r = body.rider
+        doc['rider'] = {'mass': r.mass_properties.mass, 'height': r.height,
+                        'hip': r.hip.tolist(), 'com': r.mass_properties.com.tolist(),
+                        'elbow_flexion': elbow_flexion(r),
+                        'configuration': dict(r.configuration)}
+    return doc
+
+
+def cmd_parameters(args) -> int:
+    """Print the effective parameters and B's derived mass, centre of mass and inertia."""
+    doc = effective(cli._parameters(args), args.preset)
+    if args.format == 'json':
+        sys.stdout.write(cli._json(doc))
+        return 0
+    width = max(len(name) for name in doc['parameters'])
+    for name, value in doc['parameters'].items():
+        unit = doc['units'][name]
+        unit = '' if unit in ('-', '1') else ' ' + unit
+        print(f'{name:<{width}}  {_text(value)}{unit}')
+    b = doc['rear_body']
+    print(f"\nbody B ({b['source']}): m_B = {b['mass']:.6g} kg "
+          f"({b['mass_in_model']:.6g} kg in the model), G_B = ({b['com'][0]:.6g}, "
+          f"{b['com'][1]:.6g}) m, [Ixx, Iyy, Izz, Ixz] = {_text(b['inertia'])} kg m^2")
+    if doc['rider']:
+        r = doc['rider']
+        print(f"rider: {r['mass']:.6g} kg, {r['height']:.4g} m, centre of mass "
+              f"{_text(r['com'])} m, hips at {_text(r['hip'])} m, elbows bent "
+              f"{r['elbow_flexion']:.4g} rad")
+    print(f"total mass: {doc['total_mass']:.6g} kg")
+    return 0
+
+
+def _text(value):
+    if isinstance(value, (list, tuple)):
+        return '[' + ', '.join(_text(v) for v in value) + ']'
+    if isinstance(value, float):
+        return f'{value:.6g}'
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    return str(value) if value != '' else "''"
+
+
+def register(sub, common) -> None:
+    """Add the ``parameters`` subcommand to the subparsers ``sub``."""
+    p = sub.add_parser('parameters', parents=[common],
+                       help="the effective parameter set and body B's derived mass, "
+                       'centre of mass and inertia')
+    p.add_argument('--format', choices=('text', 'json'), default='text')
+    p.set_defaults(func=cmd_parameters)

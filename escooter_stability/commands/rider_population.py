@@ -1,0 +1,83 @@
+"""
+``escooter-stability study rider-population``: self-stable range against rider mass and height.
+
+Options of ``study`` used here: ``--preset``/``--set`` (the base, on top of
+:data:`~escooter_stability.analysis.rider_population.BASE_CHANGES`), ``--speeds``,
+``--grid MxH`` (default 20x20 over 50-110 kg and 1.50-1.95 m), ``--plot`` (heat maps of
+the lower and upper bound and width of the widest self-stable interval), ``--csv`` and
+``--json`` (the map, as ``escooter-stability map`` writes them), ``--format json``.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from .. import cli
+from ..analysis.rider_population import (BASE_CHANGES, HEIGHTS, MASSES, NAME,
+                                         rider_population)
+
+__all__ = ['NAME', 'cmd_study', 'register']
+
+
+def _grid(text):
+    if not text:
+        return MASSES, HEIGHTS
+    m, sep, h = text.lower().partition('x')
+    try:
+        n_m, n_h = int(m), int(h)
+    except ValueError:
+        n_m = n_h = 0
+    if not sep or n_m < 1 or n_h < 1:
+        raise cli._InputError(f'--grid expects MxH with two positive integers, got {text!r}')
+    return (np.linspace(MASSES[0], MASSES[-1], n_m).tolist(),
+            np.linspace(HEIGHTS[0], HEIGHTS[-1], n_h).tolist())
+
+
+def cmd_study(args) -> int:
+    """Run the rider-population study and write its outputs."""
+    masses, heights = _grid(args.grid)
+    speeds = cli.parse_speeds(args.speeds)
+    changes = cli.parse_assignments(args.set)
+    progress = cli._Progress(f'study {NAME}', args.quiet)
+    dmap = rider_population(masses, heights, speeds[0], speeds[-1], cli._step(args.speeds),
+                            base_preset=args.preset, base_changes=changes,
+                            progress=progress)
+    if args.plot:
+        cli._plot('plot_design_map', dmap, args.plot)
+    doc = dmap.as_dict()
+    doc.update({'study': NAME, 'base_preset': args.preset,
+                'base_changes': {**BASE_CHANGES, **changes}})
+    if args.json:
+        cli._write(args.json, cli._json(doc))
+    if args.csv:
+        cli._write(args.csv, cli._map_csv(dmap))
+    if args.format == 'json':
+        sys.stdout.write(cli._json(doc))
+        return 0
+    print(f'{NAME}: {len(heights)} statures x {len(masses)} masses; widest self-stable '
+          f'interval in {dmap.v_min:g}-{dmap.v_max:g} m/s at the lightest and heaviest rider')
+    for i, h in enumerate(heights):
+        ends = [_interval(dmap, i, j) for j in (0, len(masses) - 1)]
+        print(f'  {h:.3f} m: {masses[0]:g} kg {ends[0]}, {masses[-1]:g} kg {ends[1]}; '
+              f'{int(np.count_nonzero(dmap.width[i] > 0))} of {len(masses)} masses '
+              'self-stable')
+    for (i, j), reason in sorted(dmap.errors.items())[:3]:
+        print(f'  invalid at {masses[j]:g} kg, {heights[i]:g} m: {reason}')
+    return 0
+
+
+def _interval(dmap, i, j):
+    if not dmap.valid[i, j]:
+        return 'invalid'
+    if dmap.width[i, j] > 0:
+        return f'{dmap.lower[i, j]:.4f}-{dmap.upper[i, j]:.4f} m/s'
+    return 'none'
+
+
+def register(sub, common) -> None:
+    """Add ``--grid`` to the ``study`` subcommand (which dispatches here for this study)."""
+    sub.choices['study'].add_argument(
+        '--grid', metavar='MxH', help=f'{NAME} only: numbers of rider masses (50-110 kg) '
+        'and statures (1.50-1.95 m), default 20x20')

@@ -1,0 +1,1 @@
+"""Tests of escooter_stability.rider, one module per module of the package."""
