@@ -20,7 +20,7 @@ setup(
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*']),
     package_data={
-        package_name: ['*.json', '*.yaml', '**/*.json', '**/*.yaml'],
+        package_name: ['*.json', '*.yaml', '**/*.json', '**/*.yaml', 'rider/data/*'],
     },
     data_files=[
         ('share/ament_index/resource_index/packages',
@@ -30,6 +30,9 @@ setup(
         (os.path.join('share', package_name, 'config', 'presets'),
             glob('config/presets/*.yaml')),
         (os.path.join('share', package_name, 'launch'), glob('launch/*.py')),
+        # The bundled yeadon rider and its BSD license, also inside the package.
+        (os.path.join('share', package_name, 'riders'),
+            glob(os.path.join(package_name, 'rider', 'data', '*'))),
     ],
     install_requires=['numpy', 'scipy', 'sympy', 'yeadon'],
     extras_require={'plot': ['matplotlib']},

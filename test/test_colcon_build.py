@@ -34,6 +34,8 @@ INSTALLED_FILES = [
     'share/escooter_stability/config/presets/seat-exs-es2-full.yaml',
     'share/escooter_stability/config/presets/meijaard2007-bicycle.yaml',
     'share/escooter_stability/launch/escooter_stability.launch.py',
+    'share/escooter_stability/riders/yeadon_male3.txt',
+    'share/escooter_stability/riders/LICENSE-yeadon.txt',
 ]
 
 
@@ -95,6 +97,10 @@ def test_installed_where_ros2_run_and_launch_look(install):
     prefix = install / PACKAGE
     missing = [f for f in INSTALLED_FILES if not (prefix / f).exists()]
     assert missing == [], 'missing under %s: %s' % (prefix, missing)
+    if install.name == 'install_plain':  # (--symlink-install uses the sources)
+        # The bundled rider inside the installed package too (rider.measurements '').
+        assert list(prefix.glob('lib/python3*/site-packages/escooter_stability/rider/'
+                                'data/yeadon_male3.txt')), 'bundled rider not installed'
     script = prefix / 'lib' / PACKAGE / 'stability_node'
     assert os.access(script, os.X_OK)
     assert not (prefix / 'bin' / 'stability_node').exists()
