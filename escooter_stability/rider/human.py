@@ -333,7 +333,7 @@ def _legs(human, posture: Posture, deck: DeckSurface):
     if not 0.0 <= knee < math.pi:
         raise RiderError(f'rider.knee_flexion must be in [0, pi), got {knee:g}')
     thigh, shank = meas['Lj3L'], meas['Lj5L'] - meas['Lj3L']
-    hip_width = human._s[0].stads[0].thickness + human._s[0].stads[0].radius  # as yeadon
+    hip_width = float(human.J1.pos[0, 0] - human.K1.pos[0, 0])  # hip joint centres
     side = (posture.feet_width - hip_width) / 2
     reach = math.sqrt(thigh ** 2 + shank ** 2 + 2 * thigh * shank * math.cos(knee))
     drop = math.sqrt(max(reach ** 2 - side ** 2, 0.0))

@@ -10,6 +10,7 @@ moments about P, not by the parallel-axis sum of the code under test.
 
 import copy
 
+from escooter_stability.model import LinearizedModel
 from escooter_stability.parameters import ParameterError, ScooterParameters
 from escooter_stability.rider.human import (BUNDLED_MEASUREMENTS, DeckSurface, elbow_flexion,
                                             pose, Posture, scaled_human)
@@ -128,10 +129,15 @@ def test_default_posture_fits_riders_from_1_5_to_1_95_m():
 
 
 def test_table_model_keeps_table_1_exactly():
+    """rider.model table: Table 1's B as given, and the rider and deck change nothing."""
     p = ScooterParameters()
     assert p.rider_model == 'table' and p.rear_body.rider is None
     assert (p.rear_body.mass, p.rear_body.com, p.rear_body.inertia) == (
         77.0, (0.406, 0.912), (13.54, 13.39, 1.03, -0.22))
+    other = p.updated({'rider.mass': 50.0, 'rider.height': 1.6, 'deck.mass': 9.0,
+                       'rider.measurements': '/no/such/file.txt'})
+    assert np.array_equal(LinearizedModel(other).jacobian(5.0),
+                          LinearizedModel(p).jacobian(5.0))
 
 
 def write(tmp_path, text):
