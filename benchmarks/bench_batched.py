@@ -1,0 +1,87 @@
+"""
+Benchmark the batched models: many parameter sets at once against the per-set loop.
+
+The baseline, measured in the same run on the same sets: ``stability(LinearizedModel(p))``
+for each set.  Figures are sets per second on one core and the ratio to that loop.
+Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_batched.py [--sets N]``.
+"""
+
+import argparse
+import os
+import time
+
+os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+# One core: no BLAS threads.
+for _name in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'):
+    os.environ.setdefault(_name, '1')
+
+from escooter_stability.analysis import stability  # noqa: E402
+from escooter_stability.analysis.batched import batched_stability  # noqa: E402
+from escooter_stability.model import LinearizedModel, ModelError  # noqa: E402
+from escooter_stability.parameters import preset  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def design_sets(count, seed=0):
+    """Return ``count`` ES2 variants: steer axis tilt, handlebar inertia, rear body CoM."""
+    rng = np.random.default_rng(seed)
+    base = preset('seat-exs-es2')
+    return [base.updated({
+        'geometry.steer_axis_tilt': rng.uniform(0.2, 0.6),
+        'handlebar.inertia_scale': rng.uniform(0.05, 1.5),
+        'rear_body.com': [rng.uniform(0.3, 0.5), rng.uniform(0.8, 1.0)],
+        'front_wheel.torus_aspect_ratio': rng.uniform(0.0, 0.4),
+        'front_wheel.ellipse_aspect_ratio': rng.uniform(0.8, 1.2)}) for _ in range(count)]
+
+
+def loop(sets):
+    """The per-set loop: one model and one stability() per set."""
+    out = []
+    for p in sets:
+        try:
+            out.append(stability(LinearizedModel(p)))
+        except ModelError:
+            out.append(None)
+    return out
+
+
+def timed(fn, *args, **kwargs):
+    """Return (seconds, result) of one call."""
+    start = time.perf_counter()
+    result = fn(*args, **kwargs)
+    return time.perf_counter() - start, result
+
+
+def main():
+    """Print the batched-model benchmark."""
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    parser.add_argument('--sets', type=int, default=10000, help='parameter sets (10000)')
+    args = parser.parse_args()
+    sets = design_sets(args.sets)
+    batched_stability(sets[:64])  # warm-up: imports, first allocations
+    t_loop, ref = timed(loop, sets)
+    t_full, full = timed(batched_stability, sets)
+    t_ranges, _ = timed(batched_stability, sets, modes=False)
+    worst = 0.0
+    for i, r in enumerate(ref):
+        if r is not None and len(r.stable_ranges) == len(full.stable_ranges[i]):
+            for a, b in zip(np.ravel(r.stable_ranges), np.ravel(full.stable_ranges[i])):
+                worst = max(worst, abs(a - b))
+    n = len(sets)
+    print(f'{n} ES2 designs, speeds 0-10 m/s step 0.01, one core (machine shared: ratios '
+          'are the figures)')
+    print(f'  per-set loop stability(LinearizedModel(p)) {n / t_loop:9.0f} sets/s  '
+          f'({t_loop / n * 1e6:7.1f} us/set)  = 1.00 x')
+    print(f'  batched, ranges + weave/capsize            {n / t_full:9.0f} sets/s  '
+          f'({t_full / n * 1e6:7.1f} us/set)  = {t_loop / t_full:5.2f} x')
+    print(f'  batched, stable ranges only                {n / t_ranges:9.0f} sets/s  '
+          f'({t_ranges / n * 1e6:7.1f} us/set)  = {t_loop / t_ranges:5.2f} x')
+    print(f'  largest difference of a range end from the loop: {worst:.2e} m/s')
+    for label, seconds in (('ranges + weave/capsize', t_full), ('ranges only', t_ranges)):
+        ratio = t_loop / seconds
+        print(f'target >= 20 x the loop ({label}): {"met" if ratio >= 20 else "NOT met"} '
+              f'({ratio:.1f} x)')
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,563 @@
+"""
+:func:`~escooter_stability.analysis.stability` over many parameter sets at once.
+
+The same rules as the one-set path (module :mod:`.core`), over stacked arrays:
+the lateral blocks' characteristic quartics (Newton's identities), their roots on the
+speed grid (Ferrari), the tracked and named branches (nearest-neighbour matching, the
+relative orders composed by a parallel prefix scan, the votes of :mod:`.core`), the
+margin on the grid and on both sides of every real root of det L(v) and of the
+Hurwitz determinant H3(v), and the zero crossings refined to ~1e-13 m/s (regula falsi
+on the margin in the root's tight bracket, bisection on det L or H3 for the weave and
+capsize speeds).  Where the one-set path would take a rare branch (a root not bracketed
+by its hint, a branch changing type inside a grid step, a grid that does not name the
+branches by itself) that set or that root is done exactly as the one-set path does it.
+
+Results equal the one-set path's to ~1e-12 m/s (the test suite checks it on random
+sets, invalid ones included).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import List, Sequence, Tuple
+
+import numpy as np
+
+from . import core
+from .core import _brent, _quartic_roots, AnalysisError, speed_grid
+from ..model import LinearizedModel, ModelError
+from ..model.batched import build_models
+from ..parameters import ScooterParameters
+
+__all__ = ['BatchedStability', 'batched_stability']
+
+_COMPOSE = np.array(core._COMPOSE, dtype=np.intp)
+_ASSIGN = np.array(core._LATERAL_ASSIGNMENTS, dtype=np.intp)  # (12, 4): label per column
+_LABELS = (core.WEAVE, core.CAPSIZE, core.CASTERING)
+_CHUNK = 32  # sets per step of the tracked path (memory: ~10 MB per 1000 speeds)
+_CHUNK_RANGES = 1024
+
+
+@dataclass(frozen=True)
+class BatchedStability:
+    """
+    The :class:`~escooter_stability.analysis.StabilityResult` figures of many sets.
+
+    Per set i: ``stable_ranges[i]`` (list of (v_low, v_high), m/s), ``weave_speed[i]``
+    and ``capsize_speed[i]`` (NaN for None), ``valid[i]`` and ``reason[i]`` (the error
+    message of an invalid set, '' otherwise).
+    """
+
+    stable_ranges: List[List[Tuple[float, float]]]
+    weave_speed: np.ndarray
+    capsize_speed: np.ndarray
+    valid: np.ndarray
+    reason: List[str]
+    v_min: float
+    v_max: float
+
+    @property
+    def widest_width(self) -> np.ndarray:
+        """Width of the widest stable range per set (0 when none), m/s."""
+        return np.array([max((b - a for a, b in r), default=0.0)
+                         for r in self.stable_ranges])
+
+    @property
+    def total_width(self) -> np.ndarray:
+        """Sum of the widths of the stable ranges per set, m/s."""
+        return np.array([sum(b - a for a, b in r) for r in self.stable_ranges])
+
+
+# -- blocks ---------------------------------------------------------------------------------
+def _conv(a, b):
+    """Row-wise polynomial products of (K, m) and (K, n) coefficients, lowest first."""
+    out = np.zeros((a.shape[0], a.shape[1] + b.shape[1] - 1))
+    for i in range(a.shape[1]):
+        out[:, i:i + b.shape[1]] += a[:, i:i + 1] * b
+    return out
+
+
+def _charpoly(L0, L1, L2):
+    """(K, 4, 9): a3, a2, a1, a0 of det(lambda I - L(v)), as core._charpoly per set."""
+    P = np.stack([L0, L1, L2], axis=1)  # (K, 3, 4, 4)
+    K = len(P)
+    P2 = np.zeros((K, 5, 4, 4))
+    for i in range(3):
+        for j in range(3):
+            P2[:, i + j] += P[:, i] @ P[:, j]
+
+    def trace_product(A, B):
+        T = np.einsum('kiab,kjba->kij', A, B)
+        out = np.zeros((K, A.shape[1] + B.shape[1] - 1))
+        for i in range(A.shape[1]):
+            out[:, i:i + B.shape[1]] += T[:, i]
+        return out
+    p1 = np.trace(P, axis1=2, axis2=3)
+    p2 = np.trace(P2, axis1=2, axis2=3)
+    p3 = trace_product(P2, P)
+    p4 = trace_product(P2, P2)
+
+    def sub(a, b):
+        n = max(a.shape[1], b.shape[1])
+        out = np.zeros((K, n))
+        out[:, :a.shape[1]] += a
+        out[:, :b.shape[1]] -= b
+        return out
+    e1 = p1
+    e2 = sub(_conv(e1, p1), p2) / 2
+    e3 = sub(sub(_conv(e2, p1), _conv(e1, p2)), -p3) / 3
+    e4 = sub(sub(sub(_conv(e3, p1), _conv(e2, p2)), -_conv(e1, p3)), p4) / 4
+    out = np.zeros((K, 4, 9))
+    for k, e in enumerate((-e1, e2, -e3, e4)):
+        out[:, k, :min(9, e.shape[1])] = e[:, :9]
+    return out
+
+
+def _check_blocks(batch):
+    """Per set: the reason core._Blocks would refuse the model, '' when it is fine."""
+    lat, sus, triv = (list(batch.lateral_indices), list(batch.suspension_indices),
+                      list(batch.trivial_indices))
+    J = (batch.J0, batch.J1, batch.J2)
+    scale = np.max([np.max(np.abs(A), axis=(1, 2)) for A in J], axis=0)
+    scale = np.where(scale == 0.0, 1.0, scale)
+    reasons = [''] * len(batch.J0)
+    bad = np.zeros(len(scale), dtype=bool)
+    phys = lat + sus
+    for A in J:
+        for rows, cols in ((phys, triv), (lat, sus), (sus, lat)):
+            if rows and cols:
+                bad |= np.max(np.abs(A[:, rows][:, :, cols]), axis=(1, 2)) > 1e-9 * scale
+    for k in np.nonzero(bad)[0].tolist():
+        reasons[k] = ('J(v) is not block triangular: the trivial states or the suspension '
+                      'feed into other modes')
+    if triv:
+        T = (J[0] + 3.0 * J[1] + 9.0 * J[2])[:, triv][:, :, triv]
+        power = np.linalg.matrix_power(T, len(triv))
+        nil = np.max(np.abs(power), axis=(1, 2)) > 1e-9 * np.maximum(1.0, scale) ** len(triv)
+        for k in np.nonzero(nil & ~bad)[0].tolist():
+            reasons[k] = 'the block of the trivial states is not nilpotent'
+        bad |= nil
+    if sus:
+        dep = np.max([np.max(np.abs(A[:, sus][:, :, sus]), axis=(1, 2)) for A in J[1:]],
+                     axis=0) > 1e-9 * scale
+        for k in np.nonzero(dep & ~bad)[0].tolist():
+            reasons[k] = 'the suspension block of J depends on the speed'
+    return reasons
+
+
+# -- polynomial roots (as core._real_roots, stacked) ------------------------------------
+def _real_roots(c, lo, hi):
+    """Per row of c (K, n): the list of real roots in (lo, hi), as core._real_roots."""
+    scale_v = max(abs(lo), abs(hi), 1.0)
+    weights = np.abs(c) * scale_v ** np.arange(c.shape[1])
+    top = weights.max(axis=1)
+    keep = weights > 1e-13 * top[:, None]
+    length = np.where(top > 0, c.shape[1] - np.argmax(keep[:, ::-1], axis=1), 0)
+    out: List[List[float]] = [[] for _ in range(len(c))]
+    for n in np.unique(length).tolist():
+        if n < 2:
+            continue
+        rows = np.nonzero(length == n)[0]
+        cc = c[rows, :n]
+        if n == 2:
+            roots = (-cc[:, 0] / cc[:, 1])[:, None].astype(complex)
+        else:
+            m = n - 1  # numpy's polycompanion, reversed as polyroots does
+            mat = np.zeros((len(rows), m, m))
+            mat[:, np.arange(1, m), np.arange(m - 1)] = 1.0
+            mat[:, :, -1] -= cc[:, :-1] / cc[:, -1:]
+            roots = np.sort(np.linalg.eigvals(mat[:, ::-1, ::-1]), axis=1)
+        real = np.abs(roots.imag) <= 1e-6 * (1.0 + np.abs(roots.real))
+        inside = real & (roots.real > lo) & (roots.real < hi)
+        for r, k in zip(rows.tolist(), range(len(rows))):
+            out[r] = roots[k][inside[k]].real.tolist()
+    return out
+
+
+def _horner(c, v):
+    """Evaluate rows of c (K, n) at v (K,), highest degree first as core._horner."""
+    acc = np.zeros_like(v)
+    for j in range(c.shape[1] - 1, -1, -1):
+        acc = acc * v + c[:, j]
+    return acc
+
+
+def _bisect(f, a, c, fa):
+    """Roots of f in brackets [a, c] (arrays) with a sign change, to the last bit."""
+    a, c = a.copy(), c.copy()
+    neg_a = fa < 0
+    for _ in range(80):
+        m = 0.5 * (a + c)
+        if not np.any((m != a) & (m != c)):
+            break
+        left = (f(m) < 0) == neg_a
+        a = np.where(left, m, a)
+        c = np.where(left, c, m)
+    return 0.5 * (a + c)
+
+
+# -- per chunk of sets ------------------------------------------------------------------------
+class _Chunk:
+    """Lateral blocks of a few sets and everything stability() derives from them."""
+
+    def __init__(self, L, charpoly, sus_max):
+        self.L, self.charpoly, self.sus_max = L, charpoly, sus_max
+        a3, a2, a1, a0 = (charpoly[:, k] for k in range(4))
+        self.det = a0
+        h = _conv(_conv(a3, a2), a1)
+        h[:, :17] -= _conv(a1, a1)
+        h -= _conv(_conv(a3, a3), a0)
+        self.hurwitz = h
+
+    def lateral_values(self, rows, speeds):
+        """Eigenvalues (len(rows), N, 4) of the lateral blocks of ``rows`` at ``speeds``."""
+        speeds = np.broadcast_to(speeds, (len(rows),) + np.shape(speeds)[-1:])
+        V = speeds[..., None] ** np.arange(9)  # (R, N, 9)
+        a = np.einsum('rnd,rkd->krn', V, self.charpoly[rows])
+        values, bad = _quartic_roots(a[0], a[1], a[2], a[3])
+        if np.any(bad):
+            r, n = np.nonzero(bad)
+            v = speeds[r, n][:, None, None]
+            L0, L1, L2 = self.L[0][rows[r]], self.L[1][rows[r]], self.L[2][rows[r]]
+            values[r, n] = np.linalg.eigvals(L0 + v * L1 + (v * v) * L2)
+        return values
+
+    def margins(self, rows, speeds):
+        """Margins (R, N): largest real part of the lateral and suspension eigenvalues."""
+        m = np.max(self.lateral_values(rows, speeds).real, axis=-1)
+        return np.maximum(m, self.sus_max[rows][:, None])
+
+    def margin(self, row, v):
+        """Return the LAPACK margin of core._Blocks.margin, for the exact fallback."""
+        L0, L1, L2 = (A[row] for A in self.L)
+        m = float(np.max(np.linalg.eigvals(L0 + v * L1 + (v * v) * L2).real))
+        return max(m, float(self.sus_max[row]))
+
+
+def _track(raw):
+    """core._track over a stack (R, N, 4): the relative orders composed by a scan."""
+    R, N = raw.shape[:2]
+    if N < 2:
+        return raw.copy()
+    re, im = raw.real, raw.imag
+    dr = re[:, 1:, :, None] - re[:, :-1, None, :]  # [r, k, new i, old j]
+    di = im[:, 1:, :, None] - im[:, :-1, None, :]
+    D = dr * dr
+    D += di * di
+    nn = np.argmin(D, axis=2)
+    code = 64 * nn[..., 0] + 16 * nn[..., 1] + 4 * nn[..., 2] + nn[..., 3]
+    rel = core._CODE_TO_PERM[code]
+    bad = np.nonzero(rel < 0)
+    if bad[0].size:
+        Db = D[bad]
+        cost = Db[:, core._PERMS, np.arange(4)].sum(axis=2)
+        rel[bad] = np.argmin(cost, axis=1)
+    # prefix[k] = rel[k] o rel[k-1] o ... o rel[0] (Hillis-Steele scan).
+    table = _COMPOSE.ravel()
+    prefix = rel
+    shift = 1
+    while shift < N - 1:
+        head = prefix[:, :shift]
+        prefix = np.concatenate(
+            [head, table[prefix[:, shift:] * 24 + prefix[:, :-shift]]], axis=1)
+        shift *= 2
+    idx = np.concatenate([np.zeros((R, 1), dtype=np.intp), prefix], axis=1)
+    order = core._PERMS[idx]
+    return np.take_along_axis(raw, order, axis=2)
+
+
+def _vote_names(speeds, tracked):
+    """core._vote_names per set: (R, 4) label indices into _LABELS."""
+    inside = (speeds >= core._NAMING_RANGE[0] - 1e-12) & (speeds <= core._NAMING_RANGE[1] + 1e-12)
+    T = tracked[:, inside] if np.any(inside) else tracked
+    complex_ = T.imag != 0.0
+    rows = complex_.sum(axis=2) == 2
+    key = np.where(complex_, np.inf, T.real)
+    order = np.argsort(key, axis=2)
+    R = len(T)
+    votes = np.zeros((R, 4, 3))
+    w = rows.astype(float)
+    for rank, label in ((0, 2), (1, 1), (2, 0), (3, 0)):
+        onehot = order[:, :, rank, None] == np.arange(4)  # (R, N, 4)
+        votes[:, :, label] += np.einsum('rn,rnj->rj', w, onehot)
+    score = votes[:, np.arange(4), _ASSIGN].sum(axis=2)  # (R, 12)
+    names = _ASSIGN[np.argmax(score, axis=1)]
+    none = ~np.any(votes, axis=(1, 2))
+    if np.any(none):
+        last = np.argsort(-tracked[none, -1].real, axis=1, kind='stable')
+        by_rank = np.array([0, 0, 1, 2])
+        fallback = np.empty_like(last)
+        np.put_along_axis(fallback, last, by_rank[None, :], axis=1)
+        names[none] = fallback
+    return names
+
+
+def _chunk_results(ch, rows, grid, v_min, v_max, modes):
+    """Stable ranges, weave and capsize speeds (NaN without ``modes``) of ``rows``."""
+    R = len(rows)
+    if not modes:
+        # The Routh-Hurwitz conditions of design.py decide the sign of the margin.
+        V = grid[:, None] ** np.arange(9)
+        a = np.einsum('nd,rkd->krn', V, ch.charpoly[rows])
+        h3 = a[0] * a[1] * a[2] - a[2] * a[2] - a[0] * a[0] * a[3]
+        ind = np.minimum(np.minimum(np.minimum(a[0], a[1]), np.minimum(a[2], a[3])), h3)
+        stable = (ind > 0.0) & (ch.sus_max[rows] < 0.0)[:, None]
+        nan = np.full(R, np.nan)
+        return _stable_ranges(ch, rows, grid, stable, v_min, v_max), nan, nan
+    raw = ch.lateral_values(rows, grid)
+    tracked = _track(raw)
+    names = _vote_names(grid, tracked)
+    # Columns in the order of core.sweep: mode rank, then -mean imaginary part.
+    mean_imag = tracked.imag.mean(axis=1)
+    rank = np.array([core._RANK[n] for n in _LABELS])[names]
+    order = np.lexsort((-mean_imag, rank), axis=-1)
+    ev = np.take_along_axis(tracked, order[:, None, :], axis=2)
+    labels = np.take_along_axis(names, order, axis=1)
+    margin = np.maximum(np.max(ev.real, axis=2), ch.sus_max[rows][:, None])
+    ranges = _stable_ranges(ch, rows, grid, margin < 0.0, v_min, v_max)
+    weave, capsize = _weave_capsize(ch, rows, grid, ev, labels)
+    return ranges, weave, capsize
+
+
+def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
+    """
+    core.stability's sampled margin and refined sign changes, for each set of rows.
+
+    ``stable_grid`` (R, N) flags the grid speeds where the margin is negative.
+    """
+    R = len(rows)
+    cand = [sorted(a + b) for a, b in zip(_real_roots(ch.det[rows], v_min, v_max),
+                                          _real_roots(ch.hurwitz[rows], v_min, v_max))]
+    width = max((len(c) for c in cand), default=0)
+    C = np.full((R, max(width, 1)), np.inf)
+    for r, c in enumerate(cand):
+        C[r, :len(c)] = c
+    # Neighbours of each candidate in grid U candidates (core.stability's pts).
+    finite = np.isfinite(C)
+    Cf = np.where(finite, C, v_max)
+    below = grid[np.maximum(np.searchsorted(grid, Cf, 'left') - 1, 0)]
+    above = grid[np.minimum(np.searchsorted(grid, Cf, 'right'), len(grid) - 1)]
+    prev = np.full_like(C, -np.inf)
+    nxt = np.full_like(C, np.inf)
+    for s in range(1, C.shape[1]):
+        prev[:, s:] = np.where(C[:, :-s] < C[:, s:], np.maximum(prev[:, s:], C[:, :-s]),
+                               prev[:, s:])
+        nxt[:, :-s] = np.where(C[:, s:] > C[:, :-s], np.minimum(nxt[:, :-s], C[:, s:]),
+                               nxt[:, :-s])
+    left, right = np.maximum(below, prev), np.minimum(above, nxt)
+    extra = np.concatenate([(left + Cf) / 2, (Cf + right) / 2], axis=1)
+    ok = np.concatenate([finite, finite], axis=1) & (extra > v_min) & (extra < v_max)
+    extra = np.where(ok, extra, np.inf)
+    extra.sort(axis=1)
+    dup = np.zeros_like(ok)
+    dup[:, 1:] = extra[:, 1:] == extra[:, :-1]
+    extra[dup] = np.inf
+    has = np.isfinite(extra)
+    em = np.full(extra.shape, np.inf)
+    if np.any(has):
+        r_idx, e_idx = np.nonzero(has)
+        em[r_idx, e_idx] = ch.margins(rows[r_idx], extra[r_idx, e_idx][:, None])[:, 0]
+    sv = np.concatenate([np.broadcast_to(grid, (R, len(grid))), extra], axis=1)
+    stable = np.concatenate([stable_grid, em < 0.0], axis=1)
+    order = np.argsort(sv, axis=1, kind='stable')
+    sv = np.take_along_axis(sv, order, axis=1)
+    stable = np.take_along_axis(stable, order, axis=1)
+    valid = np.isfinite(sv)
+    r_b, k_b = np.nonzero((stable[:, 1:] != stable[:, :-1]) & valid[:, 1:])
+    a, c = sv[r_b, k_b], sv[r_b, k_b + 1]
+    becomes_stable = stable[r_b, k_b + 1]
+    # Hint: the first candidate in (a, c); its tight bracket as core._refine_margin.
+    first = np.argmax(C[r_b] > a[:, None], axis=1) if len(r_b) else np.zeros(0, int)
+    hint = C[r_b, first] if len(r_b) else np.zeros(0)
+    inside = (hint > a) & (hint < c)
+    hint = np.where(inside, hint, 0.5 * (a + c))
+    d = np.maximum(1e-9, 1e-10 * np.abs(hint))
+    lo, hi = np.maximum(a, hint - d), np.minimum(c, hint + d)
+    roots = np.full(len(r_b), np.nan)
+    if len(r_b):
+        rr = rows[r_b]
+        flo = ch.margins(rr, lo[:, None])[:, 0]
+        fhi = ch.margins(rr, hi[:, None])[:, 0]
+        fast = inside & ((flo < 0) != (fhi < 0)) & (np.minimum(np.abs(flo), np.abs(fhi)) > 1e-12)
+        if np.any(fast):
+            sel = rr[fast]
+            roots[fast] = _bisect(lambda v: ch.margins(sel, v[:, None])[:, 0],
+                                  lo[fast], hi[fast], flo[fast])
+        for t in np.nonzero(~fast)[0].tolist():
+            roots[t] = _refine_exact(ch, int(rr[t]), float(a[t]), float(c[t]), cand[r_b[t]])
+    out = []
+    for r in range(R):
+        start = v_min if stable[r, 0] else None
+        ranges = []
+        for t in np.nonzero(r_b == r)[0].tolist():
+            if becomes_stable[t]:
+                start = float(roots[t])
+            elif start is not None:
+                ranges.append((start, float(roots[t])))
+                start = None
+        if start is not None:
+            ranges.append((start, v_max))
+        out.append(ranges)
+    return out
+
+
+def _refine_exact(ch, row, a, c, hints):
+    """core._refine_margin on one set: Brent's method on the LAPACK margin."""
+    def f(v):
+        return ch.margin(row, v)
+    for r in hints:
+        if a < r < c:
+            d = max(1e-9, 1e-10 * abs(r))
+            lo, hi = max(a, r - d), min(c, r + d)
+            flo, fhi = f(lo), f(hi)
+            if (flo < 0) != (fhi < 0):
+                return _brent(f, lo, hi, flo, fhi)
+    return _brent(f, a, c, f(a), f(c))
+
+
+def _weave_capsize(ch, rows, grid, ev, modes):
+    """Return the lowest stabilizing weave, destabilizing capsize crossing per set."""
+    R = len(rows)
+    neg = ev.real < 0.0
+    change = neg[:, 1:] != neg[:, :-1]  # (R, N-1, 4)
+    cplx = ev.imag != 0.0
+    same01 = modes[:, 0] == modes[:, 1]
+    pair = cplx[:, :, 0] & cplx[:, :, 1]
+    change[:, :, 1] &= ~(same01[:, None] & pair[:, 1:] & pair[:, :-1])
+    r_c, k_c, j_c = np.nonzero(change)
+    real = ~cplx[r_c, k_c, j_c] & ~cplx[r_c, k_c + 1, j_c]
+    both_complex = cplx[r_c, k_c, j_c] & cplx[r_c, k_c + 1, j_c]
+    branch = modes[r_c, j_c]  # label index: 0 weave, 1 capsize, 2 castering
+    name = np.where((branch == 0) & real, 1, branch)
+    stabilizing = neg[r_c, k_c + 1, j_c]
+    results = []
+    for kind, want in ((0, stabilizing), (1, ~stabilizing)):
+        speed = np.full(R, np.nan)
+        hit = np.nonzero((name == kind) & want)[0]
+        if hit.size:
+            first_k = np.full(R, np.iinfo(np.intp).max)
+            np.minimum.at(first_k, r_c[hit], k_c[hit])
+            hit = hit[k_c[hit] == first_k[r_c[hit]]]
+            roots = _crossing_roots(ch, rows, grid, ev, r_c[hit], k_c[hit], j_c[hit],
+                                    real[hit], both_complex[hit])
+            np.fmin.at(speed, r_c[hit], roots)
+        results.append(speed)
+    return results
+
+
+def _crossing_roots(ch, rows, grid, ev, r, k, j, real, both_complex):
+    """Roots of the crossings (set r, grid step k, column j) as core._mode_crossings."""
+    a, c = grid[k], grid[k + 1]
+    roots = np.full(len(r), np.nan)
+    done = np.zeros(len(r), dtype=bool)
+    for use, polys in ((real, ch.det), (both_complex, ch.hurwitz)):
+        t = np.nonzero(use)[0]
+        if not t.size:
+            continue
+        coeffs = polys[rows[r[t]]]
+        fa, fc = _horner(coeffs, a[t]), _horner(coeffs, c[t])
+        signs = (fa < 0) != (fc < 0)
+        zero_a, zero_c = fa == 0.0, fc == 0.0
+        roots[t[zero_a]] = a[t[zero_a]]
+        roots[t[~zero_a & zero_c]] = c[t[~zero_a & zero_c]]
+        done[t[zero_a | zero_c]] = True
+        go = signs & ~zero_a & ~zero_c
+        if np.any(go):
+            tg = t[go]
+            cg = coeffs[go]
+            roots[tg] = _bisect(lambda v: _horner(cg, v), a[tg], c[tg], fa[go])
+            done[tg] = True
+    for t in np.nonzero(~done)[0].tolist():
+        roots[t] = _branch_root(ch, int(rows[r[t]]), float(a[t]), float(c[t]),
+                                ev[r[t], k[t]:k[t] + 2, j[t]])
+    return roots
+
+
+def _branch_root(ch, row, a, c, ends):
+    """Brent's method on the branch's real part itself (core._mode_crossings' fallback)."""
+    L0, L1, L2 = (A[row] for A in ch.L)
+
+    def f(v):
+        t = (v - a) / (c - a)
+        guess = (1 - t) * ends[0] + t * ends[1]
+        lat = np.linalg.eigvals(L0 + v * L1 + (v * v) * L2)
+        return float(lat[np.argmin(np.abs(lat - guess))].real)
+    return _brent(f, a, c, f(a), f(c))
+
+
+# -- public API ---------------------------------------------------------------------------
+def _names_by_votes(grid):
+    return (grid[0] <= core._NAMING_RANGE[0] + 1e-12 and grid[-1] >= core._NAMING_RANGE[1] - 1e-12
+            and (len(grid) < 2 or np.max(np.diff(grid)) <= core._TRACK_STEP * (1 + 1e-9)))
+
+
+def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float = 0.0,
+                      v_max: float = 10.0, step: float = 0.01,
+                      modes: bool = True) -> BatchedStability:
+    """
+    Return what :func:`~escooter_stability.analysis.stability` gives for every set.
+
+    Equivalent to ``stability(LinearizedModel(p), v_min, v_max, step)`` for each ``p``
+    (stable ranges, weave and capsize speeds), all sets at once.  A set without a steady
+    motion or with a model this analysis cannot work with is marked invalid with the
+    reason (the ModelError or AnalysisError message).  Bad speeds raise AnalysisError.
+
+    ``modes=False`` skips the tracked, named branches: the stable ranges only (the
+    Routh-Hurwitz conditions on the grid), weave and capsize speeds NaN; several times
+    faster.
+    """
+    grid = speed_grid(v_min, v_max, step)
+    v_min, v_max = float(grid[0]), float(grid[-1])
+    n = len(parameter_sets)
+    for p in parameter_sets:
+        if not isinstance(p, ScooterParameters):
+            raise AnalysisError(f'expected ScooterParameters, got {type(p).__name__}')
+    ranges: List[List[Tuple[float, float]]] = [[] for _ in range(n)]
+    weave, capsize = np.full(n, np.nan), np.full(n, np.nan)
+    valid = np.zeros(n, dtype=bool)
+    reason = [''] * n
+    batches, errors = build_models(parameter_sets)
+    for i, text in errors.items():
+        reason[i] = text
+    by_votes = _names_by_votes(grid)
+    for batch in batches:
+        reasons = _check_blocks(batch)
+        ok = np.array([not r for r in reasons], dtype=bool)
+        for k in np.nonzero(~ok)[0].tolist():
+            reason[int(batch.indices[k])] = reasons[k]
+        if not np.any(ok):
+            continue
+        idx = batch.indices[ok]
+        lat, sus = list(batch.lateral_indices), list(batch.suspension_indices)
+        L = tuple(np.ascontiguousarray(A[ok][:, lat][:, :, lat])
+                  for A in (batch.J0, batch.J1, batch.J2))
+        if sus:
+            sus_max = np.max(np.linalg.eigvals(batch.J0[ok][:, sus][:, :, sus]).real, axis=1)
+        else:
+            sus_max = np.full(len(idx), -np.inf)
+        ch = _Chunk(L, _charpoly(*L), sus_max)
+        valid[idx] = True
+        if modes and not by_votes:
+            for i in idx.tolist():
+                _serial_into(parameter_sets[i], i, v_min, v_max, step, ranges, weave, capsize)
+            continue
+        size = _CHUNK if modes else _CHUNK_RANGES
+        for start in range(0, len(idx), size):
+            rows = np.arange(start, min(start + size, len(idx)))
+            got, w, c = _chunk_results(ch, rows, grid, v_min, v_max, modes)
+            for t, i in enumerate(idx[rows].tolist()):
+                ranges[i] = got[t]
+            weave[idx[rows]], capsize[idx[rows]] = w, c
+    return BatchedStability(stable_ranges=ranges, weave_speed=weave, capsize_speed=capsize,
+                            valid=valid, reason=reason, v_min=v_min, v_max=v_max)
+
+
+def _serial_into(p, i, v_min, v_max, step, ranges, weave, capsize):
+    """Run the one-set path, for grids whose branches a reference sweep names."""
+    try:
+        r = core.stability(LinearizedModel(p), v_min, v_max, step)
+    except (ModelError, AnalysisError):  # pragma: no cover - the batch found it valid
+        raise
+    ranges[i] = list(r.stable_ranges)
+    weave[i] = np.nan if r.weave_speed is None else r.weave_speed
+    capsize[i] = np.nan if r.capsize_speed is None else r.capsize_speed

@@ -1,0 +1,212 @@
+"""
+Reduced linearized equations of many parameter sets at once (Sect. 3, App. B).
+
+The same steps as :class:`~escooter_stability.model.LinearizedModel`, over arrays:
+the generated terms of ``_generated_batched.py`` (numpy broadcasting), the
+equilibrium of the suspensions by a Newton iteration per set run side by side, the
+multipliers by a stacked pseudo-inverse and the coordinate partition of Eq. (50) by
+stacked solves.  A set that admits no steady forward motion is reported with the
+reason :class:`~escooter_stability.model.ModelError` would give, never raised.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Dict, Sequence, Tuple
+
+import numpy as np
+
+from . import _generated_batched as gen
+from .linearization import _AD, _AI, _D, _SPEED_NAMES, numeric_parameters
+from ..parameters import ScooterParameters
+
+__all__ = ['ModelBatch', 'build_models']
+
+
+@dataclass(frozen=True)
+class ModelBatch:
+    """
+    J(v) = J0 + v J1 + v^2 J2 (Eq. 54) of the sets ``indices`` of one case.
+
+    All sets of a batch are rigid or all are suspended, so they share ``states``
+    and the index tuples of :class:`~escooter_stability.model.LinearizedModel`.
+    ``J0``, ``J1``, ``J2`` are (len(indices), n, n).
+    """
+
+    indices: np.ndarray
+    J0: np.ndarray
+    J1: np.ndarray
+    J2: np.ndarray
+    states: Tuple[str, ...]
+    lateral_indices: Tuple[int, ...]
+    suspension_indices: Tuple[int, ...]
+    trivial_indices: Tuple[int, ...]
+
+
+def _equilibrium(values, ok):
+    """Newton on f_3 = f_4 = 0 (Eqs. 44-45), each set as LinearizedModel does it."""
+    n = values.shape[1]
+    th = np.zeros((n, 2))
+    config = np.zeros((n, 2))
+    active = np.ones(n, dtype=bool)
+    found = np.zeros(n, dtype=bool)
+    for _ in range(50):
+        idx = np.nonzero(active)[0]
+        if not idx.size:
+            break
+        _, grad, hess = gen.equilibrium_terms(values[:, idx], th[idx].T)
+        singular = np.linalg.det(hess) == 0.0
+        safe = np.where(singular[:, None, None], np.eye(2), hess)
+        step = np.linalg.solve(safe, grad[..., 0:1])[..., 0]
+        new = th[idx] - step
+        bad = singular | ~np.all(np.isfinite(new), axis=1) | (np.max(np.abs(new), axis=1) > 1.0)
+        th[idx] = new
+        done = ~bad & (np.max(np.abs(step), axis=1) < 1e-14)
+        if np.any(done):
+            d = idx[done]
+            c, _, h = gen.equilibrium_terms(values[:, d], th[d].T)
+            good = np.all(np.linalg.eigvalsh(h) > 0, axis=1) & (c[:, 1, 0] > 0)
+            found[d[good]] = True
+            config[d[good]] = c[good, :, 0]
+        active[idx[bad | done]] = False
+    return th, config, found & ok
+
+
+def _no_equilibrium(p: ScooterParameters) -> str:
+    return ('no equilibrium of the suspensions: the springs cannot carry the load '
+            f'(rear_suspension.stiffness = {p.rear_suspension_stiffness:g} N m/rad, '
+            f'front_suspension.stiffness = {p.front_suspension_stiffness:g} N/m); '
+            'use stiffer springs or suspension.enabled = false')
+
+
+class _Partition:
+    """The partition of Eq. (50) over stacked constraint Jacobians (see Partition)."""
+
+    def __init__(self, coords, Cx, B):
+        index = {name: i for i, name in enumerate(coords)}
+        ai = [n for n in _AI if n in index]
+        self.n_ai, self.n_ad = len(ai), len(_AD)
+        a_idx = [index[n] for n in ai + list(_AD)]
+        d_idx = [index[n] for n in _D]
+        P = np.zeros((len(Cx), len(coords), len(a_idx)))
+        P[:, a_idx, np.arange(len(a_idx))] = 1.0
+        P[:, d_idx, :] = -np.linalg.solve(Cx[:, :, d_idx], Cx[:, :, a_idx])
+        BP = B @ P
+        self.B_ad_inv = np.linalg.inv(BP[:, :, self.n_ai:])
+        self.J32 = -self.B_ad_inv @ BP[:, :, :self.n_ai]
+        self.P = P
+        eye = np.broadcast_to(np.eye(self.n_ai), self.J32.shape[:1] + (self.n_ai,) * 2)
+        self.T = P @ np.concatenate([eye, self.J32], axis=1)
+
+    def reduce(self, M, C, K, N):
+        n_ai, P, T, J32 = self.n_ai, self.P, self.T, self.J32
+        NP = N @ P
+        J31, J33 = -self.B_ad_inv @ NP[:, :, :n_ai], -self.B_ad_inv @ NP[:, :, n_ai:]
+        Tt = np.swapaxes(T, 1, 2)
+        TM, TC, TK = Tt @ M, Tt @ C, Tt @ K
+        Pi, Pd = P[:, :, :n_ai], P[:, :, n_ai:]
+        Mi, Md = TM @ Pi, TM @ Pd
+        Ci, Cd = TC @ Pi, TC @ Pd
+        Ki, Kd = TK @ Pi, TK @ Pd
+        Mr = Mi + Md @ J32
+        Cr = Md @ (J31 + J33 @ J32) + Ci + Cd @ J32
+        Kr = Md @ J33 @ J31 + Cd @ J31 + Ki
+        Kad = Md @ J33 @ J33 + Cd @ J33 + Kd
+        size = 2 * n_ai + self.n_ad
+        J = np.zeros((len(M), size, size))
+        J[:, :n_ai, n_ai:2 * n_ai] = np.eye(n_ai)
+        J[:, n_ai:2 * n_ai] = -np.linalg.solve(Mr, np.concatenate([Kr, Cr, Kad], axis=2))
+        J[:, 2 * n_ai:] = np.concatenate([J31, J32, J33], axis=2)
+        return J
+
+
+def _build_case(params, indices, suspended):
+    """Return (ModelBatch or None, {index: reason}) for sets of one case."""
+    errors: Dict[int, str] = {}
+    values = np.array([numeric_parameters(p) for p in params]).T  # (n_parameters, n)
+    n = values.shape[1]
+    g = values[gen.PARAMETERS.index('g')]
+    if suspended:
+        coords = gen.SUSPENDED_COORDINATES
+        constraint_terms, dynamic_terms = (gen.constraint_terms_suspended,
+                                           gen.dynamic_terms_suspended)
+        th, config, ok = _equilibrium(values, np.ones(n, dtype=bool))
+        for k in np.nonzero(~ok)[0].tolist():
+            errors[int(indices[k])] = _no_equilibrium(params[k])
+        theta_0, theta_SR0 = th[:, 0], th[:, 1]
+        s_0 = config[:, 1]
+    else:
+        coords = gen.RIGID_COORDINATES
+        constraint_terms, dynamic_terms = gen.constraint_terms_rigid, gen.dynamic_terms_rigid
+        ok = np.ones(n, dtype=bool)
+        theta_0 = theta_SR0 = np.zeros(n)
+        s_0 = values[gen.PARAMETERS.index('s_star')]
+    keep = np.nonzero(ok)[0]
+    if not keep.size:
+        return None, errors
+    values, theta_0, theta_SR0, s_0 = (values[:, keep], theta_0[keep], theta_SR0[keep],
+                                       s_0[keep])
+    ref = (theta_0, theta_SR0, s_0, 0.0)
+    F0, Cx, B = constraint_terms(values, ref)
+    Cx = np.broadcast_to(Cx, (len(keep),) + Cx.shape[-2:])
+    B = np.broadcast_to(B, (len(keep),) + B.shape[-2:])
+    F0 = np.broadcast_to(F0, (len(keep),) + F0.shape[-2:])
+    Dt = np.swapaxes(np.concatenate([Cx, B], axis=1), 1, 2)
+    lam = -(np.linalg.pinv(Dt) @ F0)[..., 0]
+    residual = np.linalg.norm((Dt @ lam[..., None])[..., 0] + F0[..., 0], axis=1)
+    total_mass = np.array([params[k].total_mass for k in keep])
+    tolerance = 1e-8 * total_mass * np.maximum(g[keep], 1.0)
+    if suspended:
+        k_r = values[gen.PARAMETERS.index('k_r')]
+        k_f = values[gen.PARAMETERS.index('k_f')]
+        tolerance = tolerance + 1e-12 * (k_f * s_0 + k_r)
+    consistent = residual <= tolerance
+    for k in np.nonzero(~consistent)[0].tolist():
+        errors[int(indices[keep[k]])] = (
+            f'the reference motion is not an equilibrium (residual {residual[k]:.3g} N); '
+            'the geometry is inconsistent')
+    sel = np.nonzero(consistent)[0]
+    if not sel.size:
+        return None, errors
+    keep = keep[sel]
+    values, theta = values[:, sel], (theta_0[sel], theta_SR0[sel], s_0[sel])
+    partition = _Partition(coords, Cx[sel], B[sel])
+    lam6 = tuple(lam[sel, i] for i in range(6))
+    shape = (len(sel),)
+
+    def reduced(v):
+        terms = [np.broadcast_to(t, shape + t.shape[-2:])
+                 for t in dynamic_terms(values, theta + (v,), lam6)]
+        return partition.reduce(*terms)
+    J0, Jp, Jm = reduced(0.0), reduced(1.0), reduced(-1.0)
+    ai = [name for name in _AI if name in coords]
+    states = tuple(ai) + tuple(_SPEED_NAMES[name] for name in ai) + _AD
+    lateral = tuple(states.index(name) for name in (
+        'phi_b', 'delta', 'omega_phi', 'omega_delta'))
+    suspension = tuple(states.index(name) for name in (
+        's', 'theta_SR', 'v_s', 'omega_theta_SR')) if 's' in ai else ()
+    trivial = tuple(i for i in range(len(states)) if i not in lateral + suspension)
+    batch = ModelBatch(indices=np.asarray(indices)[keep], J0=J0, J1=(Jp - Jm) / 2,
+                       J2=(Jp + Jm) / 2 - J0, states=states, lateral_indices=lateral,
+                       suspension_indices=suspension, trivial_indices=trivial)
+    return batch, errors
+
+
+def build_models(parameter_sets: Sequence[ScooterParameters]):
+    """
+    Return ([ModelBatch, ...], {index: reason}) for the valid ``parameter_sets``.
+
+    One batch per case (rigid, suspended) that has sets; ``indices`` in each batch are
+    positions in ``parameter_sets``.  Sets without a steady forward motion are left out
+    and their reasons (the ModelError message) returned by position.
+    """
+    batches, errors = [], {}
+    for suspended in (False, True):
+        idx = [i for i, p in enumerate(parameter_sets) if p.suspension_enabled == suspended]
+        if idx:
+            batch, errs = _build_case([parameter_sets[i] for i in idx], np.array(idx),
+                                      suspended)
+            errors.update(errs)
+            if batch is not None:
+                batches.append(batch)
+    return batches, errors
