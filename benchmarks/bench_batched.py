@@ -35,7 +35,7 @@ def design_sets(count, seed=0):
 
 
 def loop(sets):
-    """The per-set loop: one model and one stability() per set."""
+    """Run the per-set loop: one model and one stability() per set."""
     out = []
     for p in sets:
         try:

@@ -35,6 +35,7 @@ import numpy as np
 from . import __version__
 from .analysis import (AnalysisError, design_map, eigenvalues, speed_grid, stability,
                        STUDIES, sweep)
+from .exploration import command as explore
 from .model import LinearizedModel, ModelError
 from .parameters import ParameterError, preset, PRESETS
 
@@ -522,6 +523,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--json', metavar='FILE', help='write the map as JSON')
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_map)
+
+    explore.register(sub, common, speeds_help)
     return parser
 
 

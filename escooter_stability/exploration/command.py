@@ -1,0 +1,145 @@
+r"""
+``escooter-stability explore``: an N-D design exploration into a Parquet dataset.
+
+Example (4-D, 4096 Sobol samples on a LocalCluster)::
+
+    escooter-stability explore --vary geometry.steer_axis_tilt=0.2:0.6 \
+        --vary handlebar.inertia_scale=0.05:1.5 --vary rear_body.com[1]=0.8:1.0 \
+        --vary front_wheel.torus_aspect_ratio=0:0.4 --method sobol --samples 4096 \
+        --out results/explore --plot explore.png
+
+Exit codes as for every subcommand: 0 success, 2 bad input, 1 when the work could not
+be done (an unusable result directory, no scheduler at the address); 130 after Ctrl-C,
+with every finished partition kept (``--resume`` completes the run).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+
+from .sampling import Design, DesignError, METHODS, parse_vary
+
+__all__ = ['register']
+
+_SCHEDULER_HELP = ("'serial' (this process), 'local' (default: a dask.distributed "
+                   'LocalCluster on 127.0.0.1, one worker per core) or the address of a '
+                   'Dask scheduler, tcp://host:8786')
+
+
+def register(sub, common, speeds_help: str) -> None:
+    """Add the ``explore`` subcommand to the subparsers ``sub``."""
+    p = sub.add_parser('explore', parents=[common],
+                       help='N-D design exploration (batched, Dask) into Parquet')
+    p.add_argument('--vary', action='append', required=True, metavar='NAME=LOW:HIGH[:N]',
+                   help='a varied parameter or component (rear_body.inertia[3]) and its '
+                   'range; N values per axis for --method grid; repeatable')
+    p.add_argument('--method', choices=METHODS, default='sobol',
+                   help='grid, sobol (scrambled, default) or lhs (Latin hypercube)')
+    p.add_argument('--samples', type=int, default=1024,
+                   help='samples for sobol/lhs (default 1024)')
+    p.add_argument('--seed', type=int, default=0, help='seed of sobol/lhs (default 0)')
+    p.add_argument('--speeds', default='0:10:0.01', help=speeds_help)
+    p.add_argument('--out', required=True, metavar='DIR', help='Parquet dataset directory')
+    p.add_argument('--chunk-size', type=int, default=1000,
+                   help='samples per chunk and partition (default 1000)')
+    p.add_argument('--scheduler', default='local', help=_SCHEDULER_HELP)
+    p.add_argument('--workers', type=int, default=None,
+                   help='LocalCluster workers (default: one per core)')
+    p.add_argument('--resume', action='store_true',
+                   help='complete the run in DIR: compute only the missing partitions')
+    p.add_argument('--no-modes', action='store_true',
+                   help='stable ranges only (no weave/capsize speeds): several times faster')
+    p.add_argument('--plot', metavar='PNG', help='marginals and pairwise heat maps to PNG')
+    p.add_argument('--format', choices=('text', 'json'), default='text')
+    p.set_defaults(func=cmd_explore, explore_prog=p.prog.split()[0])
+
+
+def _speeds(text):
+    from ..analysis import AnalysisError, speed_grid
+    parts = text.split(':')
+    try:
+        values = [float(x) for x in parts]
+    except ValueError:
+        raise AnalysisError(f'--speeds expects v_min:v_max[:step], got {text!r}') from None
+    if len(values) not in (2, 3):
+        raise AnalysisError(f'--speeds expects v_min:v_max[:step], got {text!r}')
+    if len(values) == 2:
+        values.append(0.01)
+    grid = speed_grid(*values)
+    return float(grid[0]), float(grid[-1]), values[2]
+
+
+def cmd_explore(args) -> int:
+    """Run the exploration; exit codes as in the module docstring."""
+    from ..cli import parse_assignments
+    from ..parameters import preset
+    changes = parse_assignments(args.set)
+    base = preset(args.preset, **changes)
+    axes = tuple(parse_vary(text, base) for text in args.vary)
+    design = Design(axes=axes, method=args.method, samples=args.samples, seed=args.seed)
+    v_min, v_max, step = _speeds(args.speeds)
+    if args.chunk_size < 1:
+        raise DesignError(f'--chunk-size must be at least 1, got {args.chunk_size}')
+    if args.workers is not None and args.workers < 1:
+        raise DesignError(f'--workers must be at least 1, got {args.workers}')
+    scheduler = args.scheduler
+    if scheduler not in ('serial', 'local') and '://' not in scheduler:
+        raise DesignError(f'--scheduler: {_SCHEDULER_HELP}; got {scheduler!r}')
+    from .chunks import RunSpec
+    from .dataset import DatasetError, read_dataset
+    from .run import explore, Progress
+    spec = RunSpec(preset=args.preset, changes=tuple(sorted(changes.items())), axes=axes,
+                   v_min=v_min, v_max=v_max, step=step, modes=not args.no_modes)
+    chunks = math.ceil(design.size / args.chunk_size)
+    progress = Progress(chunks, design.size, quiet=args.quiet)
+    prog = args.explore_prog
+
+    def announce(text):
+        print(text, file=sys.stderr, flush=True)
+    try:
+        summary = explore(spec, design, args.out, chunk_size=args.chunk_size,
+                          scheduler=scheduler, workers=args.workers, resume=args.resume,
+                          progress=lambda done, samples: progress(done, samples),
+                          announce=announce)
+    except DatasetError as exc:
+        print(f'{prog}: error: {exc}', file=sys.stderr)
+        return 1
+    except (OSError, TimeoutError) as exc:
+        print(f'{prog}: error: scheduler {scheduler}: {exc}', file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f'{prog}: interrupted; the finished partitions are in {args.out}: rerun with '
+              '--resume to complete the run', file=sys.stderr)
+        return 130
+    frame, meta = read_dataset(args.out)
+    valid = frame['valid'] if len(frame) else frame
+    stable = int(frame['self_stable'].sum()) if len(frame) else 0
+    if args.plot:
+        from ..plotting import PlottingError
+        from .plots import plot_exploration
+        try:
+            plot_exploration(frame, [a.name for a in axes], args.plot,
+                             title=f'{args.preset}, {design.method} x {design.size}')
+        except PlottingError as exc:
+            print(f'{prog}: error: {exc}', file=sys.stderr)
+            return 1
+        except OSError as exc:
+            print(f'{prog}: error: cannot write {args.plot}: {exc.strerror or exc}',
+                  file=sys.stderr)
+            return 1
+    report = {'out': os.fspath(args.out), 'samples': int(len(frame)),
+              'valid': int(valid.sum()) if len(frame) else 0, 'self_stable': stable,
+              'chunks': summary.chunks, 'computed': summary.computed,
+              'skipped': summary.skipped, 'model_version': meta['model_version'],
+              'dashboard': summary.dashboard}
+    if args.format == 'json':
+        sys.stdout.write(json.dumps(report, indent=2) + '\n')
+    else:
+        print(f"{report['samples']} samples in {args.out} ({summary.computed} of "
+              f'{summary.chunks} partitions computed now, {summary.skipped} kept): '
+              f"{report['valid']} valid, {stable} self-stable somewhere in "
+              f'{v_min:g}-{v_max:g} m/s')
+    return 0
