@@ -17,7 +17,6 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 import warnings
 
 import numpy as np
-from scipy.stats import qmc
 
 from ..analysis import AnalysisError
 from ..parameters import ParameterError, ScooterParameters
@@ -120,6 +119,7 @@ class Design:
 
     def unit(self, start: int, stop: int) -> np.ndarray:
         """Return samples start..stop-1 in the unit cube, (stop - start, d)."""
+        from scipy.stats import qmc
         d = len(self.axes)
         if self.method == 'grid':
             counts = [a.count for a in self.axes]
@@ -145,7 +145,7 @@ class Design:
             single = np.array([a.count == 1 for a in self.axes])
             out = low + unit * (high - low)
             return np.where(single, low, out)
-        return qmc.scale(unit, low, high) if len(unit) else np.zeros((0, len(low)))
+        return low + unit * (high - low)
 
     def as_dict(self) -> Dict[str, Any]:
         """Return the JSON form (stored with the results)."""

@@ -1,0 +1,123 @@
+"""
+``escooter-stability explore``: end to end, interrupted and resumed, bad input.
+
+The command runs as a real process; the interruption tests stop it (SIGINT, as Ctrl-C
+does, then SIGKILL) after a few partitions have appeared.
+"""
+
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+from escooter_stability.cli import main
+from escooter_stability.exploration.dataset import read_dataset
+import pyarrow.parquet as pq
+import pytest
+
+ARGS = ['explore', '--vary', 'geometry.steer_axis_tilt=0.2:0.6',
+        '--vary', 'handlebar.inertia_scale=0.05:1.5', '--method', 'lhs', '--seed', '5',
+        '--quiet', '--format', 'json']
+
+
+def command(*args):
+    """Return the argv running the CLI in this interpreter."""
+    return [sys.executable, '-c', 'import sys; from escooter_stability.cli import main; '
+            'sys.exit(main())', *args]
+
+
+def parts(path):
+    """Return {name: (inode, mtime_ns)} of the partitions in ``path``."""
+    return {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in Path(path).iterdir()
+            if p.name.startswith('part-')}
+
+
+def stop_after(proc, path, count, sig, timeout=120.0):
+    """Send ``sig`` to ``proc`` once ``path`` holds ``count`` partitions."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and proc.poll() is None:
+        if Path(path).is_dir() and len(parts(path)) >= count:
+            proc.send_signal(sig)
+            break
+        time.sleep(0.005)
+    return proc.wait(timeout=60)
+
+
+@pytest.mark.slow
+def test_interrupted_and_resumed_run_equals_an_uninterrupted_one(tmp_path):
+    run = ARGS + ['--samples', '480', '--chunk-size', '8', '--scheduler', 'serial']
+    ref = tmp_path / 'ref'
+    assert main(run + ['--out', str(ref)]) == 0
+    out = tmp_path / 'out'
+    # Ctrl-C: a clean stop with exit code 130 and whole partitions only.
+    proc = subprocess.Popen(command(*run, '--out', str(out)), stderr=subprocess.PIPE,
+                            stdout=subprocess.PIPE, text=True)
+    assert stop_after(proc, out, 3, signal.SIGINT) == 130
+    assert '--resume' in proc.stderr.read()
+    proc.stdout.close()
+    proc.stderr.close()
+    first = parts(out)
+    assert 3 <= len(first) < 60
+    # Killed outright while resuming: again only whole partitions stay.
+    proc = subprocess.Popen(command(*run, '--out', str(out), '--resume'),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    assert stop_after(proc, out, len(first) + 3, signal.SIGKILL) == -signal.SIGKILL
+    second = parts(out)
+    assert len(first) < len(second) < 60
+    assert all(second[name] == first[name] for name in first)
+    # The resumed run computes exactly the missing partitions and leaves the others.
+    done = subprocess.run(command(*run, '--out', str(out), '--resume'),
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    assert (report['chunks'], report['computed'], report['skipped']) == (
+        60, 60 - len(second), len(second))
+    final = parts(out)
+    assert all(final[name] == second[name] for name in second)
+    assert not [p for p in os.listdir(out) if p.endswith('.tmp')]
+    assert sorted(final) == sorted(parts(ref))
+    for name in final:
+        a, b = pq.read_table(out / name), pq.read_table(ref / name)
+        assert a.equals(b) and a.schema.metadata == b.schema.metadata
+    frame, _ = read_dataset(out)
+    assert frame['sample'].tolist() == list(range(480))
+
+
+def test_plot_json_and_refusals(tmp_path, capsys):
+    out, png = tmp_path / 'grid', tmp_path / 'grid.png'
+    grid = ['explore', '--vary', 'geometry.steer_axis_tilt=0.2:0.6:4',
+            '--vary', 'rear_body.inertia[3]=-3:0:3', '--method', 'grid', '--quiet',
+            '--scheduler', 'serial', '--chunk-size', '5', '--out', str(out)]
+    assert main(grid + ['--plot', str(png), '--format', 'json']) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert (report['samples'], report['chunks'], report['computed']) == (12, 3, 3)
+    assert 0 < report['valid'] < 12  # Ixz = -3 is no inertia tensor with Izz = 1.03
+    assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    frame, meta = read_dataset(out)
+    assert meta['design']['method'] == 'grid' and len(frame) == 12
+    # The same directory again: refused without --resume, nothing to do with it.
+    assert main(grid) == 1
+    assert 'already holds results' in capsys.readouterr().err
+    assert main(grid + ['--resume', '--format', 'json']) == 0
+    assert json.loads(capsys.readouterr().out)['computed'] == 0
+    # A different run into the same directory is refused.
+    other = [x.replace('0.2:0.6:4', '0.2:0.7:4') for x in grid]
+    assert main(other + ['--resume']) == 1
+    assert 'different run' in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('extra', [
+    ['--vary', 'no.such=0:1'], ['--vary', 'geometry.steer_axis_tilt=1:0'],
+    ['--vary', 'geometry.steer_axis_tilt=0:1', '--method', 'grid'],
+    ['--vary', 'geometry.steer_axis_tilt=0:1', '--samples', '0'],
+    ['--vary', 'geometry.steer_axis_tilt=0:1', '--speeds', '5:1'],
+    ['--vary', 'geometry.steer_axis_tilt=0:1', '--chunk-size', '0'],
+    ['--vary', 'geometry.steer_axis_tilt=0:1', '--scheduler', 'fast']])
+def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, extra):
+    out = tmp_path / 'never'
+    assert main(['explore', '--out', str(out), '--quiet'] + extra) == 2
+    assert capsys.readouterr().err.startswith('escooter-stability: error: ')
+    assert not out.exists()
