@@ -211,9 +211,13 @@ class _Chunk:
 
     def lateral_values(self, rows, speeds):
         """Eigenvalues (len(rows), N, 4) of the lateral blocks of ``rows`` at ``speeds``."""
-        speeds = np.broadcast_to(speeds, (len(rows),) + np.shape(speeds)[-1:])
-        V = speeds[..., None] ** np.arange(9)  # (R, N, 9)
-        a = np.einsum('rnd,rkd->krn', V, self.charpoly[rows])
+        if np.ndim(speeds) == 1:  # one grid for all rows: a matrix product
+            a = np.moveaxis(self.charpoly[rows] @ (speeds[None, :] ** np.arange(9)[:, None]),
+                            1, 0)
+            speeds = np.broadcast_to(speeds, (len(rows), len(speeds)))
+        else:
+            V = speeds[..., None] ** np.arange(9)  # (R, N, 9)
+            a = np.einsum('rnd,rkd->krn', V, self.charpoly[rows])
         values, bad = _quartic_roots(a[0], a[1], a[2], a[3])
         if np.any(bad):
             r, n = np.nonzero(bad)
@@ -240,17 +244,17 @@ def _track(raw):
     if N < 2:
         return raw.copy()
     re, im = raw.real, raw.imag
-    dr = re[:, 1:, :, None] - re[:, :-1, None, :]  # [r, k, new i, old j]
-    di = im[:, 1:, :, None] - im[:, :-1, None, :]
+    dr = re[:, 1:, None, :] - re[:, :-1, :, None]  # [r, k, old j, new i]
+    di = im[:, 1:, None, :] - im[:, :-1, :, None]
     D = dr * dr
     D += di * di
-    nn = np.argmin(D, axis=2)
+    nn = np.argmin(D, axis=3)  # for each old j, the nearest new i
     code = 64 * nn[..., 0] + 16 * nn[..., 1] + 4 * nn[..., 2] + nn[..., 3]
     rel = core._CODE_TO_PERM[code]
     bad = np.nonzero(rel < 0)
     if bad[0].size:
         Db = D[bad]
-        cost = Db[:, core._PERMS, np.arange(4)].sum(axis=2)
+        cost = Db[:, np.arange(4), core._PERMS].sum(axis=2)
         rel[bad] = np.argmin(cost, axis=1)
     # prefix[k] = rel[k] o rel[k-1] o ... o rel[0] (Hillis-Steele scan).
     table = _COMPOSE.ravel()
@@ -274,12 +278,13 @@ def _vote_names(speeds, tracked):
     rows = complex_.sum(axis=2) == 2
     key = np.where(complex_, np.inf, T.real)
     order = np.argsort(key, axis=2)
-    R = len(T)
+    R, n = T.shape[:2]
     votes = np.zeros((R, 4, 3))
     w = rows.astype(float)
+    base = (np.arange(R) * 4)[:, None]
     for rank, label in ((0, 2), (1, 1), (2, 0), (3, 0)):
-        onehot = order[:, :, rank, None] == np.arange(4)  # (R, N, 4)
-        votes[:, :, label] += np.einsum('rn,rnj->rj', w, onehot)
+        votes[:, :, label] += np.bincount((base + order[:, :, rank]).ravel(),
+                                          weights=w.ravel(), minlength=4 * R).reshape(R, 4)
     score = votes[:, np.arange(4), _ASSIGN].sum(axis=2)  # (R, 12)
     names = _ASSIGN[np.argmax(score, axis=1)]
     none = ~np.any(votes, axis=(1, 2))

@@ -1,8 +1,8 @@
 """
-exploration/run.py: the result does not depend on the scheduler; a LocalCluster
-listens on 127.0.0.1 only.
+exploration/run.py: results independent of the scheduler, LocalCluster on loopback.
 
-Real dask.distributed LocalClusters (1 and 2 worker processes), kept small.
+The partitions do not depend on the scheduler, and a LocalCluster listens on 127.0.0.1
+only.  Real dask.distributed LocalClusters (1 and 2 worker processes), kept small.
 """
 
 import json
@@ -23,7 +23,7 @@ pytestmark = pytest.mark.slow
 
 
 def small_run():
-    """A 3-D Sobol run of 72 samples in 4 chunks (the last one short)."""
+    """Return a 3-D Sobol run of 72 samples (4 chunks of 20, the last one short)."""
     base = preset('seat-exs-es2')
     axes = (parse_vary('geometry.steer_axis_tilt=0.2:0.6', base),
             parse_vary('handlebar.inertia_scale=0.05:1.5', base),
@@ -58,7 +58,7 @@ def test_serial_and_local_clusters_write_identical_partitions(tmp_path):
     assert meta['run']['preset'] == 'seat-exs-es2' and meta['chunks'] == 4
 
 
-PROBE = r'''
+PROBE = r"""
 import json, socket
 import psutil
 from dask.distributed import Client
@@ -76,7 +76,7 @@ for proc in procs:
 print(json.dumps({'processes': len(procs), 'bound': bound}))
 client.close()
 cluster.close()
-'''
+"""
 
 
 def test_local_cluster_listens_on_loopback_only():
