@@ -2,7 +2,9 @@
 Benchmark the batched models: many parameter sets at once against the per-set loop.
 
 The baseline, measured in the same run on the same sets: ``stability(LinearizedModel(p))``
-for each set.  Figures are sets per second on one core and the ratio to that loop.
+for each set.  Figures are sets per CPU second of this process (one core: BLAS threads
+off), which a machine shared with other work disturbs less than wall time, and the
+ratio to that loop.
 Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_batched.py [--sets N]``.
 """
 
@@ -46,10 +48,10 @@ def loop(sets):
 
 
 def timed(fn, *args, **kwargs):
-    """Return (seconds, result) of one call."""
-    start = time.perf_counter()
+    """Return (CPU seconds of this process, result) of one call."""
+    start = time.process_time()
     result = fn(*args, **kwargs)
-    return time.perf_counter() - start, result
+    return time.process_time() - start, result
 
 
 def main():

@@ -35,7 +35,7 @@ _COMPOSE = np.array(core._COMPOSE, dtype=np.intp)
 _ASSIGN = np.array(core._LATERAL_ASSIGNMENTS, dtype=np.intp)  # (12, 4): label per column
 _LABELS = (core.WEAVE, core.CAPSIZE, core.CASTERING)
 _CHUNK = 32  # sets per step of the tracked path (memory: ~10 MB per 1000 speeds)
-_CHUNK_RANGES = 1024
+_CHUNK_RANGES = 128
 
 
 @dataclass(frozen=True)
@@ -302,8 +302,7 @@ def _chunk_results(ch, rows, grid, v_min, v_max, modes):
     R = len(rows)
     if not modes:
         # The Routh-Hurwitz conditions of design.py decide the sign of the margin.
-        V = grid[:, None] ** np.arange(9)
-        a = np.einsum('nd,rkd->krn', V, ch.charpoly[rows])
+        a = np.moveaxis(ch.charpoly[rows] @ (grid[None, :] ** np.arange(9)[:, None]), 1, 0)
         h3 = a[0] * a[1] * a[2] - a[2] * a[2] - a[0] * a[0] * a[3]
         ind = np.minimum(np.minimum(np.minimum(a[0], a[1]), np.minimum(a[2], a[3])), h3)
         stable = (ind > 0.0) & (ch.sus_max[rows] < 0.0)[:, None]
