@@ -14,7 +14,8 @@ Machine-readable output (``--format json``), stable:
   "modes": [name per eigenvalue], "trivial": [flag per eigenvalue], "margin",
   "is_stable", "units"};
 * ``jacobian --speed V``: {"speed", "states": [n names], "matrix": [n rows of n],
-  "units"};
+  "inputs": ["lean_torque", "steer_torque"], "input_matrix": [n rows of 2] (G of
+  X' = J X + G u), "units"};
 * ``boundaries``: {"stable_ranges": [[v_low, v_high], ...] ([] when none), "boundaries":
   [{"speed", "mode", "direction"}, ...], "weave_speed", "capsize_speed", "v_min",
   "v_max", "step", "units"}.
@@ -35,7 +36,6 @@ import numpy as np
 from . import __version__
 from .analysis import (AnalysisError, design_map, eigenvalues, speed_grid, stability,
                        STUDIES, sweep)
-from .exploration import command as explore
 from .model import LinearizedModel, ModelError
 from .parameters import ParameterError, preset, PRESETS
 
@@ -214,10 +214,12 @@ def _ranges_text(ranges) -> str:
     return ', '.join(f'{a:.6f} < v < {b:.6f}' for a, b in ranges) or 'none'
 
 
-def _plot(kind, *args, **kwargs):
+def _plot(kind, *args, module='plotting', **kwargs):
+    import importlib
     from . import plotting
     try:
-        return getattr(plotting, kind)(*args, **kwargs)
+        return getattr(importlib.import_module(f'.{module}', __package__), kind)(
+            *args, **kwargs)
     except plotting.PlottingError as exc:
         raise _RunError(str(exc)) from None
     except OSError as exc:
@@ -250,9 +252,12 @@ def cmd_jacobian(args) -> int:
     J = model.jacobian(v)
     if args.format == 'json':
         sys.stdout.write(_json({'speed': v, 'states': list(model.states),
-                                'matrix': J.tolist(),
+                                'matrix': J.tolist(), 'inputs': list(model.inputs),
+                                'input_matrix': model.input_matrix().tolist(),
                                 'units': {'speed': 'm/s', 'matrix': 'SI, d/dt of each '
-                                          'state per unit of each state'}}))
+                                          'state per unit of each state',
+                                          'input_matrix': 'SI, d/dt of each state per '
+                                          'N m of each input'}}))
     elif args.format == 'csv':
         w = csv.writer(sys.stdout, lineterminator='\n')
         w.writerow(['state'] + list(model.states))
@@ -524,7 +529,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_map)
 
-    explore.register(sub, common, speeds_help)
+    from .commands import explore, modes
+    for command in (modes, explore):
+        command.register(sub, common)
     return parser
 
 

@@ -1,10 +1,11 @@
 """
 :func:`~escooter_stability.analysis.stability` over many parameter sets at once.
 
-The same rules as the one-set path (module :mod:`.core`), over stacked arrays:
+The same rules as the one-set path (:mod:`.blocks`, :mod:`.tracking`, :mod:`.boundaries`),
+over stacked arrays:
 the lateral blocks' characteristic quartics (Newton's identities), their roots on the
 speed grid (Ferrari), the tracked and named branches (nearest-neighbour matching, the
-relative orders composed by a parallel prefix scan, the votes of :mod:`.core`), the
+relative orders composed by a parallel prefix scan, the votes of :mod:`.tracking`), the
 margin on the grid and on both sides of every real root of det L(v) and of the
 Hurwitz determinant H3(v), and the zero crossings refined to ~1e-13 m/s (regula falsi
 on the margin in the root's tight bracket, bisection on det L or H3 for the weave and
@@ -23,17 +24,20 @@ from typing import List, Sequence, Tuple
 
 import numpy as np
 
-from . import core
-from .core import _brent, _quartic_roots, AnalysisError, speed_grid
+from . import tracking
+from .boundaries import _brent, stability
+from .polynomials import _quartic_roots
+from .results import AnalysisError, CAPSIZE, CASTERING, WEAVE
+from .speeds import speed_grid
 from ..model import LinearizedModel, ModelError
 from ..model.batched import build_models
 from ..parameters import ScooterParameters
 
 __all__ = ['BatchedStability', 'batched_stability']
 
-_COMPOSE = np.array(core._COMPOSE, dtype=np.intp)
-_ASSIGN = np.array(core._LATERAL_ASSIGNMENTS, dtype=np.intp)  # (12, 4): label per column
-_LABELS = (core.WEAVE, core.CAPSIZE, core.CASTERING)
+_COMPOSE = np.array(tracking._COMPOSE, dtype=np.intp)
+_ASSIGN = np.array(tracking._LATERAL_ASSIGNMENTS, dtype=np.intp)  # (12, 4): label per column
+_LABELS = (WEAVE, CAPSIZE, CASTERING)
 _CHUNK = 32  # sets per step of the tracked path (memory: ~10 MB per 1000 speeds)
 _CHUNK_RANGES = 128
 
@@ -78,7 +82,7 @@ def _conv(a, b):
 
 
 def _charpoly(L0, L1, L2):
-    """(K, 4, 9): a3, a2, a1, a0 of det(lambda I - L(v)), as core._charpoly per set."""
+    """(K, 4, 9): a3, a2, a1, a0 of det(lambda I - L(v)), as polynomials._charpoly per set."""
     P = np.stack([L0, L1, L2], axis=1)  # (K, 3, 4, 4)
     K = len(P)
     P2 = np.zeros((K, 5, 4, 4))
@@ -114,7 +118,7 @@ def _charpoly(L0, L1, L2):
 
 
 def _check_blocks(batch):
-    """Per set: the reason core._Blocks would refuse the model, '' when it is fine."""
+    """Per set: the reason blocks._Blocks would refuse the model, '' when it is fine."""
     lat, sus, triv = (list(batch.lateral_indices), list(batch.suspension_indices),
                       list(batch.trivial_indices))
     J = (batch.J0, batch.J1, batch.J2)
@@ -145,9 +149,9 @@ def _check_blocks(batch):
     return reasons
 
 
-# -- polynomial roots (as core._real_roots, stacked) ------------------------------------
+# -- polynomial roots (as polynomials._real_roots, stacked) ------------------------------------
 def _real_roots(c, lo, hi):
-    """Per row of c (K, n): the list of real roots in (lo, hi), as core._real_roots."""
+    """Per row of c (K, n): the list of real roots in (lo, hi), as polynomials._real_roots."""
     scale_v = max(abs(lo), abs(hi), 1.0)
     weights = np.abs(c) * scale_v ** np.arange(c.shape[1])
     top = weights.max(axis=1)
@@ -175,7 +179,7 @@ def _real_roots(c, lo, hi):
 
 
 def _horner(c, v):
-    """Evaluate rows of c (K, n) at v (K,), highest degree first as core._horner."""
+    """Evaluate rows of c (K, n) at v (K,), highest degree first as polynomials._horner."""
     acc = np.zeros_like(v)
     for j in range(c.shape[1] - 1, -1, -1):
         acc = acc * v + c[:, j]
@@ -232,14 +236,14 @@ class _Chunk:
         return np.maximum(m, self.sus_max[rows][:, None])
 
     def margin(self, row, v):
-        """Return the LAPACK margin of core._Blocks.margin, for the exact fallback."""
+        """Return the LAPACK margin of blocks._Blocks.margin, for the exact fallback."""
         L0, L1, L2 = (A[row] for A in self.L)
         m = float(np.max(np.linalg.eigvals(L0 + v * L1 + (v * v) * L2).real))
         return max(m, float(self.sus_max[row]))
 
 
 def _track(raw):
-    """core._track over a stack (R, N, 4): the relative orders composed by a scan."""
+    """tracking._track over a stack (R, N, 4): the relative orders composed by a scan."""
     R, N = raw.shape[:2]
     if N < 2:
         return raw.copy()
@@ -250,11 +254,11 @@ def _track(raw):
     D += di * di
     nn = np.argmin(D, axis=3)  # for each old j, the nearest new i
     code = 64 * nn[..., 0] + 16 * nn[..., 1] + 4 * nn[..., 2] + nn[..., 3]
-    rel = core._CODE_TO_PERM[code]
+    rel = tracking._CODE_TO_PERM[code]
     bad = np.nonzero(rel < 0)
     if bad[0].size:
         Db = D[bad]
-        cost = Db[:, np.arange(4), core._PERMS].sum(axis=2)
+        cost = Db[:, np.arange(4), tracking._PERMS].sum(axis=2)
         rel[bad] = np.argmin(cost, axis=1)
     # prefix[k] = rel[k] o rel[k-1] o ... o rel[0] (Hillis-Steele scan).
     table = _COMPOSE.ravel()
@@ -266,13 +270,14 @@ def _track(raw):
             [head, table[prefix[:, shift:] * 24 + prefix[:, :-shift]]], axis=1)
         shift *= 2
     idx = np.concatenate([np.zeros((R, 1), dtype=np.intp), prefix], axis=1)
-    order = core._PERMS[idx]
+    order = tracking._PERMS[idx]
     return np.take_along_axis(raw, order, axis=2)
 
 
 def _vote_names(speeds, tracked):
-    """core._vote_names per set: (R, 4) label indices into _LABELS."""
-    inside = (speeds >= core._NAMING_RANGE[0] - 1e-12) & (speeds <= core._NAMING_RANGE[1] + 1e-12)
+    """tracking._vote_names per set: (R, 4) label indices into _LABELS."""
+    lo, hi = tracking._NAMING_RANGE
+    inside = (speeds >= lo - 1e-12) & (speeds <= hi + 1e-12)
     T = tracked[:, inside] if np.any(inside) else tracked
     complex_ = T.imag != 0.0
     rows = complex_.sum(axis=2) == 2
@@ -311,9 +316,9 @@ def _chunk_results(ch, rows, grid, v_min, v_max, modes):
     raw = ch.lateral_values(rows, grid)
     tracked = _track(raw)
     names = _vote_names(grid, tracked)
-    # Columns in the order of core.sweep: mode rank, then -mean imaginary part.
+    # Columns in the order of sweeps.sweep: mode rank, then -mean imaginary part.
     mean_imag = tracked.imag.mean(axis=1)
-    rank = np.array([core._RANK[n] for n in _LABELS])[names]
+    rank = np.array([tracking._RANK[n] for n in _LABELS])[names]
     order = np.lexsort((-mean_imag, rank), axis=-1)
     ev = np.take_along_axis(tracked, order[:, None, :], axis=2)
     labels = np.take_along_axis(names, order, axis=1)
@@ -325,7 +330,7 @@ def _chunk_results(ch, rows, grid, v_min, v_max, modes):
 
 def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
     """
-    core.stability's sampled margin and refined sign changes, for each set of rows.
+    boundaries.stability's sampled margin and refined sign changes, for each set of rows.
 
     ``stable_grid`` (R, N) flags the grid speeds where the margin is negative.
     """
@@ -336,7 +341,7 @@ def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
     C = np.full((R, max(width, 1)), np.inf)
     for r, c in enumerate(cand):
         C[r, :len(c)] = c
-    # Neighbours of each candidate in grid U candidates (core.stability's pts).
+    # Neighbours of each candidate in grid U candidates (boundaries.stability's pts).
     finite = np.isfinite(C)
     Cf = np.where(finite, C, v_max)
     below = grid[np.maximum(np.searchsorted(grid, Cf, 'left') - 1, 0)]
@@ -370,7 +375,7 @@ def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
     r_b, k_b = np.nonzero((stable[:, 1:] != stable[:, :-1]) & valid[:, 1:])
     a, c = sv[r_b, k_b], sv[r_b, k_b + 1]
     becomes_stable = stable[r_b, k_b + 1]
-    # Hint: the first candidate in (a, c); its tight bracket as core._refine_margin.
+    # Hint: the first candidate in (a, c); its tight bracket as boundaries._refine_margin.
     first = np.argmax(C[r_b] > a[:, None], axis=1) if len(r_b) else np.zeros(0, int)
     hint = C[r_b, first] if len(r_b) else np.zeros(0)
     inside = (hint > a) & (hint < c)
@@ -406,7 +411,7 @@ def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
 
 
 def _refine_exact(ch, row, a, c, hints):
-    """core._refine_margin on one set: Brent's method on the LAPACK margin."""
+    """boundaries._refine_margin on one set: Brent's method on the LAPACK margin."""
     def f(v):
         return ch.margin(row, v)
     for r in hints:
@@ -450,7 +455,7 @@ def _weave_capsize(ch, rows, grid, ev, modes):
 
 
 def _crossing_roots(ch, rows, grid, ev, r, k, j, real, both_complex):
-    """Roots of the crossings (set r, grid step k, column j) as core._mode_crossings."""
+    """Roots of the crossings (set r, grid step k, column j) as boundaries._mode_crossings."""
     a, c = grid[k], grid[k + 1]
     roots = np.full(len(r), np.nan)
     done = np.zeros(len(r), dtype=bool)
@@ -478,7 +483,7 @@ def _crossing_roots(ch, rows, grid, ev, r, k, j, real, both_complex):
 
 
 def _branch_root(ch, row, a, c, ends):
-    """Brent's method on the branch's real part itself (core._mode_crossings' fallback)."""
+    """Brent's method on the branch's real part itself (boundaries._mode_crossings' fallback)."""
     L0, L1, L2 = (A[row] for A in ch.L)
 
     def f(v):
@@ -491,8 +496,9 @@ def _branch_root(ch, row, a, c, ends):
 
 # -- public API ---------------------------------------------------------------------------
 def _names_by_votes(grid):
-    return (grid[0] <= core._NAMING_RANGE[0] + 1e-12 and grid[-1] >= core._NAMING_RANGE[1] - 1e-12
-            and (len(grid) < 2 or np.max(np.diff(grid)) <= core._TRACK_STEP * (1 + 1e-9)))
+    lo, hi = tracking._NAMING_RANGE
+    return (grid[0] <= lo + 1e-12 and grid[-1] >= hi - 1e-12
+            and (len(grid) < 2 or np.max(np.diff(grid)) <= tracking._TRACK_STEP * (1 + 1e-9)))
 
 
 def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float = 0.0,
@@ -559,7 +565,7 @@ def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float 
 def _serial_into(p, i, v_min, v_max, step, ranges, weave, capsize):
     """Run the one-set path, for grids whose branches a reference sweep names."""
     try:
-        r = core.stability(LinearizedModel(p), v_min, v_max, step)
+        r = stability(LinearizedModel(p), v_min, v_max, step)
     except (ModelError, AnalysisError):  # pragma: no cover - the batch found it valid
         raise
     ranges[i] = list(r.stable_ranges)

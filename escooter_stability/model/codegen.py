@@ -42,6 +42,8 @@ from math import cos, pi, sin, sqrt
 import numpy as np
 
 PARAMETERS = {parameters!r}
+
+INPUTS = {inputs!r}
 '''
 
 BATCHED_HEADER = '''"""
@@ -60,6 +62,8 @@ import numpy as np
 from numpy import cos, pi, sin, sqrt
 
 PARAMETERS = {parameters!r}
+
+INPUTS = {inputs!r}
 '''
 
 
@@ -119,8 +123,10 @@ def generate_all():
     """Derive the model and return {path: text} of both generated files."""
     params = [dv.P[n] for n in dv.PARAMETERS]
     ref = [dv.R0[n] for n in dv.REFERENCE]
-    scalar = [HEADER.format(sympy=sm.__version__, parameters=dv.PARAMETERS)]
-    batched = [BATCHED_HEADER.format(sympy=sm.__version__, parameters=dv.PARAMETERS)]
+    scalar = [HEADER.format(sympy=sm.__version__, parameters=dv.PARAMETERS,
+                            inputs=dv.INPUTS)]
+    batched = [BATCHED_HEADER.format(sympy=sm.__version__, parameters=dv.PARAMETERS,
+                                     inputs=dv.INPUTS)]
 
     def add(*args):
         one, many = _function(*args)
@@ -140,6 +146,9 @@ def generate_all():
             f'Return M, C, K, N on the reference motion ({tag} case).',
             [('p', params), ('r', ref), ('lam', list(dv.LAMBDA))],
             {k: terms[k] for k in ('M', 'C', 'K', 'N')})
+        add(f'input_terms_{tag}',
+            f'Return E, the generalized forces E u of the inputs INPUTS ({tag} case).',
+            [('p', params), ('r', ref)], {'E': terms['E']})
         if not rigid:
             pitch = dv.pitch_plane_terms(kin)
             th = [dv.R0['theta_0'], dv.R0['theta_SR0']]

@@ -20,7 +20,8 @@ import math
 import os
 import sys
 
-from .sampling import Design, DesignError, METHODS, parse_vary
+from .. import cli
+from ..exploration.sampling import Design, DesignError, METHODS, parse_vary
 
 __all__ = ['register']
 
@@ -29,7 +30,7 @@ _SCHEDULER_HELP = ("'serial' (this process), 'local' (default: a dask.distribute
                    'Dask scheduler, tcp://host:8786')
 
 
-def register(sub, common, speeds_help: str) -> None:
+def register(sub, common) -> None:
     """Add the ``explore`` subcommand to the subparsers ``sub``."""
     p = sub.add_parser('explore', parents=[common],
                        help='N-D design exploration (batched, Dask) into Parquet')
@@ -41,7 +42,8 @@ def register(sub, common, speeds_help: str) -> None:
     p.add_argument('--samples', type=int, default=1024,
                    help='samples for sobol/lhs (default 1024)')
     p.add_argument('--seed', type=int, default=0, help='seed of sobol/lhs (default 0)')
-    p.add_argument('--speeds', default='0:10:0.01', help=speeds_help)
+    p.add_argument('--speeds', default='0:10:0.01',
+                   help='speed range v_min:v_max[:step] in m/s (default 0:10:0.01)')
     p.add_argument('--out', required=True, metavar='DIR', help='Parquet dataset directory')
     p.add_argument('--chunk-size', type=int, default=1000,
                    help='samples per chunk and partition (default 1000)')
@@ -54,33 +56,17 @@ def register(sub, common, speeds_help: str) -> None:
                    help='stable ranges only (no weave/capsize speeds): several times faster')
     p.add_argument('--plot', metavar='PNG', help='marginals and pairwise heat maps to PNG')
     p.add_argument('--format', choices=('text', 'json'), default='text')
-    p.set_defaults(func=cmd_explore, explore_prog=p.prog.split()[0])
-
-
-def _speeds(text):
-    from ..analysis import AnalysisError, speed_grid
-    parts = text.split(':')
-    try:
-        values = [float(x) for x in parts]
-    except ValueError:
-        raise AnalysisError(f'--speeds expects v_min:v_max[:step], got {text!r}') from None
-    if len(values) not in (2, 3):
-        raise AnalysisError(f'--speeds expects v_min:v_max[:step], got {text!r}')
-    if len(values) == 2:
-        values.append(0.01)
-    grid = speed_grid(*values)
-    return float(grid[0]), float(grid[-1]), values[2]
+    p.set_defaults(func=cmd_explore)
 
 
 def cmd_explore(args) -> int:
     """Run the exploration; exit codes as in the module docstring."""
-    from ..cli import parse_assignments
-    from ..parameters import preset
-    changes = parse_assignments(args.set)
-    base = preset(args.preset, **changes)
+    changes = cli.parse_assignments(args.set)
+    base = cli._parameters(args)
     axes = tuple(parse_vary(text, base) for text in args.vary)
     design = Design(axes=axes, method=args.method, samples=args.samples, seed=args.seed)
-    v_min, v_max, step = _speeds(args.speeds)
+    grid = cli.parse_speeds(args.speeds)
+    v_min, v_max, step = float(grid[0]), float(grid[-1]), cli._step(args.speeds)
     if args.chunk_size < 1:
         raise DesignError(f'--chunk-size must be at least 1, got {args.chunk_size}')
     if args.workers is not None and args.workers < 1:
@@ -88,14 +74,13 @@ def cmd_explore(args) -> int:
     scheduler = args.scheduler
     if scheduler not in ('serial', 'local') and '://' not in scheduler:
         raise DesignError(f'--scheduler: {_SCHEDULER_HELP}; got {scheduler!r}')
-    from .chunks import RunSpec
-    from .dataset import DatasetError, read_dataset
-    from .run import explore, Progress
+    from ..exploration.chunks import RunSpec
+    from ..exploration.dataset import DatasetError, read_dataset
+    from ..exploration.run import explore, Progress
     spec = RunSpec(preset=args.preset, changes=tuple(sorted(changes.items())), axes=axes,
                    v_min=v_min, v_max=v_max, step=step, modes=not args.no_modes)
     chunks = math.ceil(design.size / args.chunk_size)
     progress = Progress(chunks, design.size, quiet=args.quiet)
-    prog = args.explore_prog
 
     def announce(text):
         print(text, file=sys.stderr, flush=True)
@@ -105,31 +90,20 @@ def cmd_explore(args) -> int:
                           progress=lambda done, samples: progress(done, samples),
                           announce=announce)
     except DatasetError as exc:
-        print(f'{prog}: error: {exc}', file=sys.stderr)
-        return 1
+        raise cli._RunError(str(exc)) from None
     except (OSError, TimeoutError) as exc:
-        print(f'{prog}: error: scheduler {scheduler}: {exc}', file=sys.stderr)
-        return 1
+        raise cli._RunError(f'scheduler {scheduler}: {exc}') from None
     except KeyboardInterrupt:
-        print(f'{prog}: interrupted; the finished partitions are in {args.out}: rerun with '
-              '--resume to complete the run', file=sys.stderr)
+        print(f'{cli.PROG}: interrupted; the finished partitions are in {args.out}: rerun '
+              'with --resume to complete the run', file=sys.stderr)
         return 130
     frame, meta = read_dataset(args.out)
     valid = frame['valid'] if len(frame) else frame
     stable = int(frame['self_stable'].sum()) if len(frame) else 0
     if args.plot:
-        from ..plotting import PlottingError
-        from .plots import plot_exploration
-        try:
-            plot_exploration(frame, [a.name for a in axes], args.plot,
-                             title=f'{args.preset}, {design.method} x {design.size}')
-        except PlottingError as exc:
-            print(f'{prog}: error: {exc}', file=sys.stderr)
-            return 1
-        except OSError as exc:
-            print(f'{prog}: error: cannot write {args.plot}: {exc.strerror or exc}',
-                  file=sys.stderr)
-            return 1
+        cli._plot('plot_exploration', frame, [a.name for a in axes], args.plot,
+                  title=f'{args.preset}, {design.method} x {design.size}',
+                  module='exploration.plots')
     report = {'out': os.fspath(args.out), 'samples': int(len(frame)),
               'valid': int(valid.sum()) if len(frame) else 0, 'self_stable': stable,
               'chunks': summary.chunks, 'computed': summary.computed,
