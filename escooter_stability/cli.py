@@ -537,8 +537,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_map)
 
-    from .commands import modes, parameters, rider_population, sensitivity, simulate
-    for command in (modes, simulate, sensitivity, parameters, rider_population):
+    from .commands import explore, modes, parameters, rider_population, sensitivity, simulate
+    for command in (modes, simulate, sensitivity, parameters, rider_population, explore):
         command.register(sub, common)
     return parser
 
