@@ -245,6 +245,13 @@ class NonlinearEquations:
         du_i = np.linalg.solve(T.T @ M @ T, T.T @ (Q - M @ w))
         return du_i, T @ du_i + w, M, Q, V
 
+    def input_matrix(self, q, u) -> np.ndarray:
+        """Return the generalized forces (n x 3) of unit lean, steer and motor torques."""
+        E = np.zeros((self.n, len(INPUTS)))
+        E[:, :2] = self._dynamics(q, u, self.p, self.sigma)[3]
+        E[self._motor, 2] = 1.0
+        return E
+
     @staticmethod
     def multipliers(D, M, Q, a) -> np.ndarray:
         """Return Lambda (10) from D^T Lambda = Q - M x'' (Eq. 27)."""

@@ -216,6 +216,7 @@ class Simulator:
         q[k['psi_b']] = heading
         self.speed0 = speed
         self.partitions = []
+        self._bound = np.inf
         self._start(0.0, q, u, 0.0, choose=True)
 
     def perturb(self, **changes):
@@ -231,6 +232,37 @@ class Simulator:
             u_i[eq50.index(k[coordinate])] += float(value)
         u = self.eq.velocities(self._q, u_i, eq50)
         self._start(self.t, self._q, u, self._z, choose=True)
+
+    def stop_at(self, t: float):
+        """Make the steps end exactly at time ``t`` (> now; ``inf`` lifts the stop)."""
+        self._bound = float(t)
+        self._start(self.t, self._q, self._u, self._z)
+
+    @property
+    def stopped(self) -> bool:
+        """Tell whether the steps have reached the time set by :meth:`stop_at`."""
+        return self._solver.status == 'finished'
+
+    def impulse(self, name: str, amplitude: float):
+        """
+        Apply an impulsive input ``amplitude`` (N m s) of ``name`` now.
+
+        The independent speeds jump by (T^T M T)^-1 T^T E a, the impulse of the
+        generalized force E a projected on the admissible velocities; the dependent
+        speeds follow from the constraints.
+        """
+        eq = self.eq
+        column = {'lean_torque': 0, 'steer_torque': 1, 'motor_torque': 2}.get(name)
+        if column is None:
+            raise ValueError(f'unknown inputs [{name!r}]; known: lean_torque, '
+                             'steer_torque, motor_torque')
+        q, u = self._q, self._u
+        D = eq.constraint_matrix(q)
+        T, dep, D_dep = eq.velocity_basis(D, self.independent)
+        M = eq.evaluate(q, u, T, dep, D_dep, None)[2]
+        force = eq.input_matrix(q, u)[:, column]
+        jump = np.linalg.solve(T.T @ M @ T, T.T @ force) * float(amplitude)
+        self._start(self.t, q, T @ (u[self.independent] + jump), self._z)
 
     # -- the ODE -------------------------------------------------------------------
     def _choose(self, q):
@@ -258,8 +290,8 @@ class Simulator:
         self.t, self._q, self._u, self._z = t, q, u, z
         y0 = np.concatenate([q[self.eq.free], u[self.independent], [z]])
         method = _METHODS[self.method]
-        self._solver = method(self._rhs, t, y0, np.inf, rtol=self.rtol, atol=self.atol,
-                              max_step=MAX_STEP)
+        self._solver = method(self._rhs, t, y0, max(self._bound, t), rtol=self.rtol,
+                              atol=self.atol, max_step=MAX_STEP)
 
     def _motor(self, t, q, u, z):
         if self.controller is None:

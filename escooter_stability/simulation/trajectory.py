@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
-from typing import Dict, Mapping, Optional
+from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.optimize import brentq
@@ -139,6 +139,8 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
                        speed_command: Optional[float] = None,
                        controller: Optional[SpeedController] = None,
                        equations: Optional[NonlinearEquations] = None,
+                       impulses: Sequence[Tuple[str, float, float]] = (),
+                       times: Optional[Sequence[float]] = None,
                        **options) -> NonlinearResponse:
     """
     Integrate the nonlinear model (Eqs. 27-29) from the reference motion.
@@ -161,6 +163,11 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
         Gains of that controller (the defaults of :class:`SpeedController` if None).
     equations : NonlinearEquations, optional
         Reuse generated equations already set up for ``parameters``.
+    times : sequence of float, optional
+        Output times (increasing, from 0) instead of the grid 0, dt, ..., duration.
+    impulses : sequence of (name, amplitude, time)
+        Impulsive inputs (N m s): the speeds jump at that time
+        (:meth:`Simulator.impulse`).
     **options
         ``drive``, ``fall_lean``, ``method``, ``rtol``, ``atol`` of :class:`Simulator`.
 
@@ -170,30 +177,60 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
         Sampled up to ``duration``, or up to the fall with ``fall`` set.
 
     """
-    times = sample_times(duration, dt)
+    if times is None:
+        times = sample_times(duration, dt)
+    else:
+        times = np.asarray(times, dtype=float)
+        if times.ndim != 1 or times[0] != 0 or not np.all(np.diff(times) > 0):
+            raise ValueError('times must increase from 0')
     if speed_command is not None:
         controller = controller or SpeedController(command=float(speed_command))
         controller.command = float(speed_command)
     sim = Simulator(parameters, speed, initial=initial, inputs=inputs,
                     controller=controller, equations=equations, **options)
+    pending = sorted(((str(n), float(a), float(t)) for n, a, t in impulses),
+                     key=lambda i: i[2])
+    for name, amplitude, at in pending:
+        if not (math.isfinite(amplitude) and math.isfinite(at) and at >= 0):
+            raise ValueError(f'impulse {name}: amplitude and time must be finite, '
+                             'time >= 0')
+    pending = _apply_due(sim, pending)
     rec = _Recorder(sim)
     t0, q0, u0, z0 = sim.position
     fall = rec.record(0.0, np.concatenate([q0[sim.eq.free], u0[sim.independent], [z0]]))
     index = 1
     while fall is None and index < len(times):
+        if sim.stopped:
+            pending = _apply_due(sim, pending)
+            # A sample at the impulse's time shows the state after the jump.
+            while fall is None and index < len(times) and times[index] <= sim.t + 1e-12:
+                fall = rec.record(times[index], sim.y)
+                index += 1
+            continue
         try:
             t_old, dense = sim.step()
         except FallError as err:
             fall = str(err)
             break
         fall, t_end = _lean_fall(sim, dense, t_old)
-        while index < len(times) and times[index] <= t_end:
+        before_jump = sim.stopped and fall is None and pending
+        while index < len(times) and (times[index] < t_end - 1e-12 if before_jump
+                                      else times[index] <= t_end):
             lifted = rec.record(times[index], dense(times[index]))
             index += 1
             if lifted:
                 fall = lifted
                 break
     return _response(sim, rec, fall)
+
+
+def _apply_due(sim: Simulator, pending):
+    """Apply the impulses due now; stop the steps at the next one; return the rest."""
+    while pending and pending[0][2] <= sim.t + 1e-12:
+        name, amplitude, _ = pending.pop(0)
+        sim.impulse(name, amplitude)
+    sim.stop_at(pending[0][2] if pending else math.inf)
+    return pending
 
 
 def _lean_fall(sim: Simulator, dense, t_old):
