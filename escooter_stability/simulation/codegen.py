@@ -121,8 +121,9 @@ def generate() -> str:
         inputs = {'holonomic': [q, p, sig], 'nonholonomic': [q, p, sig],
                   'dynamics': [q, u, p, sig], 'outputs': [q, p, sig]}
         for kind, outputs in terms.items():
-            parts.append('\n\n' + _function(f'{kind}_{tag}', f'{docs[kind]} ({tag} case).',
-                                            inputs[kind], outputs))
+            scalar, _ = _function(f'{kind}_{tag}', f'{docs[kind]} ({tag} case).',
+                                  inputs[kind], outputs)
+            parts.append('\n\n' + scalar)
     return ''.join(parts)
 
 
