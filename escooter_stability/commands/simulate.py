@@ -1,14 +1,32 @@
 """
-``escooter-stability simulate``: time responses of the nonlinear (default) or linear model.
+``escooter-stability simulate``: time responses to initial conditions and torques.
 
-Output (``--format json``), stable: {"speed", "model", "time": [...], "states":
-{"<linear state name>": [...]}, "inputs": {"lean_torque", "steer_torque",
-"motor_torque"}, "units"}, and for the nonlinear model also "coordinates" (all 15 of
-Eq. 1), "forward_speed" (of the rear contact point), "energy" (total mechanical),
-"contacts" (rear_x, rear_y, front_x, front_y), "normal_forces", "residuals" and "fall"
-(null, or why the run ended early).  ``--compare-linear`` adds "linear": {"states"}.
-``--format csv`` writes one row per time: time, the states, ``coordinates.<name>``,
-the contacts, the inputs, forward_speed, energy and ``linear.<state>``.
+``simulate [--model nonlinear|linear] --speed V --duration T --dt DT
+[--initial NAME=VALUE ...] [--input NAME=KIND:A[@T0] ...] [--format text|json|csv]
+[--plot FILE]``, and for the nonlinear model (the default) ``--speed-command V
+[--gains KP,KI]``, ``--drive rear|front``, ``--fall-lean RAD`` and ``--compare-linear``.
+
+* ``--initial`` takes the state names of ``LinearizedModel.states`` (``phi_b``,
+  ``delta``, ``omega_phi``, ``omega_delta``, ``psi_b``, ...), SI units;
+* ``--input`` takes ``lean_torque`` or ``steer_torque`` (and, nonlinear,
+  ``motor_torque``) and ``step:A`` (N m from t = 0, or from T0 with ``step:A@T0``),
+  ``impulse:A[@T0]`` (N m s) or ``samples:FILE`` (one value per output time, N m,
+  linear in between).
+
+JSON: {"speed", "model", "time": [...], "states": {"<name>": [...]}, "inputs":
+{"lean_torque": [...], "steer_torque": [...]}, "units"}.  CSV: a header ``time [s]``,
+the state names, the input names, then one row per time.  The nonlinear model's
+states are the deviations from the reference motion at the starting speed (the
+linear model's states); it adds "coordinates" (all 15 of Eq. 1), "forward_speed" (of
+the rear contact point), "energy" (total mechanical), "contacts" (rear_x, rear_y,
+front_x, front_y), "normal_forces" (rear, front), "residuals", "fall" (null, or why the
+run ended early), with ``--compare-linear`` "linear": {"states": {...}}, and an input
+"motor_torque"; in the CSV these follow the states as ``coordinates.<name>``,
+``forward_speed``, ``energy``, the contacts and ``linear.<state>``, the inputs last.
+
+The simulators are looked up by ``--model`` in :data:`SIMULATORS`; each takes the
+parsed arguments and returns an object with ``as_dict()``, ``time``, ``states``,
+``state_names``, ``inputs`` and ``input_names`` (:class:`~..analysis.LinearResponse`).
 """
 
 from __future__ import annotations
@@ -17,206 +35,284 @@ import csv
 import io
 import math
 import sys
-from typing import Dict
+from typing import Callable, Dict
 
 import numpy as np
-from scipy.linalg import expm
 
-from ..model import LinearizedModel
+from .. import cli
+from ..analysis import Impulse, MAX_TIMES, simulate_linear, Step
 from ..simulation import ConstraintError, simulate_nonlinear, SpeedController
 
-__all__ = ['register', 'cmd_simulate', 'linear_response', 'parse_input']
-
-_UNITS = {'time': 's', 'speed': 'm/s', 'angles': 'rad', 'lengths': 'm',
-          'rates': 'rad/s or m/s', 'torques': 'N m', 'energy': 'J', 'forces': 'N'}
-_INPUTS = ('lean_torque', 'steer_torque', 'motor_torque')
+__all__ = ['SIMULATORS', 'parse_initial', 'parse_input', 'register', 'time_grid']
 
 
-def parse_input(name: str, spec: str):
-    """
-    Return a function of t for ``step:A`` (A from t = 0) or ``pulse:A:T0:T1``.
-
-    Raises ValueError with the reason on anything else.
-    """
-    kind, _, rest = spec.partition(':')
-    try:
-        values = [float(x) for x in rest.split(':')] if rest else []
-    except ValueError:
-        raise ValueError(f'{name}: bad number in {spec!r}') from None
-    if not all(math.isfinite(x) for x in values):
-        raise ValueError(f'{name}: values must be finite, got {spec!r}')
-    if kind == 'step' and len(values) == 1:
-        amplitude = values[0]
-        return lambda t: amplitude
-    if kind == 'pulse' and len(values) == 3 and values[1] < values[2]:
-        amplitude, start, end = values
-        return lambda t: amplitude if start <= t < end else 0.0
-    raise ValueError(f'{name}: expected step:A or pulse:A:T0:T1 (T0 < T1), got {spec!r}')
+def time_grid(duration: float, dt: float) -> np.ndarray:
+    """Return 0, dt, 2 dt, ..., duration (duration always included), s."""
+    if not (math.isfinite(duration) and math.isfinite(dt)):
+        raise cli._InputError('--duration and --dt must be finite')
+    if not duration > 0 or not dt > 0:
+        raise cli._InputError(f'--duration and --dt must be positive, got {duration:g} '
+                              f'and {dt:g}')
+    n = int(math.floor(duration / dt + 1e-9))
+    if n + 2 > MAX_TIMES:
+        raise cli._InputError(f'too many time steps ({n + 1}, at most {MAX_TIMES - 1}); '
+                              'use a larger --dt')
+    times = dt * np.arange(n + 1)
+    if duration - times[-1] > 1e-9 * dt:
+        times = np.append(times, duration)
+    else:
+        times[-1] = duration
+    return times
 
 
-def linear_response(model: LinearizedModel, speed: float, times: np.ndarray,
-                    initial: Dict[str, float]) -> Dict[str, np.ndarray]:
-    """Return the free linear response expm(J t) X0 at uniform ``times`` by state."""
-    x = np.zeros(model.size)
-    for name, value in initial.items():
-        if name not in model.states:
-            raise ValueError(f'unknown state names [{name!r}]; known: '
-                             f'{", ".join(model.states)}')
-        x[model.states.index(name)] = value
-    dt = times[1] - times[0] if len(times) > 1 else 0.0
-    step = expm(model.jacobian(speed) * dt)
-    rows = [x]
-    for _ in times[1:]:
-        rows.append(step @ rows[-1])
-    out = np.array(rows)
-    return {name: out[:, i] for i, name in enumerate(model.states)}
-
-
-def register(sub, common) -> None:
-    """Register the ``simulate`` subcommand on the subparsers ``sub``."""
-    p = sub.add_parser('simulate', parents=[common],
-                       help='time response to an initial kick and input torques')
-    p.add_argument('--model', choices=('nonlinear', 'linear'), default='nonlinear',
-                   help='nonlinear equations (27)-(29) (default) or the linearization')
-    p.add_argument('--speed', type=float, required=True,
-                   help='forward speed v of the reference motion at t = 0, m/s')
-    p.add_argument('--duration', type=float, default=5.0, help='seconds (default 5)')
-    p.add_argument('--dt', type=float, default=0.01, help='output step, s (default 0.01)')
-    p.add_argument('--initial', action='append', metavar='STATE=VALUE',
-                   help='perturbation of a state, e.g. omega_phi=0.5; repeatable')
-    p.add_argument('--input', action='append', metavar='NAME=SPEC',
-                   help='lean_torque|steer_torque|motor_torque=step:A or pulse:A:T0:T1')
-    p.add_argument('--speed-command', type=float, metavar='V',
-                   help='hold this forward speed with the hub motor (PI controller)')
-    p.add_argument('--gains', metavar='KP,KI', help='PI gains of --speed-command '
-                   f'(default {SpeedController.k_p:g},{SpeedController.k_i:g})')
-    p.add_argument('--drive', choices=('rear', 'front'), default='rear',
-                   help='wheel with the hub motor (default rear)')
-    p.add_argument('--fall-lean', type=float, default=math.pi / 3,
-                   help='|lean| in rad at which a fall ends the run (default pi/3)')
-    p.add_argument('--compare-linear', action='store_true',
-                   help='also compute (and plot) the linear response')
-    p.add_argument('--format', choices=('text', 'json', 'csv'), default='text')
-    p.add_argument('--plot', metavar='PNG', help='lean, steer, yaw, speed and ground track')
-    p.set_defaults(func=cmd_simulate)
-
-
-def _pairs(items, what):
-    from ..cli import _InputError
+def parse_initial(items) -> Dict[str, float]:
+    """Parse ['NAME=VALUE', ...] into {state name: value}."""
     out = {}
-    for item in items or []:
+    for item in items or ():
         name, sep, value = item.partition('=')
         if not sep or not name.strip():
-            raise _InputError(f'expected {what}=VALUE, got {item!r}')
-        out[name.strip()] = value.strip()
+            raise cli._InputError(f'--initial expects NAME=VALUE, got {item!r}')
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise cli._InputError(f'--initial {name.strip()}: expected a number, got '
+                                  f'{value!r}') from None
     return out
 
 
-def cmd_simulate(args) -> int:
-    """Run ``simulate``."""
-    from ..cli import _InputError, _json, _parameters, _RunError
-    p = _parameters(args)
-    try:
-        initial = {k: float(v) for k, v in _pairs(args.initial, 'STATE').items()}
-        inputs = {k: parse_input(k, v) for k, v in _pairs(args.input, 'NAME').items()}
-        if not (math.isfinite(args.speed) and math.isfinite(args.duration)
-                and math.isfinite(args.dt) and args.duration > 0 and args.dt > 0):
-            raise ValueError('speed, duration and dt must be finite (duration, dt > 0)')
-        controller = None
-        if args.speed_command is not None:
-            gains = (SpeedController.k_p, SpeedController.k_i)
-            if args.gains:
-                gains = tuple(float(x) for x in args.gains.split(','))
-                if len(gains) != 2:
-                    raise ValueError('--gains takes KP,KI')
-            controller = SpeedController(args.speed_command, *gains)
-        model = LinearizedModel(p) if args.model == 'linear' or args.compare_linear else None
-        if args.model == 'linear':
-            if inputs or controller:
-                raise ValueError('the linear model here takes no inputs (initial states only)')
-            times = np.arange(int(math.floor(args.duration / args.dt + 1e-9)) + 1) * args.dt
-            out = {'speed': args.speed, 'model': 'linear', 'time': times,
-                   'states': linear_response(model, args.speed, times, initial),
-                   'inputs': {name: np.zeros(len(times)) for name in _INPUTS}}
-        else:
-            r = simulate_nonlinear(p, args.speed, args.duration, args.dt, initial=initial,
-                                   inputs=inputs, controller=controller, drive=args.drive,
-                                   fall_lean=args.fall_lean)
-            out = {'speed': r.speed, 'model': 'nonlinear', 'time': r.time,
-                   'states': r.states, 'inputs': r.inputs, 'coordinates': r.coordinates,
-                   'forward_speed': r.forward_speed, 'energy': r.energy,
-                   'contacts': r.contacts, 'normal_forces': r.normal_forces,
-                   'residuals': r.residuals, 'fall': r.fall}
-        if args.compare_linear:
-            out['linear'] = {'states': linear_response(model, args.speed, out['time'],
-                                                       initial)}
-    except (ValueError, ConstraintError) as exc:
-        raise _InputError(str(exc)) from None
-    if args.plot:
-        from .. import plotting_simulation as plots
+def parse_input(item: str, times: np.ndarray):
+    """Parse 'NAME=step:A[@T0]', 'NAME=impulse:A[@T0]' or 'NAME=samples:FILE'."""
+    name, sep, spec = item.partition('=')
+    kind, colon, rest = spec.partition(':')
+    kind = kind.strip()
+    if not sep or not name.strip() or not colon or \
+            kind not in ('step', 'impulse', 'samples'):
+        raise cli._InputError(f'--input expects NAME=step:A[@T0], NAME=impulse:A[@T0] or '
+                              f'NAME=samples:FILE, got {item!r}')
+    name = name.strip()
+    if kind == 'samples':
         try:
-            plots.plot_simulation(out, args.plot)
-        except plots.PlottingError as exc:
-            raise _RunError(str(exc)) from None
-        except OSError as exc:
-            raise _RunError(f'cannot write the plot: {exc.strerror or exc}') from None
-    if args.format == 'json':
-        sys.stdout.write(_json(_lists(dict(out, units=dict(_UNITS)))))
-    elif args.format == 'csv':
-        sys.stdout.write(_csv(out))
-    else:
-        _text(out)
-    return 0
+            values = np.loadtxt(rest.strip(), dtype=float, ndmin=1, delimiter=',')
+        except (OSError, ValueError) as exc:
+            raise cli._InputError(f'--input {name}: cannot read samples from '
+                                  f'{rest.strip()!r}: {exc}') from None
+        if values.shape != times.shape:
+            raise cli._InputError(f'--input {name}: {values.size} samples for '
+                                  f'{times.size} times (one value per line per time)')
+        return name, values
+    amplitude, _, start = rest.partition('@')
+    try:
+        a = float(amplitude)
+        t0 = float(start) if start.strip() else 0.0
+    except ValueError:
+        raise cli._InputError(f'--input {name}: expected numbers in {spec!r}') from None
+    return name, (Step(a, t0) if kind == 'step' else Impulse(a, t0))
 
 
-def _lists(obj):
-    if isinstance(obj, dict):
-        return {k: _lists(v) for k, v in obj.items()}
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer)):
-        return obj.item()
-    return obj
+def _linear(args, times=None):
+    """Simulate the linear model X' = J X + G u (exact)."""
+    model = cli._model(args)
+    if times is None:
+        times = time_grid(args.duration, args.dt)
+    inputs = {}
+    for item in args.input or ():
+        name, spec = parse_input(item, times)
+        if name in inputs:
+            raise cli._InputError(f'--input {name} given twice')
+        inputs[name] = spec
+    return simulate_linear(model, args.speed, times, initial=parse_initial(args.initial),
+                           inputs=inputs)
 
 
-def _columns(out):
-    cols = {'time': out['time']}
-    cols.update(out['states'])
-    cols.update({f'coordinates.{k}': v for k, v in out.get('coordinates', {}).items()})
-    for group in ('contacts', 'inputs'):
-        cols.update(out.get(group, {}))
-    for key in ('forward_speed', 'energy'):
-        if key in out:
-            cols[key] = out[key]
-    for k, v in out.get('linear', {}).get('states', {}).items():
-        cols[f'linear.{k}'] = v
-    return cols
+def _nonlinear_inputs(args, times):
+    """Return ({name: function of t}, [(name, amplitude, time)]) of the --input items."""
+    functions, impulses, seen = {}, [], set()
+    for item in args.input or ():
+        name, spec = parse_input(item, times)
+        if name in seen:
+            raise cli._InputError(f'--input {name} given twice')
+        seen.add(name)
+        if isinstance(spec, Step):
+            functions[name] = (lambda a, t0: lambda t: a if t >= t0 else 0.0)(
+                spec.amplitude, spec.start)
+        elif isinstance(spec, Impulse):
+            impulses.append((name, spec.amplitude, spec.at))
+        else:
+            functions[name] = (lambda v: lambda t: float(np.interp(t, times, v)))(spec)
+    return functions, impulses
 
 
-def _csv(out) -> str:
-    cols = _columns(out)
+def _controller(args):
+    if args.speed_command is None:
+        if args.gains:
+            raise cli._InputError('--gains needs --speed-command')
+        return None
+    gains = (SpeedController.k_p, SpeedController.k_i)
+    if args.gains:
+        try:
+            gains = tuple(float(x) for x in args.gains.split(','))
+        except ValueError:
+            gains = ()
+        if len(gains) != 2 or not all(math.isfinite(g) and g >= 0 for g in gains):
+            raise cli._InputError(f'--gains takes KP,KI (two numbers >= 0), got '
+                                  f'{args.gains!r}')
+    if not math.isfinite(args.speed_command):
+        raise cli._InputError('--speed-command must be finite')
+    return SpeedController(args.speed_command, *gains)
+
+
+class NonlinearCliResponse:
+    """A :class:`~..simulation.NonlinearResponse` seen as the linear one is."""
+
+    def __init__(self, response, linear=None):
+        """Wrap ``response`` (and the ``linear`` response of --compare-linear)."""
+        self.response, self.linear = response, linear
+        self.speed, self.time, self.fall = response.speed, response.time, response.fall
+        self.state_names = tuple(response.states)
+        self.states = np.column_stack([response.states[n] for n in self.state_names])
+        self.input_names = tuple(response.inputs)
+        self.inputs = np.column_stack([response.inputs[n] for n in self.input_names])
+
+    def extra_columns(self):
+        """Return {CSV column: values} beyond the states and the inputs."""
+        r = self.response
+        cols = {f'coordinates.{k}': v for k, v in r.coordinates.items()}
+        cols['forward_speed'], cols['energy'] = r.forward_speed, r.energy
+        cols.update(r.contacts)
+        cols.update({f'normal_force.{k}': v for k, v in r.normal_forces.items()})
+        if self.linear is not None:
+            cols.update({f'linear.{n}': self.linear.state(n)
+                         for n in self.linear.state_names})
+        return cols
+
+    def as_dict(self) -> dict:
+        """Return the JSON document (see the module docstring)."""
+        r = self.response
+        doc = {'speed': r.speed, 'model': 'nonlinear', 'time': r.time.tolist(),
+               'states': {n: v.tolist() for n, v in r.states.items()},
+               'inputs': {n: v.tolist() for n, v in r.inputs.items()},
+               'coordinates': {n: v.tolist() for n, v in r.coordinates.items()},
+               'forward_speed': r.forward_speed.tolist(), 'energy': r.energy.tolist(),
+               'contacts': {n: v.tolist() for n, v in r.contacts.items()},
+               'normal_forces': {n: v.tolist() for n, v in r.normal_forces.items()},
+               'residuals': dict(r.residuals), 'fall': r.fall,
+               'units': {'speed': 'm/s', 'time': 's', 'states': 'SI (m, rad, m/s, rad/s)',
+                         'inputs': 'N m', 'coordinates': 'm, rad', 'forward_speed': 'm/s',
+                         'energy': 'J', 'contacts': 'm', 'normal_forces': 'N'}}
+        if self.linear is not None:
+            doc['linear'] = {'states': self.linear.as_dict()['states']}
+        return doc
+
+
+def _nonlinear(args):
+    """Integrate the nonlinear equations (27)-(29) (:mod:`..simulation`)."""
+    params = cli._parameters(args)
+    times = time_grid(args.duration, args.dt)
+    functions, impulses = _nonlinear_inputs(args, times)
+    initial = parse_initial(args.initial)
+    try:
+        response = simulate_nonlinear(
+            params, args.speed, float(times[-1]), args.dt, times=times, initial=initial,
+            inputs=functions, impulses=impulses, controller=_controller(args),
+            drive=args.drive, fall_lean=args.fall_lean)
+    except (ValueError, ConstraintError) as exc:
+        raise cli._InputError(str(exc)) from None
+    linear = None
+    if args.compare_linear:
+        linear = _linear(args, times=response.time)
+    return NonlinearCliResponse(response, linear)
+
+
+#: Simulators by the name given to ``--model``.
+SIMULATORS: Dict[str, Callable] = {'nonlinear': _nonlinear, 'linear': _linear}
+
+
+def _csv(response) -> str:
+    extra = response.extra_columns() if hasattr(response, 'extra_columns') else {}
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator='\n')
-    w.writerow(list(cols))
-    for i in range(len(out['time'])):
-        w.writerow([repr(float(v[i])) for v in cols.values()])
-    if out.get('fall'):
-        buf.write(f'# {out["fall"]}\n')
+    w.writerow(['time [s]'] + list(response.state_names) + list(extra)
+               + list(response.input_names))
+    for k, t in enumerate(response.time):
+        w.writerow([repr(float(t))] + [repr(float(x)) for x in response.states[k]]
+                   + [repr(float(v[k])) for v in extra.values()]
+                   + [repr(float(u)) for u in response.inputs[k]])
+    if getattr(response, 'fall', None):
+        buf.write(f'# {response.fall}\n')
     return buf.getvalue()
 
 
-def _text(out) -> None:
-    t = out['time']
-    s = out['states']
-    print(f'{out["model"]} model, v = {out["speed"]:g} m/s, {t[-1]:g} s '
-          f'({len(t)} samples)')
-    print(f'{"t [s]":>8}{"phi_b":>12}{"delta":>12}{"psi_b":>12}'
-          + (f'{"speed":>10}' if 'forward_speed' in out else ''))
-    stride = max(1, len(t) // 20)
-    for i in list(range(0, len(t), stride)) + ([len(t) - 1] if (len(t) - 1) % stride else []):
-        line = f'{t[i]:>8.3f}{s["phi_b"][i]:>12.6f}{s["delta"][i]:>12.6f}{s["psi_b"][i]:>12.6f}'
-        if 'forward_speed' in out:
-            line += f'{out["forward_speed"][i]:>10.4f}'
-        print(line)
-    if out.get('fall'):
-        print(out['fall'])
+def _check_options(args):
+    """Refuse the nonlinear-only options with the linear model, and bad numbers."""
+    if args.model == 'linear':
+        used = [flag for flag, value in (('--speed-command', args.speed_command),
+                                         ('--gains', args.gains),
+                                         ('--compare-linear', args.compare_linear or None))
+                if value is not None]
+        if used:
+            raise cli._InputError(f'{", ".join(used)}: only with --model nonlinear')
+    if not (math.isfinite(args.fall_lean) and 0 < args.fall_lean <= math.pi / 2):
+        raise cli._InputError(f'--fall-lean must be in (0, pi/2], got {args.fall_lean:g}')
+
+
+def cmd_simulate(args) -> int:
+    """Run the simulator of ``--model`` and write its result."""
+    if not math.isfinite(args.speed):
+        raise cli._InputError(f'speed must be finite, got {args.speed}')
+    _check_options(args)
+    response = SIMULATORS[args.model](args)
+    if args.plot:
+        title = f'{args.preset} {" ".join(args.set or [])}'.strip()
+        if args.model == 'nonlinear':
+            cli._plot('plot_simulation', response.as_dict(), args.plot,
+                      module='plotting_simulation', title=title)
+        else:
+            cli._plot('plot_response', response, args.plot, module='plotting_insight',
+                      title=title)
+    if args.format == 'json':
+        sys.stdout.write(cli._json(response.as_dict()))
+    elif args.format == 'csv':
+        sys.stdout.write(_csv(response))
+    else:
+        print(f'{args.model} model, v = {response.speed:g} m/s, {len(response.time)} '
+              f'times, 0-{response.time[-1]:g} s')
+        for name in ('phi_b', 'delta', 'psi_b', 'omega_phi', 'omega_delta'):
+            x = response.states[:, response.state_names.index(name)]
+            print(f'  {name:<12} final {x[-1]: .6g}, max |.| {np.max(np.abs(x)):.6g}')
+        if getattr(response, 'fall', None):
+            print(response.fall)
+    return 0
+
+
+def register(sub, common) -> None:
+    """Add the ``simulate`` subcommand to the subparsers ``sub``."""
+    p = sub.add_parser('simulate', parents=[common],
+                       help='time response to initial conditions and torques, nonlinear '
+                       '(default) or linear')
+    p.add_argument('--model', choices=sorted(SIMULATORS), default='nonlinear',
+                   help='nonlinear equations (27)-(29) (default) or the linear model '
+                   '(exact)')
+    p.add_argument('--speed', type=float, required=True,
+                   help='forward speed of the reference motion at t = 0, m/s')
+    p.add_argument('--duration', type=float, default=5.0, help='end time in s (default 5)')
+    p.add_argument('--dt', type=float, default=0.01, help='output step in s (default 0.01)')
+    p.add_argument('--initial', action='append', metavar='STATE=VALUE',
+                   help='initial value of a state (phi_b, omega_phi, delta, ...); '
+                   'repeatable')
+    p.add_argument('--input', action='append', metavar='NAME=KIND:A[@T0]',
+                   help='lean_torque, steer_torque (or, nonlinear, motor_torque): '
+                   'step:A, impulse:A or samples:FILE; repeatable')
+    p.add_argument('--speed-command', type=float, metavar='V',
+                   help='nonlinear: hold this forward speed with the hub motor (PI)')
+    p.add_argument('--gains', metavar='KP,KI', help='PI gains of --speed-command '
+                   f'(default {SpeedController.k_p:g},{SpeedController.k_i:g})')
+    p.add_argument('--drive', choices=('rear', 'front'), default='rear',
+                   help='nonlinear: wheel with the hub motor (default rear)')
+    p.add_argument('--fall-lean', type=float, default=math.pi / 3,
+                   help='nonlinear: |lean| in rad that ends the run as a fall (pi/3)')
+    p.add_argument('--compare-linear', action='store_true',
+                   help='nonlinear: also compute and plot the linear response')
+    p.add_argument('--plot', metavar='PNG', help='plot lean, steer, yaw and the inputs '
+                   '(nonlinear: lean, steer, yaw, speed and the ground track)')
+    p.add_argument('--format', choices=('text', 'json', 'csv'), default='text')
+    p.set_defaults(func=cmd_simulate)

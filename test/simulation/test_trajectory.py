@@ -115,3 +115,19 @@ def test_a_second_nonlinear_model_agrees(case, speed, kick):
     x_lin[model.states.index('omega_phi')] = kick
     linear = linear_response(model, speed, x_lin, r.time)
     assert np.max(np.abs(r.states['phi_b'] - linear[:, model.states.index('phi_b')])) > 1e-2
+
+
+@pytest.mark.parametrize('name', ['lean_torque', 'steer_torque'])
+def test_a_small_impulse_answers_as_the_linear_model(name):
+    """The impulse's speed jump (T^T M T)^-1 T^T E a against the linear G a."""
+    from escooter_stability.analysis import Impulse, simulate_linear
+
+    p = parameters('bicycle')
+    r = simulate_nonlinear(p, 5.0, 2.0, dt=0.05, impulses=[(name, 1e-3, 0.5)])
+    model = LinearizedModel(p)
+    linear = simulate_linear(model, 5.0, r.time, inputs={name: Impulse(1e-3, 0.5)})
+    for state in ('phi_b', 'delta', 'omega_phi', 'omega_delta'):
+        scale = np.max(np.abs(linear.state(state)))
+        assert scale > 0
+        # Integration error (atol 1e-10) and the cubic lateral terms: both ~1e-6.
+        assert np.max(np.abs(r.states[state] - linear.state(state))) < 1e-5 * scale, state
