@@ -29,7 +29,7 @@ from .boundaries import _brent, stability
 from .polynomials import _quartic_roots
 from .results import AnalysisError, CAPSIZE, CASTERING, WEAVE
 from .speeds import speed_grid
-from ..model import LinearizedModel, ModelError
+from ..model import LinearizedModel
 from ..model.batched import build_models
 from ..parameters import ScooterParameters
 
@@ -38,8 +38,8 @@ __all__ = ['BatchedStability', 'batched_stability']
 _COMPOSE = np.array(tracking._COMPOSE, dtype=np.intp)
 _ASSIGN = np.array(tracking._LATERAL_ASSIGNMENTS, dtype=np.intp)  # (12, 4): label per column
 _LABELS = (WEAVE, CAPSIZE, CASTERING)
-_CHUNK = 32  # sets per step of the tracked path (memory: ~10 MB per 1000 speeds)
-_CHUNK_RANGES = 128
+_CHUNK = 32  # sets per step of the tracked grid work (memory: ~3 MB per set and 1000 speeds)
+_CHUNK_RANGES = 64
 
 
 @dataclass(frozen=True)
@@ -281,15 +281,18 @@ def _vote_names(speeds, tracked):
     T = tracked[:, inside] if np.any(inside) else tracked
     complex_ = T.imag != 0.0
     rows = complex_.sum(axis=2) == 2
-    key = np.where(complex_, np.inf, T.real)
-    order = np.argsort(key, axis=2)
-    R, n = T.shape[:2]
-    votes = np.zeros((R, 4, 3))
+    R = len(T)
+    # Where one pair is complex: the pair votes weave, the lower real castering and the
+    # other real capsize (the order core's stable argsort gives, also for equal values).
+    lower = np.argmin(np.where(complex_, np.inf, T.real), axis=2)
+    upper = np.where(rows, (np.arange(4) * ~complex_).sum(axis=2) - lower, 0)
     w = rows.astype(float)
+    votes = np.zeros((R, 4, 3))
+    votes[:, :, 0] = np.einsum('rn,rnj->rj', w, complex_.astype(float))
     base = (np.arange(R) * 4)[:, None]
-    for rank, label in ((0, 2), (1, 1), (2, 0), (3, 0)):
-        votes[:, :, label] += np.bincount((base + order[:, :, rank]).ravel(),
-                                          weights=w.ravel(), minlength=4 * R).reshape(R, 4)
+    for column, label in ((lower, 2), (upper, 1)):
+        votes[:, :, label] = np.bincount((base + column).ravel(), weights=w.ravel(),
+                                         minlength=4 * R).reshape(R, 4)
     score = votes[:, np.arange(4), _ASSIGN].sum(axis=2)  # (R, 12)
     names = _ASSIGN[np.argmax(score, axis=1)]
     none = ~np.any(votes, axis=(1, 2))
@@ -302,17 +305,16 @@ def _vote_names(speeds, tracked):
     return names
 
 
-def _chunk_results(ch, rows, grid, v_min, v_max, modes):
-    """Stable ranges, weave and capsize speeds (NaN without ``modes``) of ``rows``."""
-    R = len(rows)
-    if not modes:
-        # The Routh-Hurwitz conditions of design.py decide the sign of the margin.
-        a = np.moveaxis(ch.charpoly[rows] @ (grid[None, :] ** np.arange(9)[:, None]), 1, 0)
-        h3 = a[0] * a[1] * a[2] - a[2] * a[2] - a[0] * a[0] * a[3]
-        ind = np.minimum(np.minimum(np.minimum(a[0], a[1]), np.minimum(a[2], a[3])), h3)
-        stable = (ind > 0.0) & (ch.sus_max[rows] < 0.0)[:, None]
-        nan = np.full(R, np.nan)
-        return _stable_ranges(ch, rows, grid, stable, v_min, v_max), nan, nan
+def _grid_flags(ch, rows, grid):
+    """Stable flags (R, N) on the grid by the Routh-Hurwitz conditions (as design.py)."""
+    a = np.moveaxis(ch.charpoly[rows] @ (grid[None, :] ** np.arange(9)[:, None]), 1, 0)
+    h3 = a[0] * a[1] * a[2] - a[2] * a[2] - a[0] * a[0] * a[3]
+    ind = np.minimum(np.minimum(np.minimum(a[0], a[1]), np.minimum(a[2], a[3])), h3)
+    return (ind > 0.0) & (ch.sus_max[rows] < 0.0)[:, None]
+
+
+def _chunk_results(ch, rows, grid):
+    """Return the stable flags on the grid and the crossing brackets of ``rows``."""
     raw = ch.lateral_values(rows, grid)
     tracked = _track(raw)
     names = _vote_names(grid, tracked)
@@ -323,9 +325,7 @@ def _chunk_results(ch, rows, grid, v_min, v_max, modes):
     ev = np.take_along_axis(tracked, order[:, None, :], axis=2)
     labels = np.take_along_axis(names, order, axis=1)
     margin = np.maximum(np.max(ev.real, axis=2), ch.sus_max[rows][:, None])
-    ranges = _stable_ranges(ch, rows, grid, margin < 0.0, v_min, v_max)
-    weave, capsize = _weave_capsize(ch, rows, grid, ev, labels)
-    return ranges, weave, capsize
+    return margin < 0.0, _crossing_brackets(rows, ev, labels)
 
 
 def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
@@ -366,15 +366,26 @@ def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
     if np.any(has):
         r_idx, e_idx = np.nonzero(has)
         em[r_idx, e_idx] = ch.margins(rows[r_idx], extra[r_idx, e_idx][:, None])[:, 0]
-    sv = np.concatenate([np.broadcast_to(grid, (R, len(grid))), extra], axis=1)
-    stable = np.concatenate([stable_grid, em < 0.0], axis=1)
-    order = np.argsort(sv, axis=1, kind='stable')
-    sv = np.take_along_axis(sv, order, axis=1)
-    stable = np.take_along_axis(stable, order, axis=1)
-    valid = np.isfinite(sv)
-    r_b, k_b = np.nonzero((stable[:, 1:] != stable[:, :-1]) & valid[:, 1:])
-    a, c = sv[r_b, k_b], sv[r_b, k_b + 1]
-    becomes_stable = stable[r_b, k_b + 1]
+    # The samples are the grid with the extra speeds inserted; the margin's sign can
+    # change only in grid steps whose flags differ or that hold extras, so only their
+    # ends, the first speed and the extras are merged (same order as a stable sort).
+    N = len(grid)
+    mark = stable_grid[:, 1:] != stable_grid[:, :-1]
+    r_e, c_e = np.nonzero(has)
+    v_e = extra[r_e, c_e]
+    mark[r_e, np.clip(np.searchsorted(grid, v_e, 'right') - 1, 0, N - 2)] = True
+    r_m, k_m = np.nonzero(mark)
+    key = np.unique(np.concatenate([np.arange(R) * N, r_m * N + k_m, r_m * N + k_m + 1]))
+    r_g, k_g = key // N, key % N
+    r_s = np.concatenate([r_g, r_e])
+    v_s = np.concatenate([grid[k_g], v_e])
+    f_s = np.concatenate([stable_grid[r_g, k_g], em[r_e, c_e] < 0.0])
+    order = np.lexsort((np.concatenate([np.zeros(len(r_g)), np.ones(len(r_e))]), v_s, r_s))
+    r_s, v_s, f_s = r_s[order], v_s[order], f_s[order]
+    t_b = np.nonzero((r_s[1:] == r_s[:-1]) & (f_s[1:] != f_s[:-1]))[0]
+    r_b = r_s[t_b]
+    a, c = v_s[t_b], v_s[t_b + 1]
+    becomes_stable = f_s[t_b + 1]
     # Hint: the first candidate in (a, c); its tight bracket as boundaries._refine_margin.
     first = np.argmax(C[r_b] > a[:, None], axis=1) if len(r_b) else np.zeros(0, int)
     hint = C[r_b, first] if len(r_b) else np.zeros(0)
@@ -395,10 +406,11 @@ def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
         for t in np.nonzero(~fast)[0].tolist():
             roots[t] = _refine_exact(ch, int(rr[t]), float(a[t]), float(c[t]), cand[r_b[t]])
     out = []
+    bounds = np.searchsorted(r_b, np.arange(R + 1))
     for r in range(R):
-        start = v_min if stable[r, 0] else None
+        start = v_min if stable_grid[r, 0] else None
         ranges = []
-        for t in np.nonzero(r_b == r)[0].tolist():
+        for t in range(bounds[r], bounds[r + 1]):
             if becomes_stable[t]:
                 start = float(roots[t])
             elif start is not None:
@@ -424,9 +436,16 @@ def _refine_exact(ch, row, a, c, hints):
     return _brent(f, a, c, f(a), f(c))
 
 
-def _weave_capsize(ch, rows, grid, ev, modes):
-    """Return the lowest stabilizing weave, destabilizing capsize crossing per set."""
-    R = len(rows)
+def _crossing_brackets(rows, ev, modes):
+    """
+    Return the grid steps of the lowest weave and capsize crossings of each set.
+
+    As boundaries._mode_crossings: sign changes of each tracked column's real part
+    (the conjugate of a weave pair skipped), named by what crosses; of the stabilizing
+    weave and destabilizing capsize crossings, those in each set's first such step
+    (the lowest root lies there).  Arrays (set row, kind 0 weave / 1 capsize, step k,
+    real at both ends, complex at both ends, the column's values at both ends).
+    """
     neg = ev.real < 0.0
     change = neg[:, 1:] != neg[:, :-1]  # (R, N-1, 4)
     cplx = ev.imag != 0.0
@@ -439,23 +458,22 @@ def _weave_capsize(ch, rows, grid, ev, modes):
     branch = modes[r_c, j_c]  # label index: 0 weave, 1 capsize, 2 castering
     name = np.where((branch == 0) & real, 1, branch)
     stabilizing = neg[r_c, k_c + 1, j_c]
-    results = []
+    parts = []
     for kind, want in ((0, stabilizing), (1, ~stabilizing)):
-        speed = np.full(R, np.nan)
         hit = np.nonzero((name == kind) & want)[0]
-        if hit.size:
-            first_k = np.full(R, np.iinfo(np.intp).max)
-            np.minimum.at(first_k, r_c[hit], k_c[hit])
-            hit = hit[k_c[hit] == first_k[r_c[hit]]]
-            roots = _crossing_roots(ch, rows, grid, ev, r_c[hit], k_c[hit], j_c[hit],
-                                    real[hit], both_complex[hit])
-            np.fmin.at(speed, r_c[hit], roots)
-        results.append(speed)
-    return results
+        first_k = np.full(len(ev), np.iinfo(np.intp).max)
+        np.minimum.at(first_k, r_c[hit], k_c[hit])
+        hit = hit[k_c[hit] == first_k[r_c[hit]]]
+        ends = np.stack([ev[r_c[hit], k_c[hit], j_c[hit]],
+                         ev[r_c[hit], k_c[hit] + 1, j_c[hit]]], axis=1)
+        parts.append((rows[r_c[hit]], np.full(len(hit), kind), k_c[hit], real[hit],
+                      both_complex[hit], ends))
+    return tuple(np.concatenate(x) for x in zip(*parts))
 
 
-def _crossing_roots(ch, rows, grid, ev, r, k, j, real, both_complex):
-    """Roots of the crossings (set r, grid step k, column j) as boundaries._mode_crossings."""
+def _crossing_speeds(ch, grid, n, brackets):
+    """Return (weave, capsize) speeds (n,) from all sets' brackets at once."""
+    r, kind, k, real, both_complex, ends = brackets
     a, c = grid[k], grid[k + 1]
     roots = np.full(len(r), np.nan)
     done = np.zeros(len(r), dtype=bool)
@@ -463,7 +481,7 @@ def _crossing_roots(ch, rows, grid, ev, r, k, j, real, both_complex):
         t = np.nonzero(use)[0]
         if not t.size:
             continue
-        coeffs = polys[rows[r[t]]]
+        coeffs = polys[r[t]]
         fa, fc = _horner(coeffs, a[t]), _horner(coeffs, c[t])
         signs = (fa < 0) != (fc < 0)
         zero_a, zero_c = fa == 0.0, fc == 0.0
@@ -477,9 +495,10 @@ def _crossing_roots(ch, rows, grid, ev, r, k, j, real, both_complex):
             roots[tg] = _bisect(lambda v: _horner(cg, v), a[tg], c[tg], fa[go])
             done[tg] = True
     for t in np.nonzero(~done)[0].tolist():
-        roots[t] = _branch_root(ch, int(rows[r[t]]), float(a[t]), float(c[t]),
-                                ev[r[t], k[t]:k[t] + 2, j[t]])
-    return roots
+        roots[t] = _branch_root(ch, int(r[t]), float(a[t]), float(c[t]), ends[t])
+    speeds = np.full((2, n), np.nan)
+    np.fmin.at(speeds, (kind, r), roots)
+    return speeds[0], speeds[1]
 
 
 def _branch_root(ch, row, a, c, ends):
@@ -551,23 +570,26 @@ def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float 
             for i in idx.tolist():
                 _serial_into(parameter_sets[i], i, v_min, v_max, step, ranges, weave, capsize)
             continue
-        size = _CHUNK if modes else _CHUNK_RANGES
-        for start in range(0, len(idx), size):
-            rows = np.arange(start, min(start + size, len(idx)))
-            got, w, c = _chunk_results(ch, rows, grid, v_min, v_max, modes)
-            for t, i in enumerate(idx[rows].tolist()):
-                ranges[i] = got[t]
-            weave[idx[rows]], capsize[idx[rows]] = w, c
+        # The grid work chunk by chunk (memory, cache); the refinements of all sets at once.
+        rows = np.arange(len(idx))
+        chunks = [rows[s:s + (_CHUNK if modes else _CHUNK_RANGES)]
+                  for s in range(0, len(idx), _CHUNK if modes else _CHUNK_RANGES)]
+        if modes:
+            done = [_chunk_results(ch, part, grid) for part in chunks]
+            flags = np.concatenate([f for f, _ in done])
+            brackets = tuple(np.concatenate(x) for x in zip(*(b for _, b in done)))
+            weave[idx], capsize[idx] = _crossing_speeds(ch, grid, len(idx), brackets)
+        else:
+            flags = np.concatenate([_grid_flags(ch, part, grid) for part in chunks])
+        for t, got in enumerate(_stable_ranges(ch, rows, grid, flags, v_min, v_max)):
+            ranges[int(idx[t])] = got
     return BatchedStability(stable_ranges=ranges, weave_speed=weave, capsize_speed=capsize,
                             valid=valid, reason=reason, v_min=v_min, v_max=v_max)
 
 
 def _serial_into(p, i, v_min, v_max, step, ranges, weave, capsize):
     """Run the one-set path, for grids whose branches a reference sweep names."""
-    try:
-        r = stability(LinearizedModel(p), v_min, v_max, step)
-    except (ModelError, AnalysisError):  # pragma: no cover - the batch found it valid
-        raise
+    r = stability(LinearizedModel(p), v_min, v_max, step)
     ranges[i] = list(r.stable_ranges)
     weave[i] = np.nan if r.weave_speed is None else r.weave_speed
     capsize[i] = np.nan if r.capsize_speed is None else r.capsize_speed

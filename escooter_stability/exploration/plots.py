@@ -1,10 +1,10 @@
 """
 The picture of an exploration: marginals, pairwise heat maps, fraction self-stable.
 
-Top row: for each varied quantity, the fraction of self-stable designs and the mean
-widest stable width against that quantity (binned).  Below: for each pair of varied
-quantities, the mean widest stable width (m/s) over the pair (binned), averaged over
-the other quantities.  The title gives the fraction of valid designs that are
+First row: for each varied quantity, the fraction of self-stable designs against it
+(binned); second row: the mean width of the widest stable range.  Below: for each pair
+of varied quantities, the mean widest stable width (m/s) over the pair (binned),
+averaged over the other quantities.  The title gives the fraction of valid designs that are
 self-stable somewhere in the speed range.
 """
 
@@ -40,58 +40,65 @@ def _binned_mean(x_idx, y, n):
         return np.where(count > 0, total / count, np.nan)
 
 
-def plot_exploration(frame, names: Sequence[str], path: str, bins: int = 20,
-                     title: str = '') -> None:
+def plot_exploration(frame, names: Sequence[str], path: str, title: str = '') -> None:
     """Draw the exploration in ``frame`` (one row per sample) over ``names`` to PNG."""
     plt = _pyplot()
     valid = frame[frame['valid']]
-    d = len(names)
+    d, n = len(names), len(valid)
     pairs = list(combinations(range(d), 2))
     cols = max(d, min(len(pairs), 4), 1)
-    rows = 1 + math.ceil(len(pairs) / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 3.0 * rows), squeeze=False)
+    rows = 2 + math.ceil(len(pairs) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.3 * cols, 2.9 * rows), squeeze=False,
+                             layout='constrained')
     width = valid['widest_width'].to_numpy(float)
-    stable = valid['self_stable'].to_numpy(bool)
-    binned = {}
+    stable = valid['self_stable'].to_numpy(float)
+    # About 25 samples per bin on the marginals, 8 per cell on the heat maps.
+    bins_1d = int(np.clip(n // 25, 4, 25))
+    bins_2d = int(np.clip(math.isqrt(max(n // 8, 1)), 4, 20))
     for j, name in enumerate(names):
         x = valid[name].to_numpy(float)
-        edges, centres = _bins(x, bins) if len(x) else (np.array([0, 1]), np.array([0.5]))
-        idx = np.clip(np.searchsorted(edges, x, 'right') - 1, 0, len(centres) - 1)
-        binned[j] = (idx, centres)
-        ax = axes[0, j]
-        ax.plot(centres, _binned_mean(idx, stable.astype(float), len(centres)), 'o-',
-                color='#2ca02c', ms=3, label='fraction self-stable')
-        ax.set_ylim(-0.02, 1.02)
-        ax.set_xlabel(name, fontsize=8)
-        ax2 = ax.twinx()
-        ax2.plot(centres, _binned_mean(idx, width, len(centres)), 's--', color='#1f77b4',
-                 ms=3, label='mean widest width')
-        ax2.set_ylabel('mean widest width [m/s]', fontsize=7, color='#1f77b4')
-        if j == 0:
-            ax.set_ylabel('fraction self-stable', fontsize=7, color='#2ca02c')
-    for j in range(d, cols):
-        axes[0, j].axis('off')
+        idx, centres = _binned(x, bins_1d)
+        axes[0, j].plot(centres, _binned_mean(idx, stable, len(centres)), 'o-',
+                        color='#2ca02c', ms=3)
+        axes[0, j].set_ylim(-0.02, 1.02)
+        axes[1, j].plot(centres, _binned_mean(idx, width, len(centres)), 's-',
+                        color='#1f77b4', ms=3)
+        axes[1, j].set_xlabel(name, fontsize=8)
+    axes[0, 0].set_ylabel('fraction self-stable')
+    axes[1, 0].set_ylabel('mean widest\nstable width [m/s]')
+    for r in (0, 1):
+        for j in range(d, cols):
+            axes[r, j].axis('off')
     image = None
-    vmax = max(float(np.nanmax(width)) if len(width) else 0.0, 1e-9)
+    vmax = max(float(np.nanmax(width)) if n else 0.0, 1e-9)
     for k, (a, b) in enumerate(pairs):
-        ax = axes[1 + k // cols, k % cols]
-        (ia, ca), (ib, cb) = binned[a], binned[b]
-        cell = ib * len(ca) + ia
-        grid = _binned_mean(cell, width, len(ca) * len(cb)).reshape(len(cb), len(ca))
-        image = ax.pcolormesh(*_corners(ca, cb), grid, cmap='viridis', vmin=0.0,
-                              vmax=vmax, shading='flat')
+        ax = axes[2 + k // cols, k % cols]
+        ia, ca = _binned(valid[names[a]].to_numpy(float), bins_2d)
+        ib, cb = _binned(valid[names[b]].to_numpy(float), bins_2d)
+        grid = _binned_mean(ib * len(ca) + ia, width, len(ca) * len(cb))
+        image = ax.pcolormesh(*_corners(ca, cb), grid.reshape(len(cb), len(ca)),
+                              cmap='viridis', vmin=0.0, vmax=vmax, shading='flat')
         ax.set_xlabel(names[a], fontsize=8)
         ax.set_ylabel(names[b], fontsize=8)
-    for k in range(len(pairs), (rows - 1) * cols):
-        axes[1 + k // cols, k % cols].axis('off')
+    for k in range(len(pairs), (rows - 2) * cols):
+        axes[2 + k // cols, k % cols].axis('off')
     if image is not None:
-        fig.colorbar(image, ax=axes[1:].ravel().tolist(), label='mean widest stable width [m/s]')
+        fig.colorbar(image, ax=axes[2:].ravel().tolist(),
+                     label='mean widest stable width [m/s]')
     total = len(frame)
-    fraction = float(stable.mean()) if len(stable) else 0.0
-    fig.suptitle(f'{title}{": " if title else ""}{fraction:.1%} of {len(valid)} valid designs '
-                 f'self-stable ({total - len(valid)} invalid of {total})', fontsize=10)
-    fig.savefig(path, dpi=110)
+    fraction = float(stable.mean()) if n else 0.0
+    fig.suptitle(f'{title}{": " if title else ""}{fraction:.1%} of {n} valid designs '
+                 f'self-stable ({total - n} invalid of {total})')
+    fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def _binned(x, count):
+    """Return (bin index per value, bin centres); a grid axis gets a bin per value."""
+    if not len(x):
+        return np.zeros(0, dtype=int), np.array([0.0])
+    edges, centres = _bins(x, count)
+    return np.clip(np.searchsorted(edges, x, 'right') - 1, 0, len(centres) - 1), centres
 
 
 def _corners(cx, cy):

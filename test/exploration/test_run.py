@@ -88,3 +88,26 @@ def test_local_cluster_listens_on_loopback_only():
     listening = [b for b in report['bound'] if b[3] == 'LISTEN']
     assert len(listening) >= 3, report  # scheduler, nannies, workers
     assert all(ip in ('127.0.0.1', '::1') for _, ip, _, _ in report['bound']), report
+
+
+def test_a_killed_worker_costs_only_its_chunk(tmp_path):
+    import psutil
+    spec, design = small_run()
+    explore(spec, design, tmp_path / 'serial', chunk_size=10, scheduler='serial')
+    me = psutil.Process()
+    killed = []
+
+    def progress(done, samples):
+        # After the first partition: kill one worker process while chunks are in flight.
+        if done == 1 and not killed:
+            workers = [p for p in me.children(recursive=True)
+                       if 'resource_tracker' not in ' '.join(p.cmdline())]
+            assert workers
+            workers[0].kill()
+            killed.append(workers[0].pid)
+    summary = explore(spec, design, tmp_path / 'killed', chunk_size=10, scheduler='local',
+                      workers=2, progress=progress)
+    assert killed and (summary.chunks, summary.computed) == (8, 8)
+    a, _ = read_dataset(tmp_path / 'serial')
+    b, _ = read_dataset(tmp_path / 'killed')
+    assert a.equals(b)
