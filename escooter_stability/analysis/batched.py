@@ -38,7 +38,7 @@ __all__ = ['BatchedStability', 'batched_stability']
 _COMPOSE = np.array(tracking._COMPOSE, dtype=np.intp)
 _ASSIGN = np.array(tracking._LATERAL_ASSIGNMENTS, dtype=np.intp)  # (12, 4): label per column
 _LABELS = (WEAVE, CAPSIZE, CASTERING)
-_CHUNK = 32  # sets per step of the tracked grid work (memory: ~3 MB per set and 1000 speeds)
+_CHUNK = 32  # sets per step of the tracked grid work (~0.5 MB of temporaries per set)
 _CHUNK_RANGES = 64
 
 
