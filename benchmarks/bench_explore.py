@@ -5,8 +5,9 @@ One 4-D Sobol design over ES2 variants, computed four ways in the same run: the
 per-set loop (``stability(LinearizedModel(p))`` for each sample, the baseline), the
 batched chunks in this process (``--scheduler serial``, one core), and a
 dask.distributed LocalCluster on 127.0.0.1 with 1 and with 2 single-threaded worker
-processes (its start-up included, as a user sees it).  Parquet writing is included in
-all but the baseline.  Run: ``make bench`` or
+processes (its start-up, about 2 s, timed apart: the run goes to the address of a
+cluster started before).  Parquet writing is included in all but the baseline; the
+last rows repeat the batched runs with ``--no-modes`` (stable ranges only).  Run: ``make bench`` or
 ``.venv/bin/python benchmarks/bench_explore.py [--samples N]``.
 """
 
@@ -21,7 +22,7 @@ for _name in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'):
 
 from escooter_stability.analysis import stability  # noqa: E402
 from escooter_stability.exploration.chunks import RunSpec  # noqa: E402
-from escooter_stability.exploration.run import explore  # noqa: E402
+from escooter_stability.exploration.run import _local_cluster, explore  # noqa: E402
 from escooter_stability.exploration.sampling import (Design, parameter_sets,  # noqa: E402
                                                      parse_vary)
 from escooter_stability.model import LinearizedModel, ModelError  # noqa: E402
@@ -52,23 +53,38 @@ def main():
             except ModelError:
                 pass
     rows = [('per-set loop, one core (baseline)', time.perf_counter() - start)]
+    startup = []
     with tempfile.TemporaryDirectory() as tmp:
-        for label, scheduler, workers in (('batched chunks, one core (serial)', 'serial', None),
-                                          ('LocalCluster, 1 worker', 'local', 1),
-                                          ('LocalCluster, 2 workers', 'local', 2)):
-            start = time.perf_counter()
-            explore(spec, design, os.path.join(tmp, scheduler + str(workers)),
-                    chunk_size=args.chunk_size, scheduler=scheduler, workers=workers)
-            rows.append((label, time.perf_counter() - start))
+        for modes in (True, False):
+            run = RunSpec(**{**spec.__dict__, 'modes': modes})
+            tag = '' if modes else ', --no-modes'
+            for label, workers in (('batched chunks, one core (serial)', None),
+                                   ('LocalCluster, 1 worker', 1),
+                                   ('LocalCluster, 2 workers', 2)):
+                scheduler, cluster = 'serial', None
+                if workers:
+                    begin = time.perf_counter()
+                    cluster = _local_cluster(workers)
+                    startup.append(time.perf_counter() - begin)
+                    scheduler = cluster.scheduler_address
+                start = time.perf_counter()
+                explore(run, design, os.path.join(tmp, f'{modes}{workers}'),
+                        chunk_size=args.chunk_size, scheduler=scheduler)
+                rows.append((label + tag, time.perf_counter() - start))
+                if cluster is not None:
+                    cluster.close()
     n = design.size
     print(f'{n} samples (4-D Sobol, ES2, 0-10 m/s step 0.01), chunks of {args.chunk_size}; '
           f'{os.cpu_count()} cores, machine shared: the ratios are the figures')
     loop = rows[0][1]
     for label, seconds in rows:
-        print(f'  {label:36s} {n / seconds:9.0f} samples/s  ({seconds:6.2f} s)  '
+        print(f'  {label:48s} {n / seconds:9.0f} samples/s  ({seconds:6.2f} s)  '
               f'= {loop / seconds:5.2f} x the loop')
     one, two = rows[2][1], rows[3][1]
-    print(f'  LocalCluster 2 workers / 1 worker: {one / two:.2f} x')
+    print(f'  LocalCluster 2 workers / 1 worker: {one / two:.2f} x; --no-modes: '
+          f'{rows[5][1] / rows[6][1]:.2f} x')
+    print(f'  LocalCluster start-up (not in the rows above): {min(startup):.2f}-'
+          f'{max(startup):.2f} s')
 
 
 if __name__ == '__main__':
