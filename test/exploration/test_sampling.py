@@ -22,6 +22,7 @@ def test_parse_scalar_and_component():
     'geometry.steer_axis_tilt', 'geometry.steer_axis_tilt=0.6:0.2',
     'geometry.steer_axis_tilt=a:b', 'geometry.steer_axis_tilt=0:1:0',
     'rear_body.inertia=0:1', 'rear_body.inertia[4]=0:1', 'suspension.enabled=0:1',
+    'rider.model=0:1',
     'geometry.steer_axis_tilt=0:inf'])
 def test_bad_specifications(text):
     with pytest.raises(DesignError):
