@@ -529,8 +529,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_map)
 
-    from .commands import modes, sensitivity, simulate
-    for command in (modes, simulate, sensitivity):
+    from .commands import draw, modes, sensitivity, simulate
+    for command in (modes, simulate, sensitivity, draw):
         command.register(sub, common)
     return parser
 
