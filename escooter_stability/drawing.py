@@ -60,7 +60,7 @@ def side_view(p: ScooterParameters) -> Dict[str, object]:
     """
     g = p.geometry
     nu = p.steer_axis_tilt
-    x_B, z_B = p.rear_body_com
+    x_B, z_B = p.rear_body.com
     R_R, R_F = p.rear_wheel_radius, p.front_wheel_radius
     tilt = _tilt(nu)
     point_I = np.array([x_B + g.x_I, z_B])
@@ -70,7 +70,7 @@ def side_view(p: ScooterParameters) -> Dict[str, object]:
     d, e = p.rear_suspension_arm_length, p.front_suspension_com_offset
     masses = p.body_masses()
     masses.update(R=p.rear_wheel_mass, F=p.front_wheel_mass)
-    ib, ih = p.rear_body_inertia, p.scaled_handlebar_inertia()
+    ib, ih = p.rear_body.inertia, p.scaled_handlebar_inertia()
     inertia = {
         'B': np.array([[ib[0], ib[3]], [ib[3], ib[2]]]),
         'H': tilt @ np.array([[ih[0], ih[3]], [ih[3], ih[2]]]) @ tilt.T,
