@@ -1,0 +1,54 @@
+"""
+dJ/dp of model/derivatives.py against finite differences of re-built models.
+
+Reference: Richardson-extrapolated central differences of J0, J1, J2 of models built
+from parameter sets changed by +-h and +-2h through ``ScooterParameters.updated`` (the
+full validation), with and without suspensions and with toroidal wheels.
+"""
+
+from escooter_stability.model import LinearizedModel
+from escooter_stability.model.derivatives import (jacobian_derivatives, parameter_names,
+                                                  parameter_value)
+from escooter_stability.parameters import ParameterError, preset
+import numpy as np
+import pytest
+
+
+def changed(p, name, value):
+    base, _, index = name.partition('[')
+    if not index:
+        return p.updated({base: value})
+    values = list(p.get(base))
+    values[int(index[:-1])] = value
+    return p.updated({base: values})
+
+
+def stacked(p):
+    m = LinearizedModel(p)
+    return np.stack([m.J0, m.J1, m.J2])
+
+
+@pytest.mark.parametrize('name, changes', [
+    ('seat-exs-es2-full', {}),
+    ('seat-exs-es2-full', {'rear_wheel.torus_aspect_ratio': 0.3,
+                           'rear_wheel.ellipse_aspect_ratio': 0.8}),
+    ('seat-exs-es2', {'front_wheel.torus_aspect_ratio': 0.2,
+                      'front_wheel.ellipse_aspect_ratio': 1.2})])
+def test_derivatives_of_J_equal_finite_differences(name, changes):
+    p = preset(name, **changes)
+    d = jacobian_derivatives(LinearizedModel(p))
+    assert set(d.names) | set(d.skipped) == set(parameter_names(p))
+    ours = np.stack([d.dJ0, d.dJ1, d.dJ2], axis=1)
+    checked = 0
+    for k, param in enumerate(d.names):
+        q = parameter_value(p, param)
+        h = 1e-3 * max(abs(q), 0.01)
+        try:
+            J = {i: stacked(changed(p, param, q + i * h)) for i in (1, -1, 2, -2)}
+        except ParameterError:
+            continue
+        fd = (4 * (J[1] - J[-1]) / (2 * h) - (J[2] - J[-2]) / (4 * h)) / 3
+        scale = max(np.max(np.abs(fd)), np.max(np.abs(stacked(p))) * 1e-9 / h)
+        assert np.max(np.abs(ours[k] - fd)) <= 1e-6 * scale, param
+        checked += 1
+    assert checked >= 30
