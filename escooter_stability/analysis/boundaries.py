@@ -77,6 +77,20 @@ def stability(model, v_min: float = 0.0, v_max: float = 10.0,
     determinant H3(v) of the lateral block (the only speeds where it can change sign),
     so a stable window narrower than the grid step is found too.  Each sign change is
     then refined by Brent's method on the margin itself.
+
+    Parameters
+    ----------
+    model : LinearizedModel
+        The reduced linear model X' = J(v) X of Eqs. (53)-(54).
+    v_min, v_max, step : float
+        The speed range and the grid step, m/s (see :func:`~.speeds.speed_grid`).
+
+    Returns
+    -------
+    StabilityResult
+        The self-stable ranges, the boundaries with the mode crossing there, all zero
+        crossings of the physical modes, the weave and capsize speeds and the sweep.
+
     """
     _check_model(model)
     grid = speed_grid(v_min, v_max, step)

@@ -20,6 +20,19 @@ def eigenvalues(model, v: float) -> EigenResult:
 
     Cost: the 4 x 4 lateral block of J(v) and its eigenvalues (LAPACK); the suspension
     block does not depend on v and is solved once per model.
+
+    Parameters
+    ----------
+    model : LinearizedModel
+        The reduced linear model X' = J(v) X of Eqs. (53)-(54).
+    v : float
+        Forward speed of the reference motion (Eq. 33), m/s.
+
+    Returns
+    -------
+    EigenResult
+        The eigenvalues (1/s), their mode names and the flags of the trivial zeros.
+
     """
     _check_model(model)
     v = _check_speed(v)
@@ -61,7 +74,23 @@ def _tracked_lateral(b, speeds):
 
 
 def sweep(model, speeds: Sequence[float]) -> Sweep:
-    """Return the tracked, named eigenvalues of J(v) at each of ``speeds`` (increasing)."""
+    """
+    Return the tracked, named eigenvalues of J(v) at each of ``speeds`` (increasing).
+
+    Parameters
+    ----------
+    model : LinearizedModel
+        The reduced linear model X' = J(v) X of Eqs. (53)-(54).
+    speeds : sequence of float
+        Strictly increasing forward speeds, m/s.
+
+    Returns
+    -------
+    Sweep
+        Eigenvalues (N, n) in continuous columns, named as in :mod:`.tracking`, and
+        the margin (largest real part of the physical ones) per speed.
+
+    """
     _check_model(model)
     s = _check_speeds(speeds)
     b = _blocks(model)
