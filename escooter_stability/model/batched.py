@@ -4,9 +4,10 @@ Reduced linearized equations of many parameter sets at once (Sect. 3, App. B).
 The same steps as :class:`~escooter_stability.model.LinearizedModel`, over arrays:
 the generated terms of ``_generated_batched.py`` (numpy broadcasting), the
 equilibrium of the suspensions by a Newton iteration per set run side by side, the
-multipliers by a stacked pseudo-inverse and the coordinate partition of Eq. (50) by
-stacked solves.  A set that admits no steady forward motion is reported with the
-reason :class:`~escooter_stability.model.ModelError` would give, never raised.
+multipliers by a stacked pseudo-inverse and the coordinate partition of Eq. (50)
+(:class:`~escooter_stability.model.linearization.Partition`, which takes stacks).  A
+set that admits no steady forward motion is reported with the reason
+:class:`~escooter_stability.model.ModelError` would give, never raised.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from typing import Dict, Sequence, Tuple
 import numpy as np
 
 from . import _generated_batched as gen
-from .linearization import _AD, _AI, _D, _SPEED_NAMES, numeric_parameters
+from .linearization import _AD, _AI, _SPEED_NAMES, numeric_parameters, Partition
 from ..parameters import ScooterParameters
 
 __all__ = ['ModelBatch', 'build_models']
@@ -79,47 +80,6 @@ def _no_equilibrium(p: ScooterParameters) -> str:
             'use stiffer springs or suspension.enabled = false')
 
 
-class _Partition:
-    """The partition of Eq. (50) over stacked constraint Jacobians (see Partition)."""
-
-    def __init__(self, coords, Cx, B):
-        index = {name: i for i, name in enumerate(coords)}
-        ai = [n for n in _AI if n in index]
-        self.n_ai, self.n_ad = len(ai), len(_AD)
-        a_idx = [index[n] for n in ai + list(_AD)]
-        d_idx = [index[n] for n in _D]
-        P = np.zeros((len(Cx), len(coords), len(a_idx)))
-        P[:, a_idx, np.arange(len(a_idx))] = 1.0
-        P[:, d_idx, :] = -np.linalg.solve(Cx[:, :, d_idx], Cx[:, :, a_idx])
-        BP = B @ P
-        self.B_ad_inv = np.linalg.inv(BP[:, :, self.n_ai:])
-        self.J32 = -self.B_ad_inv @ BP[:, :, :self.n_ai]
-        self.P = P
-        eye = np.broadcast_to(np.eye(self.n_ai), self.J32.shape[:1] + (self.n_ai,) * 2)
-        self.T = P @ np.concatenate([eye, self.J32], axis=1)
-
-    def reduce(self, M, C, K, N):
-        n_ai, P, T, J32 = self.n_ai, self.P, self.T, self.J32
-        NP = N @ P
-        J31, J33 = -self.B_ad_inv @ NP[:, :, :n_ai], -self.B_ad_inv @ NP[:, :, n_ai:]
-        Tt = np.swapaxes(T, 1, 2)
-        TM, TC, TK = Tt @ M, Tt @ C, Tt @ K
-        Pi, Pd = P[:, :, :n_ai], P[:, :, n_ai:]
-        Mi, Md = TM @ Pi, TM @ Pd
-        Ci, Cd = TC @ Pi, TC @ Pd
-        Ki, Kd = TK @ Pi, TK @ Pd
-        Mr = Mi + Md @ J32
-        Cr = Md @ (J31 + J33 @ J32) + Ci + Cd @ J32
-        Kr = Md @ J33 @ J31 + Cd @ J31 + Ki
-        Kad = Md @ J33 @ J33 + Cd @ J33 + Kd
-        size = 2 * n_ai + self.n_ad
-        J = np.zeros((len(M), size, size))
-        J[:, :n_ai, n_ai:2 * n_ai] = np.eye(n_ai)
-        J[:, n_ai:2 * n_ai] = -np.linalg.solve(Mr, np.concatenate([Kr, Cr, Kad], axis=2))
-        J[:, 2 * n_ai:] = np.concatenate([J31, J32, J33], axis=2)
-        return J
-
-
 def _build_case(params, indices, suspended):
     """Return (ModelBatch or None, {index: reason}) for sets of one case."""
     errors: Dict[int, str] = {}
@@ -170,14 +130,14 @@ def _build_case(params, indices, suspended):
         return None, errors
     keep = keep[sel]
     values, theta = values[:, sel], (theta_0[sel], theta_SR0[sel], s_0[sel])
-    partition = _Partition(coords, Cx[sel], B[sel])
+    partition = Partition(coords, Cx[sel], B[sel])
     lam6 = tuple(lam[sel, i] for i in range(6))
     shape = (len(sel),)
 
     def reduced(v):
         terms = [np.broadcast_to(t, shape + t.shape[-2:])
                  for t in dynamic_terms(values, theta + (v,), lam6)]
-        return partition.reduce(*terms)
+        return partition.reduce(*terms)[0]
     J0, Jp, Jm = reduced(0.0), reduced(1.0), reduced(-1.0)
     ai = [name for name in _AI if name in coords]
     states = tuple(ai) + tuple(_SPEED_NAMES[name] for name in ai) + _AD
