@@ -55,8 +55,8 @@ def test_the_simulator_holding_a_turn_drives_the_monitor(tmp_path, start_process
         status = c.wait_for_diagnostics(
             lambda s: diagnostic_values(s).get('turning') == 'steady turn', timeout=10,
             after=c.count('diagnostics'))
-        assert float(diagnostic_values(status)['curvature']) == pytest.approx(1 / 15,
-                                                                             abs=2e-3)
+        curvature = float(diagnostic_values(status)['curvature'])
+        assert curvature == pytest.approx(1 / 15, abs=2e-3)
     finally:
         c.close()
         for process in (sim, monitor):

@@ -23,6 +23,10 @@ from .table import TurnTable
 __all__ = ['TurnMonitor']
 
 
+class _Cancelled(Exception):
+    """The model changed while its table was being built."""
+
+
 class TurnMonitor:
     """Turn table of the current model and the judgement of each message."""
 
@@ -59,10 +63,18 @@ class TurnMonitor:
 
     def _build(self, generation, parameters, speeds, max_acceleration, done):
         start = time.monotonic()
+
+        def pause(seconds):
+            time.sleep(seconds)
+            if generation != self._generation:   # a newer model: this table is moot
+                raise _Cancelled
+
         try:
             table = TurnTable(TurnSolver(parameters), speeds, max_acceleration,
-                              pause=time.sleep)
+                              pause=pause)
             status = 'ready'
+        except _Cancelled:
+            return
         except Exception as e:  # a model the turn code cannot handle: stay straight
             table, status = None, 'turn table failed: %s' % ' '.join(str(e).split())
         with self._lock:

@@ -87,3 +87,15 @@ def test_turn_parameters_are_checked():
     with pytest.raises(ParameterError):
         _config(**{'turning.speed_step': 0.0})
     assert _config(**{'speed.message_type': 'TwistStamped'}).turn_key() is None
+
+
+def test_a_newer_model_cancels_the_build_under_way():
+    monitor, done = TurnMonitor(), threading.Event()
+    config = _config()
+    monitor.rebuild(_State(), config, done.set)
+    monitor.judge(_State(), config, 4.5, 0.3)
+    assert monitor.status == 'building the turn table'
+    monitor.rebuild(_State(), config, None)     # before the first build is through
+    assert monitor.status == 'waiting for the first turn' and monitor.table is None
+    assert not done.wait(3.0)                   # the cancelled build never finishes
+    assert monitor.table is None
