@@ -56,7 +56,8 @@ def plot_simulation(out, path: str, title: str = None) -> None:
     track.legend(fontsize=8)
     track.grid(alpha=0.3)
     fall = out.get('fall')
-    fig.suptitle(title or f'{out["model"]} response at v = {out["speed"]:g} m/s'
+    fig.suptitle((f'{title}: ' if title else '')
+                 + f'{out["model"]} response from v = {out["speed"]:g} m/s'
                  + (f' - {fall}' if fall else ''), fontsize=10)
     fig.savefig(path, dpi=110)
     plt.close(fig)
