@@ -55,8 +55,9 @@ def side_view(p: ScooterParameters) -> Dict[str, object]:
     Keys: ``G_B``, ``G_H``, ``G_R``, ``G_F``, ``G_SR``, ``G_SF``, ``I`` (Fig. 2),
     ``steer_ground`` (where the steer axis meets the ground, a trail c behind the front
     contact ``Q``), ``steer_direction`` (unit vector up the axis), ``masses``,
-    ``inertia_xz`` (per body, in the drawing frame) and ``wheels`` (per wheel: centre,
-    R, rho, a).
+    ``inertia_xz`` (per body, in the drawing frame), ``wheels`` (per wheel: centre,
+    R, rho, a) and ``rider``: with ``rider.model`` yeadon, [(label, (x, z) start, (x, z)
+    end)] of the rider's 11 yeadon segments (escooter_stability.rider), else None.
     """
     g = p.geometry
     nu = p.steer_axis_tilt
@@ -82,7 +83,12 @@ def side_view(p: ScooterParameters) -> Dict[str, object]:
                            ('F', p.front_wheel, (p.wheelbase, R_F))):
         wheels[key] = {'centre': centre, 'R': w.radius, 'rho': w.major_radius,
                        'a': w.tube_radius, 'b': w.tube_minor_radius}
+    rider = p.rear_body.rider
+    segments = None if rider is None else [
+        (label, (float(a[0]), float(a[2])), (float(b[0]), float(b[2])))
+        for label, a, b in rider.segments()]
     return {
+        'rider': segments,
         'G_B': (x_B, z_B), 'G_H': tuple(g.handlebar_com), 'G_R': (0.0, R_R),
         'G_F': tuple(G_F), 'G_SR': (d / 2, R_R), 'G_SF': tuple(G_F + up * e),
         'I': tuple(point_I), 'Q': (p.wheelbase, 0.0), 'steer_ground': tuple(ground),
@@ -153,13 +159,24 @@ def draw_vehicle(p: ScooterParameters, path: str, title: Optional[str] = None) -
     bar = np.array(view['steer_ground']) + np.array(view['steer_direction']) * (
         top - 0.2) / view['steer_direction'][1]
     ax.plot([G_F[0], bar[0]], [G_F[1], bar[1]], color='0.25', lw=2.2)
-    head = 2 * G_B[1] - deck
-    hip = deck + 0.45 * (head - deck)
-    ax.plot([G_B[0] - 0.08, G_B[0], G_B[0] + 0.08], [deck, hip, deck], color='0.6', lw=1.5)
-    ax.plot([G_B[0], G_B[0]], [hip, head - 0.12], color='0.6', lw=1.5)
-    ax.plot([G_B[0], bar[0]], [deck + 0.75 * (head - deck), bar[1]], color='0.6', lw=1.2)
-    from matplotlib.patches import Circle
-    ax.add_patch(Circle((G_B[0], head - 0.06), 0.06, fill=False, ec='0.6', lw=1.5))
+    if view['rider'] is not None:  # the yeadon rider's segments, to scale
+        for label, (x0, z0), (x1, z1) in view['rider']:
+            ax.plot([x0, x1], [z0, z1], color='0.55', lw=4.0 if label[0] in 'PTC' else 2.5,
+                    solid_capstyle='round', alpha=0.8)
+        ax.plot([], [], color='0.55', lw=3, label='yeadon rider: segment axes '
+                '(pelvis, thorax, chest-head, arms, legs)')
+        # The head top, plus room for the legend above it.
+        head = max(max(z0, z1) for _, (_, z0), (_, z1) in view['rider']) + 0.2
+    else:
+        head = 2 * G_B[1] - deck
+        hip = deck + 0.45 * (head - deck)
+        ax.plot([G_B[0] - 0.08, G_B[0], G_B[0] + 0.08], [deck, hip, deck], color='0.6',
+                lw=1.5)
+        ax.plot([G_B[0], G_B[0]], [hip, head - 0.12], color='0.6', lw=1.5)
+        ax.plot([G_B[0], bar[0]], [deck + 0.75 * (head - deck), bar[1]], color='0.6',
+                lw=1.2)
+        from matplotlib.patches import Circle
+        ax.add_patch(Circle((G_B[0], head - 0.06), 0.06, fill=False, ec='0.6', lw=1.5))
     # Trail c on the ground.
     ground = view['steer_ground'][0]
     ax.annotate('', xy=(ground, -0.015), xytext=(p.wheelbase, -0.015),

@@ -49,3 +49,20 @@ def test_inertia_ellipse_semi_axes_are_radii_of_gyration():
     (b1, b2), angle = inertia_ellipse(R @ np.diag([2.0, 8.0]) @ R.T, 2.0)
     assert (b1, b2) == pytest.approx((2.0, 1.0))
     assert math.tan(angle) == pytest.approx(math.tan(t))
+
+
+def test_yeadon_rider_is_drawn_by_its_segments(tmp_path):
+    """The side view carries the 11 yeadon segments, joined as the body is; it renders."""
+    p = preset('seat-exs-es2', **{'rider.model': 'yeadon'})
+    segments = {label.split(':')[0]: (a, b) for label, a, b in side_view(p)['rider']}
+    assert sorted(segments) == sorted(['P', 'T', 'C', 'A1', 'A2', 'B1', 'B2', 'J1', 'J2',
+                                       'K1', 'K2'])
+    hip = p.rear_body.rider.hip
+    assert segments['P'][0] == pytest.approx((hip[0], hip[2]), abs=1e-12)
+    for upper, lower in (('P', 'T'), ('T', 'C'), ('A1', 'A2'), ('J1', 'J2'), ('K1', 'K2')):
+        assert segments[upper][1] == pytest.approx(segments[lower][0], abs=1e-12)
+    assert side_view(preset('seat-exs-es2'))['rider'] is None
+    pytest.importorskip('matplotlib')
+    path = tmp_path / 'rider.png'
+    assert main(['draw', '--set', 'rider.model=yeadon', '--plot', str(path)]) == 0
+    assert path.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
