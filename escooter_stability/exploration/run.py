@@ -81,9 +81,10 @@ def _bounds(design: Design, chunk_size: int, chunk: int):
 def _local_cluster(workers: int):
     """Return a LocalCluster whose every listening socket is on 127.0.0.1."""
     from dask.distributed import LocalCluster
-    dashboard = f'{LOOPBACK}:0' if importlib.util.find_spec('bokeh') else None
+    # The scheduler's HTTP server (the dashboard with bokeh, /health without)
+    # always starts; on a free port, so that two runs never collide on 8787.
     return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                        host=LOOPBACK, protocol='tcp', dashboard_address=dashboard,
+                        host=LOOPBACK, protocol='tcp', dashboard_address=f'{LOOPBACK}:0',
                         worker_dashboard_address=None, silence_logs=logging.ERROR)
 
 
