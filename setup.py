@@ -2,9 +2,10 @@
 Setup script of the escooter_stability ROS 2 package (ament_python).
 
 Used both by ``colcon build`` on a ROS 2 Jazzy install and by ``pip`` (see the
-Makefile). ``install_requires`` names only the PyPI-installable scientific
-dependencies: the ROS packages come from the ROS install (package.xml) or,
-for the virtualenv set-up, from the pinned wheels in requirements.txt.
+Makefile). ``install_requires`` names only the PyPI-installable run-time
+dependencies (sympy is for ``make generate`` and the tests only): the ROS
+packages come from the ROS install (package.xml) or, for the virtualenv
+set-up, from the pinned wheels in requirements.txt.
 """
 
 from glob import glob
@@ -31,7 +32,7 @@ setup(
             glob('config/presets/*.yaml')),
         (os.path.join('share', package_name, 'launch'), glob('launch/*.py')),
     ],
-    install_requires=['numpy', 'scipy', 'sympy'],
+    install_requires=['numpy', 'scipy'],
     extras_require={'plot': ['matplotlib']},
     zip_safe=True,
     maintainer='escooter_stability maintainers',

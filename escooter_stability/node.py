@@ -148,15 +148,12 @@ def _format_speed(value):
     return 'none' if value is None else '%.6f' % value
 
 
-class _Analysis:
-    """One model with its stable ranges and ready-made message parts (immutable)."""
+class _Analysis(nc.Analysis):
+    """An :class:`~escooter_stability.node_config.Analysis` with its message parts."""
 
     def __init__(self, parameters, model, stability, config):
-        self.parameters = parameters
-        self.model = model
-        self.stability = stability
-        self.config = config
-        self.ranges = [(float(lo), float(hi)) for lo, hi in stability.stable_ranges]
+        """Build the parts of the messages that do not depend on the speed."""
+        super().__init__(parameters, model, stability, config)
         self.ranges_msg = ranges_message(self.ranges)
         n = model.size
         self.jacobian_layout = MultiArrayLayout(dim=[
@@ -175,19 +172,6 @@ class _Analysis:
             if len(self._layouts) < 64:
                 self._layouts[modes] = layout
         return layout
-
-
-class _Candidate:
-    """What the on-set callback validated and the post-set callback applies."""
-
-    __slots__ = ('key', 'values', 'config', 'analysis', 'model_error')
-
-    def __init__(self, key, values, config, analysis_, model_error):
-        self.key = key
-        self.values = values
-        self.config = config
-        self.analysis = analysis_
-        self.model_error = model_error
 
 
 def _parameters_key(parameters):
@@ -362,8 +346,7 @@ class StabilityNode(Node):
         except Exception as e:  # a bug must refuse the update, not crash the service
             self.get_logger().error('validation failed: %r' % (e,))
             return self._refuse('internal error while validating: %s' % (e,))
-        candidate.key = _parameters_key(parameters)
-        self._pending = candidate
+        self._pending = (_parameters_key(parameters), candidate)
         return SetParametersResult(successful=True)
 
     def _refuse(self, reason):
@@ -373,33 +356,16 @@ class StabilityNode(Node):
         return SetParametersResult(successful=False, reason=reason)
 
     def _build_candidate(self, changes, force=False):
-        """Return the :class:`_Candidate` for the current values with ``changes``."""
-        values = dict(self._values)
-        values.update(changes)
+        """Return the candidate (:func:`~escooter_stability.node_config.candidate`)."""
         try:
-            config = nc.Config(values, self._check_topic)
-        except ValueError as e:
+            return nc.candidate(
+                self._values, changes, None if force else self._analysis,
+                None if force else self._model_error, self._check_topic, start=force,
+                analysis_type=_Analysis)
+        except ParameterError as e:
             if force:
                 raise StartupError(str(e)) from None
             raise
-        model_changed = force or any(name in nc.MODEL_NAMES for name in changes)
-        sweep_changed = force or any(name in nc.SWEEP_NAMES for name in changes)
-        current = None if force else self._analysis
-        model_error = None if force else self._model_error
-        if model_changed:
-            try:
-                parameters, model, stability = nc.build_analysis(values, config)
-            except (ParameterError, ModelError, ValueError, ArithmeticError,
-                    np.linalg.LinAlgError) as e:
-                if not force:
-                    raise
-                return _Candidate(None, values, config, None, ' '.join(str(e).split()))
-            return _Candidate(None, values, config,
-                              _Analysis(parameters, model, stability, config), None)
-        if sweep_changed and current is not None:
-            stability = nc.range_stability(current.model, config)
-            current = _Analysis(current.parameters, current.model, stability, config)
-        return _Candidate(None, values, config, current, model_error)
 
     def _check_topic(self, topic):
         """Raise ValueError when ``topic`` does not expand to a valid topic name."""
@@ -419,8 +385,9 @@ class StabilityNode(Node):
         names = {p.name for p in parameters} & set(self._types)
         if not names:
             return
-        candidate, self._pending = self._pending, None
-        if candidate is None or candidate.key != _parameters_key(parameters):
+        pending, self._pending = self._pending, None
+        key, candidate = pending if pending is not None else (None, None)
+        if candidate is None or key != _parameters_key(parameters):
             changes = {p.name: rp.parameter_value(p) for p in parameters
                        if p.name in self._types}
             try:

@@ -5,7 +5,8 @@ The node (:mod:`escooter_stability.node`) declares :func:`node_specs`: the
 ``preset``, the model parameters (:data:`~escooter_stability.parameters.MODEL_SPECS`)
 and the analysis and interface parameters (:data:`ANALYSIS_SPECS`). This
 module checks a set of values (:class:`Config`), builds the model and its
-stable speed ranges for them (:func:`build_analysis`) and holds the analysis
+stable speed ranges for them (:func:`build_analysis`), decides what a
+parameter change rebuilds (:func:`candidate`) and holds the analysis
 limits (:data:`RANGE_GRID_POINTS`, ``sweep.max_points`` up to
 :data:`~escooter_stability.analysis.MAX_SPEEDS`). It imports no rclpy, so it
 is tested without a ROS graph, and another node can reuse it.
@@ -13,6 +14,7 @@ is tested without a ROS graph, and another node can reuse it.
 
 from escooter_stability import analysis
 from escooter_stability.model import LinearizedModel
+from escooter_stability.model import ModelError
 from escooter_stability.parameters import MODEL_SPECS
 from escooter_stability.parameters import ParameterError
 from escooter_stability.parameters import PRESETS
@@ -20,9 +22,10 @@ from escooter_stability.parameters import ScooterParameters
 from escooter_stability.specs import Spec
 
 __all__ = [
-    'ANALYSIS_SPECS', 'Config', 'DEFAULT_PRESET', 'MODEL_NAMES', 'PRESET', 'PRESET_SPEC',
+    'ANALYSIS_SPECS', 'Analysis', 'BUILD_ERRORS', 'Candidate', 'Config', 'DEFAULT_PRESET',
+    'MODEL_NAMES', 'PRESET', 'PRESET_SPEC',
     'RANGE_GRID_POINTS', 'SPEED_MESSAGE_TYPES', 'SPEED_RELIABILITIES', 'SWEEP_NAMES',
-    'build_analysis', 'node_specs', 'range_stability',
+    'build_analysis', 'candidate', 'node_specs', 'range_stability',
 ]
 
 #: Name of the parameter that selects the preset the model parameters start from.
@@ -152,3 +155,65 @@ def build_analysis(values, config):
     parameters = ScooterParameters().updated({name: values[name] for name in MODEL_NAMES})
     model = LinearizedModel(parameters)
     return parameters, model, range_stability(model, config)
+
+
+#: What a model or analysis that cannot be built raises.
+BUILD_ERRORS = (ParameterError, ModelError, ValueError, ArithmeticError)
+
+
+class Analysis:
+    """One model with its stable speed ranges on the range grid (immutable)."""
+
+    def __init__(self, parameters, model, stability, config):
+        """Keep the parts; ``ranges`` are the stable ranges as float pairs."""
+        self.parameters = parameters
+        self.model = model
+        self.stability = stability
+        self.config = config
+        self.ranges = [(float(lo), float(hi)) for lo, hi in stability.stable_ranges]
+
+
+class Candidate:
+    """A checked set of values with its analysis (or the reason there is none)."""
+
+    __slots__ = ('values', 'config', 'analysis', 'model_error')
+
+    def __init__(self, values, config, analysis, model_error):
+        """Keep the parts."""
+        self.values = values
+        self.config = config
+        self.analysis = analysis
+        self.model_error = model_error
+
+
+def candidate(values, changes, current=None, model_error=None, topic_check=None,
+              start=False, analysis_type=Analysis):
+    """
+    Return the :class:`Candidate` for ``values`` updated with ``changes``.
+
+    Only what the changes touch is rebuilt: a model parameter rebuilds the
+    model and its ranges, a sweep bound only the ranges of the ``current``
+    model; other changes keep ``current`` (the same object).
+
+    :param start: build everything, and on a model that cannot be built
+        return a candidate without analysis and with the reason
+        (``model_error``) instead of raising.
+    :param analysis_type: the :class:`Analysis` subclass to make (the node
+        adds its ready-made messages).
+    :raises ParameterError: for values that are refused, with the reason.
+    """
+    values = dict(values)
+    values.update(changes)
+    config = Config(values, topic_check)
+    if start or any(name in MODEL_NAMES for name in changes):
+        try:
+            parts = build_analysis(values, config)
+        except BUILD_ERRORS as e:
+            if not start:
+                raise
+            return Candidate(values, config, None, ' '.join(str(e).split()))
+        return Candidate(values, config, analysis_type(*parts, config), None)
+    if current is not None and any(name in SWEEP_NAMES for name in changes):
+        current = analysis_type(current.parameters, current.model,
+                                range_stability(current.model, config), config)
+    return Candidate(values, config, current, model_error)

@@ -1,6 +1,7 @@
 """The committed generated code is what the symbolic derivation produces."""
 
 import os
+import re
 import subprocess
 import sys
 
@@ -15,6 +16,19 @@ def test_regenerating_reproduces_the_committed_code(hash_seed):
         env=env, capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stdout + result.stderr
     assert 'up to date' in result.stdout
+
+
+def test_check_ignores_only_the_sympy_version():
+    """Another sympy that generates the same code passes ``--check`` (colcon test on ROS)."""
+    from escooter_stability.model import codegen
+    with open(codegen.TARGET) as f:
+        text = f.read()
+    assert 'with sympy ' in text
+    other = re.sub(r'with sympy \S+?\.(?=\s)', 'with sympy 1.12.1.', text, count=1)
+    assert other != text
+    assert codegen.comparable(other) == codegen.comparable(text)
+    changed = text.replace('cos(', 'sin(', 1)
+    assert codegen.comparable(changed) != codegen.comparable(text)
 
 
 def test_runtime_path_does_not_import_sympy():

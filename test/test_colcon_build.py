@@ -14,8 +14,8 @@ import shutil
 import signal
 import subprocess
 import sys
-import types
 
+from launch_stubs import evaluate
 import pytest
 
 PACKAGE = 'escooter_stability'
@@ -140,50 +140,19 @@ def test_installed_node_starts_after_sourcing_setup_bash(
 
 
 @pytest.mark.slow
-def test_launch_file_starts_stability_node_with_the_installed_params(
-        plain_install, monkeypatch):
+def test_installed_launch_file_starts_stability_node(plain_install, monkeypatch):
     """
     The installed launch file describes the node the way ``ros2 launch`` needs.
 
     ``launch`` and ``launch_ros`` are not on PyPI, so they are replaced by
-    recording stand-ins; ``ament_index_python`` (a real one) finds the package
-    through AMENT_PREFIX_PATH as after ``source install/setup.bash``.
+    recording stand-ins (:mod:`launch_stubs`); the arguments are tested on the
+    source file by ``test_launch.py``.
     """
-    def recorder(kind):
-        def record(*args, **kwargs):
-            return (kind, args, kwargs)
-        return record
-
-    stubs = {
-        'launch': types.ModuleType('launch'),
-        'launch.actions': types.ModuleType('launch.actions'),
-        'launch.substitutions': types.ModuleType('launch.substitutions'),
-        'launch_ros': types.ModuleType('launch_ros'),
-        'launch_ros.actions': types.ModuleType('launch_ros.actions'),
-    }
-    stubs['launch'].LaunchDescription = recorder('LaunchDescription')
-    stubs['launch.actions'].SetEnvironmentVariable = recorder('SetEnvironmentVariable')
-    stubs['launch.substitutions'].EnvironmentVariable = recorder('EnvironmentVariable')
-    stubs['launch_ros.actions'].Node = recorder('Node')
-    for name, module in stubs.items():
-        monkeypatch.setitem(sys.modules, name, module)
     prefix = plain_install / PACKAGE
-    monkeypatch.setenv('AMENT_PREFIX_PATH', str(prefix))
     launch_file = prefix / 'share' / PACKAGE / 'launch' / 'escooter_stability.launch.py'
-    namespace = {'__file__': str(launch_file), '__name__': 'launch_file'}
-    exec(compile(launch_file.read_text(), str(launch_file), 'exec'), namespace)
-
-    kind, (actions,), _ = namespace['generate_launch_description']()
-    assert kind == 'LaunchDescription'
-    set_env, node = actions
-    assert set_env == ('SetEnvironmentVariable', (
-        'ROS_AUTOMATIC_DISCOVERY_RANGE',
-        ('EnvironmentVariable', ('ROS_AUTOMATIC_DISCOVERY_RANGE',),
-         {'default_value': 'LOCALHOST'})), {})
-    assert node[0] == 'Node'
-    kwargs = node[2]
-    assert kwargs['package'] == PACKAGE
-    assert kwargs['name'] == 'escooter_stability'
-    assert (prefix / 'lib' / PACKAGE / kwargs['executable']).exists()
-    assert kwargs['parameters'] == [
-        str(prefix / 'share' / PACKAGE / 'config' / 'escooter_params.yaml')]
+    preset_file = prefix / 'share' / PACKAGE / 'config' / 'presets' / 'seat-exs-es2-full.yaml'
+    _, _, node = evaluate(launch_file, monkeypatch, params_file=str(preset_file))
+    assert node['package'] == PACKAGE and node['name'] == 'escooter_stability'
+    assert (prefix / 'lib' / PACKAGE / node['executable']).exists()
+    assert node['parameters'][0]['suspension.enabled'] is True
+    assert node['parameters'][1] == {'preset': 'seat-exs-es2'}

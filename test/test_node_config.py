@@ -8,6 +8,7 @@ from escooter_stability import analysis
 from escooter_stability.model import LinearizedModel
 from escooter_stability.node_config import ANALYSIS_SPECS
 from escooter_stability.node_config import build_analysis
+from escooter_stability.node_config import candidate
 from escooter_stability.node_config import Config
 from escooter_stability.node_config import MODEL_NAMES
 from escooter_stability.node_config import node_specs
@@ -90,3 +91,37 @@ def test_build_analysis_is_the_analysis_api_on_the_range_grid():
     values['rear_body.mass'] = -1.0
     with pytest.raises(ParameterError, match='rear_body.mass = -1.0 kg'):
         build_analysis(values, c)
+
+
+def start_values(**model_changes):
+    values = dict(DEFAULTS, **preset('seat-exs-es2', **model_changes).as_dict())
+    values['preset'] = 'seat-exs-es2'
+    return values
+
+
+def test_candidate_rebuilds_only_what_a_change_touches():
+    """Model change: new model; sweep bound: new ranges, same model; other: same analysis."""
+    start = candidate(start_values(), {}, start=True)
+    assert start.model_error is None and start.analysis.ranges == []  # alpha = 1: none
+    alpha = candidate(start.values, {'handlebar.inertia_scale': 0.1}, start.analysis)
+    assert alpha.analysis.model is not start.analysis.model
+    (lo, hi), = alpha.analysis.ranges
+    assert abs(lo - 4.56) < 0.01 and abs(hi - 9.18) < 0.01  # the paper's Fig. 13
+    narrow = candidate(alpha.values, {'sweep.v_max': 7.0}, alpha.analysis)
+    assert narrow.analysis.model is alpha.analysis.model
+    assert narrow.analysis.ranges == [(lo, 7.0)]
+    topic = candidate(narrow.values, {'speed.topic': 'odom'}, narrow.analysis)
+    assert topic.analysis is narrow.analysis and topic.config.topic == 'odom'
+    assert start.values['speed.topic'] == 'speed'  # the inputs are not changed
+
+
+def test_candidate_refuses_or_reports_a_model_that_cannot_be_built():
+    start = candidate(start_values(), {}, start=True)
+    soft = {'suspension.enabled': True, 'rear_suspension.stiffness': 1.0}
+    with pytest.raises(ValueError, match='no equilibrium'):
+        candidate(start.values, soft, start.analysis)
+    values = dict(start.values, **soft)
+    at_start = candidate(values, {}, start=True)
+    assert at_start.analysis is None and 'no equilibrium' in at_start.model_error
+    with pytest.raises(ParameterError, match='sweep.step'):
+        candidate(start.values, {'sweep.step': -1.0}, start.analysis)

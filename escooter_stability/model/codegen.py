@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+import re
 import sys
 import time
 
@@ -118,6 +119,11 @@ def generate() -> str:
     return ''.join(parts)
 
 
+def comparable(text: str) -> str:
+    """Return ``text`` without the sympy version of its header (``--check`` ignores it)."""
+    return re.sub(r'with sympy \S+?\.(?=\s)', 'with sympy (any version).', text, count=1)
+
+
 def main(argv=None) -> int:
     """Regenerate (or ``--check``) the committed numeric code."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -129,7 +135,7 @@ def main(argv=None) -> int:
     text = generate()
     elapsed = time.perf_counter() - start
     if args.check:
-        same = args.output.exists() and args.output.read_text() == text
+        same = args.output.exists() and comparable(args.output.read_text()) == comparable(text)
         print(f'generated in {elapsed:.1f} s: {"up to date" if same else "DIFFERS"}')
         return 0 if same else 1
     args.output.write_text(text)

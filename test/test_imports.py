@@ -1,0 +1,36 @@
+"""The layering holds at import time: runtime without sympy or matplotlib, science without ROS."""
+
+import subprocess
+import sys
+
+import pytest
+
+RUNTIME = ('escooter_stability.model', 'escooter_stability.analysis',
+           'escooter_stability.node')
+SCIENCE = ('escooter_stability.specs', 'escooter_stability.parameters',
+           'escooter_stability.model', 'escooter_stability.analysis',
+           'escooter_stability.node_config', 'escooter_stability.generate_params')
+
+
+def imported(modules):
+    """Return the top-level names of every module loaded by importing ``modules``."""
+    code = ('import sys\n' + ''.join('import %s\n' % m for m in modules)
+            + "print(' '.join(sorted({m.split('.')[0] for m in sys.modules})))")
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         check=True, timeout=120).stdout
+    return set(out.split())
+
+
+def test_runtime_imports_neither_sympy_nor_matplotlib():
+    names = imported(RUNTIME)
+    assert 'rclpy' in names and 'numpy' in names  # the check sees what is imported
+    assert not names & {'sympy', 'matplotlib'}, names & {'sympy', 'matplotlib'}
+
+
+@pytest.mark.parametrize('module', SCIENCE)
+def test_science_imports_no_ros(module):
+    names = imported([module])
+    ros = {n for n in names if n.startswith(('rclpy', 'rcl_interfaces', 'std_msgs',
+                                             'geometry_msgs', 'rosidl', 'rpyutils'))}
+    assert not ros, (module, ros)
+    assert 'sympy' not in names and 'matplotlib' not in names, module
