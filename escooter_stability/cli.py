@@ -537,8 +537,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_map)
 
-    from .commands import explore, modes, parameters, rider_population, sensitivity, simulate
-    for command in (modes, simulate, sensitivity, parameters, rider_population, explore):
+    from .commands import (explore, modes, monitor, parameters, rider_population, sensitivity,
+                           simulate)
+    for command in (modes, simulate, sensitivity, parameters, rider_population, explore,
+                    monitor):
         command.register(sub, common)
     return parser
 

@@ -1,0 +1,242 @@
+"""
+``escooter-stability monitor``: a live terminal view of a running node, like ``top``.
+
+It subscribes (rclpy) to the node's latched results and ``/diagnostics`` and
+shows the measured speed, the verdict, the stability margin, the stable
+speed ranges and a table of the modes at that speed: name, eigenvalue,
+frequency in Hz (|Im lambda| / 2 pi) and damping ratio (-Re lambda / |lambda|).
+It redraws in place whenever something new arrives (at most
+``--rate`` times a second) and exits cleanly on Ctrl-C. ``--once`` prints one
+table when the results are there and exits (1 if they do not come within
+``--timeout`` seconds).
+
+The decoding and the table (:func:`modes_rows`, :func:`render`) need no ROS;
+rclpy is imported only when the command runs, so the other subcommands do
+not need it.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import threading
+import time
+
+from .. import cli
+
+__all__ = ['Snapshot', 'modes_rows', 'register', 'render']
+
+_CLEAR = '\x1b[H\x1b[2J'
+
+
+class Snapshot:
+    """The latest of each thing the monitor shows (None until it arrives)."""
+
+    def __init__(self):
+        """Start empty."""
+        self.eigenvalues = None  # [(mode name, complex)]
+        self.margin = None
+        self.is_stable = None
+        self.ranges = None  # [(low, high)]
+        self.status = None  # (level, message, {key: value})
+        self.updated = 0
+
+    def complete(self):
+        """Tell whether everything a table needs has arrived."""
+        return (self.eigenvalues is not None and self.margin is not None
+                and self.is_stable is not None and self.ranges is not None
+                and self.status is not None and self.status[2].get('speed', 'none') != 'none')
+
+
+def eigenvalues_of(msg):
+    """Return [(mode name, complex eigenvalue)] of an ``~/eigenvalues`` message."""
+    dims = msg.layout.dim
+    names = dims[0].label.split(':', 1)[1].split(',') if ':' in dims[0].label else []
+    data = list(msg.data)
+    values = [complex(data[2 * i], data[2 * i + 1]) for i in range(len(data) // 2)]
+    names += [''] * (len(values) - len(names))
+    return list(zip(names, values))
+
+
+def ranges_of(msg):
+    """Return [(low, high)] of a ``~/stable_speed_ranges`` message."""
+    data = list(msg.data)
+    return [(data[i], data[i + 1]) for i in range(0, len(data) - 1, 2)]
+
+
+def modes_rows(eigenvalues, include_trivial=False):
+    """
+    Return [(name, eigenvalue, frequency Hz, damping ratio or None)], one per mode.
+
+    A complex pair is one mode (the member with the positive imaginary part);
+    the trivial zero eigenvalues are left out unless ``include_trivial``.
+    """
+    rows = []
+    for name, z in eigenvalues:
+        if z.imag < 0 or (name == 'trivial' and not include_trivial):
+            continue
+        magnitude = abs(z)
+        damping = -z.real / magnitude if magnitude > 0 else None
+        rows.append((name, z, abs(z.imag) / (2 * math.pi), damping))
+    return rows
+
+
+def _ranges_text(ranges):
+    if not ranges:
+        return 'none'
+    return ', '.join('%.4f-%.4f m/s' % pair for pair in ranges)
+
+
+def render(snapshot, node):
+    """Return the monitor's text for ``snapshot`` of ``node``."""
+    lines = ['escooter_stability monitor: %s' % node]
+    status = snapshot.status
+    kv = status[2] if status else {}
+    speed = kv.get('speed', 'none')
+    lines.append('speed          %s' % (speed + ' m/s' if speed != 'none' else 'none yet'))
+    if snapshot.is_stable is None:
+        verdict = 'unknown'
+    elif snapshot.is_stable:
+        verdict = 'SELF-STABLE'
+    else:
+        verdict = 'NOT self-stable (%s mode unstable)' % kv.get('dominant_unstable_mode', '?')
+    lines.append('verdict        %s' % verdict)
+    lines.append('margin         %s' % ('unknown' if snapshot.margin is None else
+                                        '%.6g 1/s' % snapshot.margin))
+    lines.append('stable ranges  %s' % ('unknown' if snapshot.ranges is None else
+                                        _ranges_text(snapshot.ranges)))
+    if status:
+        level = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}.get(status[0], str(status[0]))
+        lines.append('diagnostics    %s: %s' % (level, status[1]))
+        if kv.get('model_error'):
+            lines.append('model error    %s' % kv['model_error'])
+    lines.append('')
+    lines.append('%-18s %-28s %10s %10s' % (
+        'mode', 'eigenvalue (1/s)', 'freq (Hz)', 'damping'))
+    for name, z, hz, zeta in modes_rows(snapshot.eigenvalues or []):
+        lines.append('%-18s %-28s %10.4f %10s' % (
+            name, '%.5g %s %.5gi' % (z.real, '+' if z.imag >= 0 else '-', abs(z.imag)),
+            hz, 'n/a' if zeta is None else '%.4f' % zeta))
+    if snapshot.eigenvalues is None:
+        lines.append('(no eigenvalues yet: publish a speed)')
+    return '\n'.join(lines) + '\n'
+
+
+def _watch(node_name, snapshot, changed, context):
+    """Create the monitor's rclpy node and its subscriptions in ``context``."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.qos import DurabilityPolicy
+    from rclpy.qos import QoSProfile
+    from rclpy.qos import ReliabilityPolicy
+    from std_msgs.msg import Bool
+    from std_msgs.msg import Float64
+    from std_msgs.msg import Float64MultiArray
+
+    node = rclpy.create_node('escooter_stability_monitor', context=context,
+                             start_parameter_services=False)
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    status_name = node_name.rstrip('/').rsplit('/', 1)[-1] + ': self-stability'
+
+    def setter(attribute, convert):
+        def set_value(msg):
+            with changed:
+                setattr(snapshot, attribute, convert(msg))
+                snapshot.updated += 1
+                changed.notify_all()
+        return set_value
+
+    def on_diagnostics(msg):
+        for status in msg.status:
+            if status.name == status_name:
+                level = status.level[0] if isinstance(status.level, bytes) else status.level
+                setter('status', lambda s: (int(level), s.message,
+                                            {kv.key: kv.value for kv in s.values}))(status)
+
+    node.create_subscription(Float64MultiArray, node_name + '/eigenvalues',
+                             setter('eigenvalues', eigenvalues_of), latched)
+    node.create_subscription(Float64, node_name + '/stability_margin',
+                             setter('margin', lambda m: m.data), latched)
+    node.create_subscription(Bool, node_name + '/is_stable',
+                             setter('is_stable', lambda m: m.data), latched)
+    node.create_subscription(Float64MultiArray, node_name + '/stable_speed_ranges',
+                             setter('ranges', ranges_of), latched)
+    node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
+    return node
+
+
+def cmd_monitor(args) -> int:
+    """Show the node's results until Ctrl-C (or once, with ``--once``)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    node_name = '/' + args.node.strip('/')
+    context = rclpy.Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    snapshot, changed = Snapshot(), threading.Condition()
+    node = executor = spinner = None
+    try:
+        node = _watch(node_name, snapshot, changed, context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        spinner = threading.Thread(target=_spin, args=(executor,), daemon=True)
+        spinner.start()
+        if args.once:
+            deadline = time.monotonic() + args.timeout
+            with changed:
+                while not snapshot.complete() and time.monotonic() < deadline:
+                    changed.wait(0.1)
+                text = render(snapshot, node_name)
+                complete = snapshot.complete()
+            sys.stdout.write(text)
+            if not complete:
+                raise cli._RunError('no complete results from %s within %g s (is the node '
+                                    'running and receiving speeds?)' % (node_name, args.timeout))
+            return 0
+        shown = -1
+        while True:
+            with changed:
+                if snapshot.updated == shown:
+                    changed.wait(1.0)
+                shown = snapshot.updated
+                text = render(snapshot, node_name)
+            sys.stdout.write(_CLEAR + text)
+            sys.stdout.flush()
+            time.sleep(1.0 / args.rate)
+    except KeyboardInterrupt:
+        sys.stdout.write('\n')
+        return 0
+    finally:
+        # Stop and join the spinning thread before the interpreter exits: a thread
+        # still waiting in rcl at exit aborts the process.
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
+        rclpy.try_shutdown(context=context)
+        if spinner is not None:
+            spinner.join(timeout=5.0)
+        if node is not None:
+            node.destroy_node()
+
+
+def _spin(executor):
+    try:
+        executor.spin()
+    except Exception:  # the context was shut down: the monitor is ending
+        pass
+
+
+def register(sub, common) -> None:
+    """Add the ``monitor`` subcommand to the subparsers ``sub`` (``common`` unused)."""
+    p = sub.add_parser('monitor', help='live terminal view of a running stability node '
+                       '(rclpy): speed, verdict, margin, stable ranges, modes')
+    p.add_argument('--node', default='/escooter_stability',
+                   help='full name of the node (default /escooter_stability)')
+    p.add_argument('--once', action='store_true',
+                   help='print one table when the results are there, then exit')
+    p.add_argument('--timeout', type=float, default=10.0,
+                   help='with --once: seconds to wait for the results (default 10)')
+    p.add_argument('--rate', type=float, default=5.0,
+                   help='most redraws per second (default 5)')
+    p.set_defaults(func=cmd_monitor)
