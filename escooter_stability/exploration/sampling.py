@@ -57,8 +57,9 @@ def parse_vary(text: str, base: ScooterParameters) -> Axis:
         raise DesignError(f'--vary expects name=low:high[:n], got {text!r}')
     parameter, component = match.group(1), match.group(2)
     value = base.get(parameter)  # ParameterError for an unknown name
-    if isinstance(value, bool):
-        raise DesignError(f'{parameter} is a switch, not a number: it cannot be varied')
+    if isinstance(value, bool) or isinstance(value, str):
+        kind = 'a switch' if isinstance(value, bool) else 'text'
+        raise DesignError(f'{parameter} is {kind}, not a number: it cannot be varied')
     if component is not None:
         component = int(component)
         if not isinstance(value, tuple) or component >= len(value):

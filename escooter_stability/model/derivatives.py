@@ -19,8 +19,10 @@ theta_SR0, s_0) of Eqs. (44)-(45).  So dJ/dp = dJ/dx dx/dp with
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from dataclasses import dataclass
+import functools
 import types
 from typing import Tuple
 
@@ -28,7 +30,7 @@ import numpy as np
 
 from . import _generated as gen
 from .linearization import _case, LinearizedModel, numeric_parameters, Partition
-from ..parameters import ParameterError, ScooterParameters
+from ..parameters import _validate, ParameterError, ScooterParameters
 
 __all__ = ['JacobianDerivatives', 'jacobian_derivatives', 'parameter_names']
 
@@ -60,13 +62,31 @@ def parameter_value(p: ScooterParameters, name: str) -> float:
     return float(value[int(index[:-1])]) if index else float(value)
 
 
+_CACHED = tuple(name for name, attr in vars(ScooterParameters).items()
+                if isinstance(attr, functools.cached_property))
+_FIELDS = {f.metadata['spec'].name: f for f in dataclasses.fields(ScooterParameters)}
+
+
 def _with(p, name, value):
+    """
+    Return ``p`` with the parameter or component ``name`` set to ``value``.
+
+    The checks of :meth:`ScooterParameters.updated` for one change: the changed field's
+    spec and the whole-set rules (the other fields are unchanged, so already valid),
+    without re-checking every field, which would dominate the cost here.
+    """
     base, _, index = name.partition('[')
-    if not index:
-        return p.updated({base: value})
-    values = list(p.get(base))
-    values[int(index[:-1])] = value
-    return p.updated({base: values})
+    if index:
+        values = list(p.get(base))
+        values[int(index[:-1])] = value
+        value = values
+    f = _FIELDS[base]
+    new = copy.copy(p)
+    for cached in _CACHED:
+        new.__dict__.pop(cached, None)
+    object.__setattr__(new, f.name, f.metadata['spec'].check(value))
+    _validate(new)
+    return new
 
 
 def _value_derivative(p, name, x0):
