@@ -81,3 +81,5 @@ escooter_stability:
     speed.message_type: TwistStamped
     speed.reliability: best_effort
     speed.timeout: 0.0  # s
+
+    publish.max_rate: 0.0  # Hz

@@ -264,6 +264,10 @@ class StabilityNode(Node):
         self._subscription = None
         self._subscription_error = None
         self._subscribe(self._config)
+        self._held = None
+        self._answered_at = -math.inf
+        self._rate_timer = None
+        self._rate_limit(self._config)
         self.create_service(Trigger, '~/sweep', self._on_sweep,
                             callback_group=self._sweep_group)
         self.create_service(Trigger, '~/reset_parameters', self._on_reset,
@@ -410,6 +414,8 @@ class StabilityNode(Node):
             self._publish_diagnostics(force=True)
         if candidate.config.speed_key() != old_config.speed_key():
             self._subscribe(candidate.config)
+        if candidate.config.max_rate != old_config.max_rate:
+            self._rate_limit(candidate.config)
         if model_changed and self._analysis is not None:
             self.get_logger().info('parameters updated (%s); stable speed ranges: %s' % (
                 ', '.join(sorted(names))
@@ -485,8 +491,37 @@ class StabilityNode(Node):
                     newest, usable = v, usable + 1
         if usable > 1:
             self._counts['speeds_superseded'] += usable - 1
-        if newest is not None:
-            self._answer(newest)
+        if newest is None:
+            return
+        if self._held is not None:
+            self._counts['speeds_superseded'] += 1
+            self._held = None
+        min_gap = 1.0 / self._config.max_rate if self._config.max_rate > 0.0 else 0.0
+        if time.monotonic() - self._answered_at < min_gap:
+            self._held = newest  # answered by the rate timer, unless a newer one comes
+            return
+        self._answer(newest)
+
+    @_guarded
+    def _on_rate_timer(self):
+        """Answer the speed held back by ``publish.max_rate``, once the rate allows."""
+        if self._held is not None and time.monotonic() - self._answered_at >= (
+                1.0 / self._config.max_rate if self._config.max_rate > 0.0 else 0.0):
+            held, self._held = self._held, None
+            self._answer(held)
+
+    def _rate_limit(self, config):
+        """(Re)create the timer that answers held speeds, for ``publish.max_rate``."""
+        if self._rate_timer is not None:
+            self.destroy_timer(self._rate_timer)
+            self._rate_timer = None
+        if self._held is not None and config.max_rate <= 0.0:
+            held, self._held = self._held, None
+            self._answer(held)
+        if config.max_rate > 0.0:
+            # A tenth of the minimum gap: a held speed waits at most 10 % longer.
+            self._rate_timer = self.create_timer(0.1 / config.max_rate, self._on_rate_timer,
+                                                 callback_group=self._speed_group)
 
     def _read_speed(self, extract, msg):
         """Return the finite speed of ``msg``, or None (counted as dropped)."""
@@ -515,7 +550,7 @@ class StabilityNode(Node):
                 self._drop('dropped_unusable', 'speed %r dropped: %s' % (v, e))
                 return
             self._speed = v
-            self._speed_stamp = time.monotonic()
+            self._speed_stamp = self._answered_at = time.monotonic()
             self._publish_diagnostics()
 
     def _publish_results(self, state, v):

@@ -76,6 +76,9 @@ ANALYSIS_SPECS = (
          'ones); reliable matches only reliable publishers.', choices=SPEED_RELIABILITIES),
     Spec('speed.timeout', 'double', 0.0, 's', 'Age after which the last speed counts as '
          'stale (diagnostics ERROR); 0 disables the check.', minimum=0.0),
+    Spec('publish.max_rate', 'double', 0.0, 'Hz', 'Most answers per second: a speed that '
+         'comes sooner after the last answer is held and answered (if still the newest) '
+         'when the rate allows; 0 answers every newest speed at once.', minimum=0.0),
 )
 
 MODEL_NAMES = frozenset(s.name for s in MODEL_SPECS)
@@ -101,7 +104,7 @@ class Config:
     """
 
     __slots__ = ('v_min', 'v_max', 'step', 'max_points', 'topic', 'message_type',
-                 'reliability', 'timeout')
+                 'reliability', 'timeout', 'max_rate')
 
     def __init__(self, values, topic_check=None):
         """Check ``values`` and keep them."""
@@ -111,6 +114,7 @@ class Config:
         self.step = checked['sweep.step']
         self.max_points = checked['sweep.max_points']
         self.timeout = checked['speed.timeout']
+        self.max_rate = checked['publish.max_rate']
         self.message_type = checked['speed.message_type']
         self.reliability = checked['speed.reliability']
         self.topic = checked['speed.topic']

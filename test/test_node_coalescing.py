@@ -112,3 +112,46 @@ def test_flood_is_answered_freshly_and_in_order(client):
     assert len(order) <= read <= COUNT, (read, kv)
     assert 0 < superseded <= read - len(order), (superseded, read, len(order))
     assert kv['model_error'] == '', kv
+
+
+def test_max_rate_caps_the_answers_and_still_answers_the_last_speed(client):
+    """publish.max_rate = 20 Hz: at most 20 answers/s of a 1 kHz input; the last is answered."""
+    model = LinearizedModel(ScooterParameters())
+    speeds = 2.0 + 0.001 * np.arange(1000)
+    index = {}
+    for k, v in enumerate(speeds):
+        e = analysis.eigenvalues(model, float(v)).eigenvalues
+        index.setdefault(key(np.column_stack([e.real, e.imag]).ravel()), k)
+    answers = []
+
+    def record(msg, info):
+        answers.append((info['received_timestamp'], index.get(key(msg.data))))
+    client.node.create_subscription(Float64MultiArray, '/escooter_stability/eigenvalues',
+                                    record, LATCHED)
+    assert client.set_parameter('publish.max_rate', 20.0).successful
+    try:
+        publisher = client.speed_publisher(qos=10)
+        time.sleep(0.3)
+        start = len(answers)
+        message = client.speed_message(0.0)
+        began_ns = time.time_ns()
+        began = time.monotonic()
+        for k, v in enumerate(speeds):
+            message.twist.linear.x = float(v)
+            publisher.publish(message)
+            ahead = began + (k + 1) / 1000.0 - time.monotonic()
+            if ahead > 0:
+                time.sleep(ahead)
+        ended_ns = time.time_ns()
+        client.wait_until(lambda: any(k == len(speeds) - 1 for _, k in answers[start:]), 5.0,
+                          'the answer to the last speed')
+        flood = [(t, k) for t, k in answers[start:] if k is not None]
+        order = [k for _, k in flood]
+        assert order == sorted(set(order)), 'out of order'
+        during = [t for t, _ in flood if t <= ended_ns]
+        seconds = (ended_ns - began_ns) * 1e-9
+        assert len(during) <= 20 * seconds + 2, (len(during), seconds)
+        assert len(during) >= 10 * seconds, (len(during), seconds)  # it does answer
+        assert (flood[-1][0] - ended_ns) * 1e-9 < 0.2  # held for at most ~1/20 s
+    finally:
+        assert client.set_parameter('publish.max_rate', 0.0).successful
