@@ -1,18 +1,28 @@
 """
 ``escooter-stability simulate``: time responses to initial conditions and torques.
 
-``simulate --model linear --speed V --duration T --dt DT [--initial NAME=VALUE ...]
-[--input NAME=KIND:A[@T0] ...] [--format text|json|csv] [--plot FILE]``
+``simulate [--model nonlinear|linear] --speed V --duration T --dt DT
+[--initial NAME=VALUE ...] [--input NAME=KIND:A[@T0] ...] [--format text|json|csv]
+[--plot FILE]``, and for the nonlinear model (the default) ``--speed-command V
+[--gains KP,KI]``, ``--drive rear|front``, ``--fall-lean RAD`` and ``--compare-linear``.
 
 * ``--initial`` takes the state names of ``LinearizedModel.states`` (``phi_b``,
   ``delta``, ``omega_phi``, ``omega_delta``, ``psi_b``, ...), SI units;
-* ``--input`` takes ``lean_torque`` or ``steer_torque`` and ``step:A`` (N m from
-  t = 0, or from T0 with ``step:A@T0``), ``impulse:A[@T0]`` (N m s) or
-  ``samples:FILE`` (one value per output time, N m, linear in between).
+* ``--input`` takes ``lean_torque`` or ``steer_torque`` (and, nonlinear,
+  ``motor_torque``) and ``step:A`` (N m from t = 0, or from T0 with ``step:A@T0``),
+  ``impulse:A[@T0]`` (N m s) or ``samples:FILE`` (one value per output time, N m,
+  linear in between).
 
-JSON: {"speed", "model": "linear", "time": [...], "states": {"<name>": [...]},
-"inputs": {"lean_torque": [...], "steer_torque": [...]}, "units"}.  CSV: a header
-``time [s]``, the state names, the input names, then one row per time.
+JSON: {"speed", "model", "time": [...], "states": {"<name>": [...]}, "inputs":
+{"lean_torque": [...], "steer_torque": [...]}, "units"}.  CSV: a header ``time [s]``,
+the state names, the input names, then one row per time.  The nonlinear model's
+states are the deviations from the reference motion at the starting speed (the
+linear model's states); it adds "coordinates" (all 15 of Eq. 1), "forward_speed" (of
+the rear contact point), "energy" (total mechanical), "contacts" (rear_x, rear_y,
+front_x, front_y), "normal_forces" (rear, front), "residuals", "fall" (null, or why the
+run ended early), with ``--compare-linear`` "linear": {"states": {...}}, and an input
+"motor_torque"; in the CSV these follow the states as ``coordinates.<name>``,
+``forward_speed``, ``energy``, the contacts and ``linear.<state>``, the inputs last.
 
 The simulators are looked up by ``--model`` in :data:`SIMULATORS`; each takes the
 parsed arguments and returns an object with ``as_dict()``, ``time``, ``states``,
@@ -31,6 +41,7 @@ import numpy as np
 
 from .. import cli
 from ..analysis import Impulse, MAX_TIMES, simulate_linear, Step
+from ..simulation import ConstraintError, simulate_nonlinear, SpeedController
 
 __all__ = ['SIMULATORS', 'parse_initial', 'parse_input', 'register', 'time_grid']
 
@@ -98,10 +109,11 @@ def parse_input(item: str, times: np.ndarray):
     return name, (Step(a, t0) if kind == 'step' else Impulse(a, t0))
 
 
-def _linear(args):
+def _linear(args, times=None):
     """Simulate the linear model X' = J X + G u (exact)."""
     model = cli._model(args)
-    times = time_grid(args.duration, args.dt)
+    if times is None:
+        times = time_grid(args.duration, args.dt)
     inputs = {}
     for item in args.input or ():
         name, spec = parse_input(item, times)
@@ -112,28 +124,151 @@ def _linear(args):
                            inputs=inputs)
 
 
+def _nonlinear_inputs(args, times):
+    """Return ({name: function of t}, [(name, amplitude, time)]) of the --input items."""
+    functions, impulses, seen = {}, [], set()
+    for item in args.input or ():
+        name, spec = parse_input(item, times)
+        if name in seen:
+            raise cli._InputError(f'--input {name} given twice')
+        seen.add(name)
+        if isinstance(spec, Step):
+            functions[name] = (lambda a, t0: lambda t: a if t >= t0 else 0.0)(
+                spec.amplitude, spec.start)
+        elif isinstance(spec, Impulse):
+            impulses.append((name, spec.amplitude, spec.at))
+        else:
+            functions[name] = (lambda v: lambda t: float(np.interp(t, times, v)))(spec)
+    return functions, impulses
+
+
+def _controller(args):
+    if args.speed_command is None:
+        if args.gains:
+            raise cli._InputError('--gains needs --speed-command')
+        return None
+    gains = (SpeedController.k_p, SpeedController.k_i)
+    if args.gains:
+        try:
+            gains = tuple(float(x) for x in args.gains.split(','))
+        except ValueError:
+            gains = ()
+        if len(gains) != 2 or not all(math.isfinite(g) and g >= 0 for g in gains):
+            raise cli._InputError(f'--gains takes KP,KI (two numbers >= 0), got '
+                                  f'{args.gains!r}')
+    if not math.isfinite(args.speed_command):
+        raise cli._InputError('--speed-command must be finite')
+    return SpeedController(args.speed_command, *gains)
+
+
+class NonlinearCliResponse:
+    """A :class:`~..simulation.NonlinearResponse` seen as the linear one is."""
+
+    def __init__(self, response, linear=None):
+        """Wrap ``response`` (and the ``linear`` response of --compare-linear)."""
+        self.response, self.linear = response, linear
+        self.speed, self.time, self.fall = response.speed, response.time, response.fall
+        self.state_names = tuple(response.states)
+        self.states = np.column_stack([response.states[n] for n in self.state_names])
+        self.input_names = tuple(response.inputs)
+        self.inputs = np.column_stack([response.inputs[n] for n in self.input_names])
+
+    def extra_columns(self):
+        """Return {CSV column: values} beyond the states and the inputs."""
+        r = self.response
+        cols = {f'coordinates.{k}': v for k, v in r.coordinates.items()}
+        cols['forward_speed'], cols['energy'] = r.forward_speed, r.energy
+        cols.update(r.contacts)
+        cols.update({f'normal_force.{k}': v for k, v in r.normal_forces.items()})
+        if self.linear is not None:
+            cols.update({f'linear.{n}': self.linear.state(n)
+                         for n in self.linear.state_names})
+        return cols
+
+    def as_dict(self) -> dict:
+        """Return the JSON document (see the module docstring)."""
+        r = self.response
+        doc = {'speed': r.speed, 'model': 'nonlinear', 'time': r.time.tolist(),
+               'states': {n: v.tolist() for n, v in r.states.items()},
+               'inputs': {n: v.tolist() for n, v in r.inputs.items()},
+               'coordinates': {n: v.tolist() for n, v in r.coordinates.items()},
+               'forward_speed': r.forward_speed.tolist(), 'energy': r.energy.tolist(),
+               'contacts': {n: v.tolist() for n, v in r.contacts.items()},
+               'normal_forces': {n: v.tolist() for n, v in r.normal_forces.items()},
+               'residuals': dict(r.residuals), 'fall': r.fall,
+               'units': {'speed': 'm/s', 'time': 's', 'states': 'SI (m, rad, m/s, rad/s)',
+                         'inputs': 'N m', 'coordinates': 'm, rad', 'forward_speed': 'm/s',
+                         'energy': 'J', 'contacts': 'm', 'normal_forces': 'N'}}
+        if self.linear is not None:
+            doc['linear'] = {'states': self.linear.as_dict()['states']}
+        return doc
+
+
+def _nonlinear(args):
+    """Integrate the nonlinear equations (27)-(29) (:mod:`..simulation`)."""
+    params = cli._parameters(args)
+    times = time_grid(args.duration, args.dt)
+    functions, impulses = _nonlinear_inputs(args, times)
+    initial = parse_initial(args.initial)
+    try:
+        response = simulate_nonlinear(
+            params, args.speed, float(times[-1]), args.dt, times=times, initial=initial,
+            inputs=functions, impulses=impulses, controller=_controller(args),
+            drive=args.drive, fall_lean=args.fall_lean)
+    except (ValueError, ConstraintError) as exc:
+        raise cli._InputError(str(exc)) from None
+    linear = None
+    if args.compare_linear:
+        linear = _linear(args, times=response.time)
+    return NonlinearCliResponse(response, linear)
+
+
 #: Simulators by the name given to ``--model``.
-SIMULATORS: Dict[str, Callable] = {'linear': _linear}
+SIMULATORS: Dict[str, Callable] = {'nonlinear': _nonlinear, 'linear': _linear}
 
 
 def _csv(response) -> str:
+    extra = response.extra_columns() if hasattr(response, 'extra_columns') else {}
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator='\n')
-    w.writerow(['time [s]'] + list(response.state_names) + list(response.input_names))
+    w.writerow(['time [s]'] + list(response.state_names) + list(extra)
+               + list(response.input_names))
     for k, t in enumerate(response.time):
         w.writerow([repr(float(t))] + [repr(float(x)) for x in response.states[k]]
+                   + [repr(float(v[k])) for v in extra.values()]
                    + [repr(float(u)) for u in response.inputs[k]])
+    if getattr(response, 'fall', None):
+        buf.write(f'# {response.fall}\n')
     return buf.getvalue()
+
+
+def _check_options(args):
+    """Refuse the nonlinear-only options with the linear model, and bad numbers."""
+    if args.model == 'linear':
+        used = [flag for flag, value in (('--speed-command', args.speed_command),
+                                         ('--gains', args.gains),
+                                         ('--compare-linear', args.compare_linear or None))
+                if value is not None]
+        if used:
+            raise cli._InputError(f'{", ".join(used)}: only with --model nonlinear')
+    if not (math.isfinite(args.fall_lean) and 0 < args.fall_lean <= math.pi / 2):
+        raise cli._InputError(f'--fall-lean must be in (0, pi/2], got {args.fall_lean:g}')
 
 
 def cmd_simulate(args) -> int:
     """Run the simulator of ``--model`` and write its result."""
     if not math.isfinite(args.speed):
         raise cli._InputError(f'speed must be finite, got {args.speed}')
+    _check_options(args)
     response = SIMULATORS[args.model](args)
     if args.plot:
-        cli._plot('plot_response', response, args.plot, module='plotting_insight',
-                  title=f'{args.preset} {" ".join(args.set or [])}'.strip())
+        title = f'{args.preset} {" ".join(args.set or [])}'.strip()
+        if args.model == 'nonlinear':
+            cli._plot('plot_simulation', response.as_dict(), args.plot,
+                      module='plotting_simulation', title=title)
+        else:
+            cli._plot('plot_response', response, args.plot, module='plotting_insight',
+                      title=title)
     if args.format == 'json':
         sys.stdout.write(cli._json(response.as_dict()))
     elif args.format == 'csv':
@@ -144,24 +279,40 @@ def cmd_simulate(args) -> int:
         for name in ('phi_b', 'delta', 'psi_b', 'omega_phi', 'omega_delta'):
             x = response.states[:, response.state_names.index(name)]
             print(f'  {name:<12} final {x[-1]: .6g}, max |.| {np.max(np.abs(x)):.6g}')
+        if getattr(response, 'fall', None):
+            print(response.fall)
     return 0
 
 
 def register(sub, common) -> None:
     """Add the ``simulate`` subcommand to the subparsers ``sub``."""
     p = sub.add_parser('simulate', parents=[common],
-                       help='time response to initial conditions and lean/steer torques')
-    p.add_argument('--model', choices=sorted(SIMULATORS), default='linear',
-                   help='which equations to integrate (default: linear, exact)')
-    p.add_argument('--speed', type=float, required=True, help='forward speed in m/s')
+                       help='time response to initial conditions and torques, nonlinear '
+                       '(default) or linear')
+    p.add_argument('--model', choices=sorted(SIMULATORS), default='nonlinear',
+                   help='nonlinear equations (27)-(29) (default) or the linear model '
+                   '(exact)')
+    p.add_argument('--speed', type=float, required=True,
+                   help='forward speed of the reference motion at t = 0, m/s')
     p.add_argument('--duration', type=float, default=5.0, help='end time in s (default 5)')
     p.add_argument('--dt', type=float, default=0.01, help='output step in s (default 0.01)')
     p.add_argument('--initial', action='append', metavar='STATE=VALUE',
                    help='initial value of a state (phi_b, omega_phi, delta, ...); '
                    'repeatable')
     p.add_argument('--input', action='append', metavar='NAME=KIND:A[@T0]',
-                   help='lean_torque or steer_torque: step:A, impulse:A or samples:FILE; '
-                   'repeatable')
-    p.add_argument('--plot', metavar='PNG', help='plot lean, steer, yaw and the inputs')
+                   help='lean_torque, steer_torque (or, nonlinear, motor_torque): '
+                   'step:A, impulse:A or samples:FILE; repeatable')
+    p.add_argument('--speed-command', type=float, metavar='V',
+                   help='nonlinear: hold this forward speed with the hub motor (PI)')
+    p.add_argument('--gains', metavar='KP,KI', help='PI gains of --speed-command '
+                   f'(default {SpeedController.k_p:g},{SpeedController.k_i:g})')
+    p.add_argument('--drive', choices=('rear', 'front'), default='rear',
+                   help='nonlinear: wheel with the hub motor (default rear)')
+    p.add_argument('--fall-lean', type=float, default=math.pi / 3,
+                   help='nonlinear: |lean| in rad that ends the run as a fall (pi/3)')
+    p.add_argument('--compare-linear', action='store_true',
+                   help='nonlinear: also compute and plot the linear response')
+    p.add_argument('--plot', metavar='PNG', help='plot lean, steer, yaw and the inputs '
+                   '(nonlinear: lean, steer, yaw, speed and the ground track)')
     p.add_argument('--format', choices=('text', 'json', 'csv'), default='text')
     p.set_defaults(func=cmd_simulate)

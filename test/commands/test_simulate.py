@@ -33,8 +33,9 @@ def test_json_equals_simulate_linear(capsys):
 def test_csv_and_samples_file(capsys, tmp_path):
     path = tmp_path / 'torque.txt'
     path.write_text('\n'.join(['0.5'] * 11) + '\n')
-    code, out, err = run(capsys, 'simulate', '--speed', '6', '--duration', '1', '--dt',
-                         '0.1', '--input', f'steer_torque=samples:{path}', '--format', 'csv')
+    code, out, err = run(capsys, 'simulate', '--model', 'linear', '--speed', '6',
+                         '--duration', '1', '--dt', '0.1', '--input',
+                         f'steer_torque=samples:{path}', '--format', 'csv')
     assert code == 0, err
     rows = list(csv.reader(io.StringIO(out)))
     assert rows[0][0] == 'time [s]' and rows[0][-2:] == ['lean_torque', 'steer_torque']
