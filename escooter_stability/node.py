@@ -57,6 +57,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from escooter_stability import __version__
 from escooter_stability import analysis
+from escooter_stability import array_messages as am
 from escooter_stability import node_config as nc
 from escooter_stability import rclpy_private
 from escooter_stability import ros_parameters as rp
@@ -82,8 +83,6 @@ from rclpy.validate_full_topic_name import validate_full_topic_name
 from std_msgs.msg import Bool
 from std_msgs.msg import Float64
 from std_msgs.msg import Float64MultiArray
-from std_msgs.msg import MultiArrayDimension
-from std_msgs.msg import MultiArrayLayout
 from std_srvs.srv import Trigger
 
 NODE_NAME = 'escooter_stability'
@@ -113,30 +112,6 @@ class StartupError(RuntimeError):
     """The node cannot start with the parameters it was given (wrong types)."""
 
 
-def _dimension(label, size, stride):
-    return MultiArrayDimension(label=label, size=size, stride=stride)
-
-
-def _labelled(kind, names):
-    """Return a dimension label ``kind:name,name,...`` (``kind`` alone without names)."""
-    return kind + ':' + ','.join(names) if names else kind
-
-
-def _as_doubles(values):
-    """Return a contiguous float64 numpy array as the array.array a message takes."""
-    return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
-
-
-def ranges_message(ranges):
-    """Return the ``~/stable_speed_ranges`` message: [k, 2] = (low, high) in m/s."""
-    k = len(ranges)
-    msg = Float64MultiArray()
-    msg.layout = MultiArrayLayout(dim=[
-        _dimension('range', k, 2 * k), _dimension('bound:low,high', 2, 2)])
-    msg.data = array.array('d', [float(x) for pair in ranges for x in pair])
-    return msg
-
-
 def format_ranges(ranges):
     """Return the stable ranges as text, e.g. ``4.5601-9.1799 m/s`` or ``none``."""
     if not ranges:
@@ -154,21 +129,15 @@ class _Analysis(nc.Analysis):
     def __init__(self, parameters, model, stability, config):
         """Build the parts of the messages that do not depend on the speed."""
         super().__init__(parameters, model, stability, config)
-        self.ranges_msg = ranges_message(self.ranges)
-        n = model.size
-        self.jacobian_layout = MultiArrayLayout(dim=[
-            _dimension(_labelled('row', model.states), n, n * n),
-            _dimension(_labelled('column', model.states), n, n)])
+        self.ranges_msg = am.ranges_message(self.ranges)
+        self.jacobian_layout = am.jacobian_layout(model.states)
         self._layouts = {}
 
     def eigen_layout(self, modes):
         """Return the [n, 2] layout of ``~/eigenvalues`` for these mode names (cached)."""
         layout = self._layouts.get(modes)
         if layout is None:
-            n = len(modes)
-            layout = MultiArrayLayout(dim=[
-                _dimension(_labelled('mode', modes), n, 2 * n),
-                _dimension('part:re,im', 2, 2)])
+            layout = am.eigen_layout(modes)
             if len(self._layouts) < 64:
                 self._layouts[modes] = layout
         return layout
@@ -562,7 +531,7 @@ class StabilityNode(Node):
         jacobian = state.model.jacobian(v)
         msg = self._msg_eigenvalues
         msg.layout = state.eigen_layout(tuple(result.modes))
-        msg.data = _as_doubles(eig.view(np.float64))
+        msg.data = am.as_doubles(eig.view(np.float64))
         self._pub_eigenvalues.publish(msg)
         margin = result.margin
         self._msg_is_stable.data = margin < 0.0
@@ -571,7 +540,7 @@ class StabilityNode(Node):
         self._pub_margin.publish(self._msg_margin)
         jmsg = self._msg_jacobian
         jmsg.layout = state.jacobian_layout
-        jmsg.data = _as_doubles(jacobian)
+        jmsg.data = am.as_doubles(jacobian)
         self._pub_jacobian.publish(jmsg)
         self._result = result
         self._margin = margin
@@ -639,19 +608,9 @@ class StabilityNode(Node):
             result = analysis.stability(state.model, config.v_min, config.v_max, config.step)
         except (ValueError, ArithmeticError) as e:
             return False, 'sweep failed: %s' % (e,)
-        sweep = result.sweep
-        speeds = np.asarray(sweep.speeds, dtype=np.float64)
-        eig = np.ascontiguousarray(sweep.eigenvalues, dtype=np.complex128)
-        count, n = eig.shape
-        msg = Float64MultiArray()
-        msg.layout = MultiArrayLayout(dim=[
-            _dimension('speed', count, count * n * 2),
-            _dimension(_labelled('mode', tuple(sweep.modes)), n, n * 2),
-            _dimension('part:re,im', 2, 2)])
-        msg.data = _as_doubles(eig.view(np.float64))
-        speeds_msg = Float64MultiArray()
-        speeds_msg.layout = MultiArrayLayout(dim=[_dimension('speed', count, count)])
-        speeds_msg.data = _as_doubles(speeds)
+        msg, speeds_msg = am.sweep_messages(result.sweep)
+        speeds = np.asarray(result.sweep.speeds)
+        count, n = len(speeds), len(result.sweep.modes)
         self._pub_sweep.publish(msg)
         self._pub_sweep_speeds.publish(speeds_msg)
         self._counts['sweeps'] += 1
