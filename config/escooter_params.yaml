@@ -82,6 +82,8 @@ escooter_stability:
     speed.reliability: best_effort
     speed.timeout: 0.0  # s
 
+    publish.max_rate: 0.0  # Hz
+
     turning.enabled: true
     turning.min_curvature: 0.002  # 1/m
     turning.min_speed: 3.0  # m/s

@@ -537,10 +537,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_map)
 
-    from .commands import (draw, explore, modes, parameters, rider_population,
+    from .commands import (draw, explore, modes, monitor, parameters, rider_population,
                            sensitivity, simulate, turning)
     for command in (modes, simulate, sensitivity, parameters, rider_population, explore,
-                    draw, turning):
+                    draw, turning, monitor):
         command.register(sub, common)
     return parser
 

@@ -57,6 +57,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 from escooter_stability import __version__
 from escooter_stability import analysis
+from escooter_stability import array_messages as am
 from escooter_stability import node_config as nc
 from escooter_stability import rclpy_private
 from escooter_stability import ros_parameters as rp
@@ -83,8 +84,6 @@ from rclpy.validate_full_topic_name import validate_full_topic_name
 from std_msgs.msg import Bool
 from std_msgs.msg import Float64
 from std_msgs.msg import Float64MultiArray
-from std_msgs.msg import MultiArrayDimension
-from std_msgs.msg import MultiArrayLayout
 from std_srvs.srv import Trigger
 
 NODE_NAME = 'escooter_stability'
@@ -118,32 +117,8 @@ class StartupError(RuntimeError):
     """The node cannot start with the parameters it was given (wrong types)."""
 
 
-def _dimension(label, size, stride):
-    return MultiArrayDimension(label=label, size=size, stride=stride)
-
-
-def _labelled(kind, names):
-    """Return a dimension label ``kind:name,name,...`` (``kind`` alone without names)."""
-    return kind + ':' + ','.join(names) if names else kind
-
-
-_TURN_LAYOUT = MultiArrayLayout(dim=[_dimension(
-    _labelled('quantity', _TURN_QUANTITIES), len(_TURN_QUANTITIES), len(_TURN_QUANTITIES))])
-
-
-def _as_doubles(values):
-    """Return a contiguous float64 numpy array as the array.array a message takes."""
-    return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
-
-
-def ranges_message(ranges):
-    """Return the ``~/stable_speed_ranges`` message: [k, 2] = (low, high) in m/s."""
-    k = len(ranges)
-    msg = Float64MultiArray()
-    msg.layout = MultiArrayLayout(dim=[
-        _dimension('range', k, 2 * k), _dimension('bound:low,high', 2, 2)])
-    msg.data = array.array('d', [float(x) for pair in ranges for x in pair])
-    return msg
+_TURN_LAYOUT = MultiArrayLayout(dim=[am.dimension(
+    am.labelled('quantity', _TURN_QUANTITIES), len(_TURN_QUANTITIES), len(_TURN_QUANTITIES))])
 
 
 def format_ranges(ranges):
@@ -157,46 +132,24 @@ def _format_speed(value):
     return 'none' if value is None else '%.6f' % value
 
 
-class _Analysis:
-    """One model with its stable ranges and ready-made message parts (immutable)."""
+class _Analysis(nc.Analysis):
+    """An :class:`~escooter_stability.node_config.Analysis` with its message parts."""
 
     def __init__(self, parameters, model, stability, config):
-        self.parameters = parameters
-        self.model = model
-        self.stability = stability
-        self.config = config
-        self.ranges = [(float(lo), float(hi)) for lo, hi in stability.stable_ranges]
-        self.ranges_msg = ranges_message(self.ranges)
-        n = model.size
-        self.jacobian_layout = MultiArrayLayout(dim=[
-            _dimension(_labelled('row', model.states), n, n * n),
-            _dimension(_labelled('column', model.states), n, n)])
+        """Build the parts of the messages that do not depend on the speed."""
+        super().__init__(parameters, model, stability, config)
+        self.ranges_msg = am.ranges_message(self.ranges)
+        self.jacobian_layout = am.jacobian_layout(model.states)
         self._layouts = {}
 
     def eigen_layout(self, modes):
         """Return the [n, 2] layout of ``~/eigenvalues`` for these mode names (cached)."""
         layout = self._layouts.get(modes)
         if layout is None:
-            n = len(modes)
-            layout = MultiArrayLayout(dim=[
-                _dimension(_labelled('mode', modes), n, 2 * n),
-                _dimension('part:re,im', 2, 2)])
+            layout = am.eigen_layout(modes)
             if len(self._layouts) < 64:
                 self._layouts[modes] = layout
         return layout
-
-
-class _Candidate:
-    """What the on-set callback validated and the post-set callback applies."""
-
-    __slots__ = ('key', 'values', 'config', 'analysis', 'model_error')
-
-    def __init__(self, key, values, config, analysis_, model_error):
-        self.key = key
-        self.values = values
-        self.config = config
-        self.analysis = analysis_
-        self.model_error = model_error
 
 
 def _parameters_key(parameters):
@@ -293,6 +246,10 @@ class StabilityNode(Node):
         self._subscription = None
         self._subscription_error = None
         self._subscribe(self._config)
+        self._held = None
+        self._answered_at = -math.inf
+        self._rate_timer = None
+        self._rate_limit(self._config)
         self.create_service(Trigger, '~/sweep', self._on_sweep,
                             callback_group=self._sweep_group)
         self.create_service(Trigger, '~/reset_parameters', self._on_reset,
@@ -376,8 +333,7 @@ class StabilityNode(Node):
         except Exception as e:  # a bug must refuse the update, not crash the service
             self.get_logger().error('validation failed: %r' % (e,))
             return self._refuse('internal error while validating: %s' % (e,))
-        candidate.key = _parameters_key(parameters)
-        self._pending = candidate
+        self._pending = (_parameters_key(parameters), candidate)
         return SetParametersResult(successful=True)
 
     def _refuse(self, reason):
@@ -387,33 +343,16 @@ class StabilityNode(Node):
         return SetParametersResult(successful=False, reason=reason)
 
     def _build_candidate(self, changes, force=False):
-        """Return the :class:`_Candidate` for the current values with ``changes``."""
-        values = dict(self._values)
-        values.update(changes)
+        """Return the candidate (:func:`~escooter_stability.node_config.candidate`)."""
         try:
-            config = nc.Config(values, self._check_topic)
-        except ValueError as e:
+            return nc.candidate(
+                self._values, changes, None if force else self._analysis,
+                None if force else self._model_error, self._check_topic, start=force,
+                analysis_type=_Analysis)
+        except ParameterError as e:
             if force:
                 raise StartupError(str(e)) from None
             raise
-        model_changed = force or any(name in nc.MODEL_NAMES for name in changes)
-        sweep_changed = force or any(name in nc.SWEEP_NAMES for name in changes)
-        current = None if force else self._analysis
-        model_error = None if force else self._model_error
-        if model_changed:
-            try:
-                parameters, model, stability = nc.build_analysis(values, config)
-            except (ParameterError, ModelError, ValueError, ArithmeticError,
-                    np.linalg.LinAlgError) as e:
-                if not force:
-                    raise
-                return _Candidate(None, values, config, None, ' '.join(str(e).split()))
-            return _Candidate(None, values, config,
-                              _Analysis(parameters, model, stability, config), None)
-        if sweep_changed and current is not None:
-            stability = nc.range_stability(current.model, config)
-            current = _Analysis(current.parameters, current.model, stability, config)
-        return _Candidate(None, values, config, current, model_error)
 
     def _check_topic(self, topic):
         """Raise ValueError when ``topic`` does not expand to a valid topic name."""
@@ -433,8 +372,9 @@ class StabilityNode(Node):
         names = {p.name for p in parameters} & set(self._types)
         if not names:
             return
-        candidate, self._pending = self._pending, None
-        if candidate is None or candidate.key != _parameters_key(parameters):
+        pending, self._pending = self._pending, None
+        key, candidate = pending if pending is not None else (None, None)
+        if candidate is None or key != _parameters_key(parameters):
             changes = {p.name: rp.parameter_value(p) for p in parameters
                        if p.name in self._types}
             try:
@@ -459,6 +399,8 @@ class StabilityNode(Node):
             self._publish_diagnostics(force=True)
         if candidate.config.speed_key() != old_config.speed_key():
             self._subscribe(candidate.config)
+        if candidate.config.max_rate != old_config.max_rate:
+            self._rate_limit(candidate.config)
         if model_changed and self._analysis is not None:
             self.get_logger().info('parameters updated (%s); stable speed ranges: %s' % (
                 ', '.join(sorted(names))
@@ -534,8 +476,37 @@ class StabilityNode(Node):
                     newest, usable = v, usable + 1
         if usable > 1:
             self._counts['speeds_superseded'] += usable - 1
-        if newest is not None:
-            self._answer(*newest)
+        if newest is None:
+            return
+        if self._held is not None:
+            self._counts['speeds_superseded'] += 1
+            self._held = None
+        min_gap = 1.0 / self._config.max_rate if self._config.max_rate > 0.0 else 0.0
+        if time.monotonic() - self._answered_at < min_gap:
+            self._held = newest  # answered by the rate timer, unless a newer one comes
+            return
+        self._answer(*newest)
+
+    @_guarded
+    def _on_rate_timer(self):
+        """Answer the speed held back by ``publish.max_rate``, once the rate allows."""
+        if self._held is not None and time.monotonic() - self._answered_at >= (
+                1.0 / self._config.max_rate if self._config.max_rate > 0.0 else 0.0):
+            held, self._held = self._held, None
+            self._answer(*held)
+
+    def _rate_limit(self, config):
+        """(Re)create the timer that answers held speeds, for ``publish.max_rate``."""
+        if self._rate_timer is not None:
+            self.destroy_timer(self._rate_timer)
+            self._rate_timer = None
+        if self._held is not None and config.max_rate <= 0.0:
+            held, self._held = self._held, None
+            self._answer(*held)
+        if config.max_rate > 0.0:
+            # A tenth of the minimum gap: a held speed waits at most 10 % longer.
+            self._rate_timer = self.create_timer(0.1 / config.max_rate, self._on_rate_timer,
+                                                 callback_group=self._speed_group)
 
     def _read_speed(self, extract, msg):
         """
@@ -569,7 +540,7 @@ class StabilityNode(Node):
                 self._drop('dropped_unusable', 'speed %r dropped: %s' % (v, e))
                 return
             self._speed = v
-            self._speed_stamp = time.monotonic()
+            self._speed_stamp = self._answered_at = time.monotonic()
             self._publish_diagnostics()
 
     def _publish_results(self, state, v, yaw=None):
@@ -595,7 +566,7 @@ class StabilityNode(Node):
         jacobian = state.model.jacobian(v)
         msg = self._msg_eigenvalues
         msg.layout = state.eigen_layout(tuple(result.modes))
-        msg.data = _as_doubles(eig.view(np.float64))
+        msg.data = am.as_doubles(eig.view(np.float64))
         self._pub_eigenvalues.publish(msg)
         margin = result.margin
         self._msg_is_stable.data = margin < 0.0
@@ -604,7 +575,7 @@ class StabilityNode(Node):
         self._pub_margin.publish(self._msg_margin)
         jmsg = self._msg_jacobian
         jmsg.layout = state.jacobian_layout
-        jmsg.data = _as_doubles(jacobian)
+        jmsg.data = am.as_doubles(jacobian)
         self._pub_jacobian.publish(jmsg)
         self._result = result
         self._margin = margin
@@ -672,19 +643,9 @@ class StabilityNode(Node):
             result = analysis.stability(state.model, config.v_min, config.v_max, config.step)
         except (ValueError, ArithmeticError) as e:
             return False, 'sweep failed: %s' % (e,)
-        sweep = result.sweep
-        speeds = np.asarray(sweep.speeds, dtype=np.float64)
-        eig = np.ascontiguousarray(sweep.eigenvalues, dtype=np.complex128)
-        count, n = eig.shape
-        msg = Float64MultiArray()
-        msg.layout = MultiArrayLayout(dim=[
-            _dimension('speed', count, count * n * 2),
-            _dimension(_labelled('mode', tuple(sweep.modes)), n, n * 2),
-            _dimension('part:re,im', 2, 2)])
-        msg.data = _as_doubles(eig.view(np.float64))
-        speeds_msg = Float64MultiArray()
-        speeds_msg.layout = MultiArrayLayout(dim=[_dimension('speed', count, count)])
-        speeds_msg.data = _as_doubles(speeds)
+        msg, speeds_msg = am.sweep_messages(result.sweep)
+        speeds = np.asarray(result.sweep.speeds)
+        count, n = len(speeds), len(result.sweep.modes)
         self._pub_sweep.publish(msg)
         self._pub_sweep_speeds.publish(speeds_msg)
         self._counts['sweeps'] += 1

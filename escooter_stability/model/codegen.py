@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+import re
 import sys
 import time
 
@@ -165,6 +166,11 @@ def generate() -> str:
     return generate_all()[TARGET]
 
 
+def comparable(text: str) -> str:
+    """Return ``text`` without the sympy version of its header (``--check`` ignores it)."""
+    return re.sub(r'with sympy \S+?\.(?=\s)', 'with sympy (any version).', text, count=1)
+
+
 def main(argv=None) -> int:
     """Regenerate (or ``--check``) the committed numeric code."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -181,7 +187,7 @@ def main(argv=None) -> int:
     outputs = {args.output: texts[TARGET], args.batched_output: texts[BATCHED_TARGET]}
     if args.check:
         stale = [str(path) for path, text in outputs.items()
-                 if not (path.exists() and path.read_text() == text)]
+                 if not (path.exists() and comparable(path.read_text()) == comparable(text))]
         print(f'generated in {elapsed:.1f} s: '
               f'{"DIFFERS: " + ", ".join(stale) if stale else "up to date"}')
         return 1 if stale else 0
