@@ -15,7 +15,7 @@ from std_msgs.msg import MultiArrayDimension
 from std_msgs.msg import MultiArrayLayout
 
 __all__ = ['as_doubles', 'eigen_layout', 'jacobian_layout', 'labelled', 'ranges_message',
-           'sweep_messages']
+           'sweep_messages', 'vector_layout']
 
 
 def dimension(label, size, stride):
@@ -48,6 +48,11 @@ def jacobian_layout(states):
     n = len(states)
     return MultiArrayLayout(dim=[dimension(labelled('row', states), n, n * n),
                                  dimension(labelled('column', states), n, n)])
+
+
+def vector_layout(kind, names):
+    """Return the [n] layout of a vector whose entries are named, e.g. ``~/turn``."""
+    return MultiArrayLayout(dim=[dimension(labelled(kind, names), len(names), len(names))])
 
 
 def eigen_layout(modes):

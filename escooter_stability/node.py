@@ -117,8 +117,7 @@ class StartupError(RuntimeError):
     """The node cannot start with the parameters it was given (wrong types)."""
 
 
-_TURN_LAYOUT = MultiArrayLayout(dim=[am.dimension(
-    am.labelled('quantity', _TURN_QUANTITIES), len(_TURN_QUANTITIES), len(_TURN_QUANTITIES))])
+_TURN_LAYOUT = am.vector_layout('quantity', _TURN_QUANTITIES)
 
 
 def format_ranges(ranges):
