@@ -63,8 +63,6 @@ from escooter_stability import rclpy_private
 from escooter_stability import ros_parameters as rp
 from escooter_stability.model import ModelError
 from escooter_stability.parameters import ParameterError
-from escooter_stability.parameters import preset as make_preset
-from escooter_stability.parameters import PRESETS
 from escooter_stability.ros_process import run_node
 from escooter_stability.turning.monitor import TurnMonitor
 from geometry_msgs.msg import TwistStamped
@@ -282,18 +280,10 @@ class StabilityNode(Node):
     def _declare_parameters(self):
         """Declare every parameter (overrides from the command line and files apply)."""
         try:
-            preset_declaration = rp.declarations([nc.PRESET_SPEC])
-            chosen = rp.declare(self, preset_declaration)[nc.PRESET]
-            if chosen not in PRESETS:
-                raise StartupError('unknown preset %r; known: %s'
-                                   % (chosen, ', '.join(PRESETS)))
-            declared = rp.declarations(nc.MODEL_SPECS + nc.ANALYSIS_SPECS + nc.TURNING_SPECS,
-                                       make_preset(chosen).as_dict())
-            values = {nc.PRESET: chosen}
-            values.update(rp.declare(self, declared))
+            values, self._types = rp.declare_from_preset(
+                self, nc.PRESET_SPEC, nc.MODEL_SPECS + nc.ANALYSIS_SPECS + nc.TURNING_SPECS)
         except rp.DeclarationError as e:
             raise StartupError(str(e)) from None
-        self._types = {name: d.type for name, _, d in preset_declaration + declared}
         self._specs = {spec.name: spec for spec in nc.node_specs()}
         return values
 

@@ -24,6 +24,8 @@ import array
 import sys
 
 from escooter_stability.parameters import MODEL_SPECS
+from escooter_stability.parameters import preset as make_preset
+from escooter_stability.parameters import PRESETS
 from escooter_stability.rclpy_private import parameter_overrides
 from escooter_stability.specs import format_value  # noqa: F401 - re-exported
 from rcl_interfaces.msg import FloatingPointRange
@@ -131,6 +133,28 @@ def declare(node, declared):
         except (InvalidParameterTypeException, InvalidParameterValueException) as e:
             raise DeclarationError('parameter %s: %s' % (name, e)) from None
     return values
+
+
+def declare_from_preset(node, preset_spec, specs):
+    """
+    Declare ``preset_spec``, then ``specs`` with the chosen preset's values as defaults.
+
+    The preset decides every other default, so it is declared (and its start-up
+    value read) first. Shared by the package's nodes.
+
+    :returns: ({name: value} of everything declared, the preset included;
+        {name: ROS parameter type}).
+    :raises DeclarationError: a start-up value has the wrong type, or the preset is
+        unknown.
+    """
+    preset_declaration = declarations([preset_spec])
+    chosen = declare(node, preset_declaration)[preset_spec.name]
+    if chosen not in PRESETS:
+        raise DeclarationError('unknown preset %r; known: %s' % (chosen, ', '.join(PRESETS)))
+    declared = declarations(specs, make_preset(chosen).as_dict())
+    values = {preset_spec.name: chosen}
+    values.update(declare(node, declared))
+    return values, {name: d.type for name, _, d in preset_declaration + declared}
 
 
 def to_python(value):

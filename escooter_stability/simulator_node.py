@@ -33,8 +33,6 @@ from escooter_stability import ros_parameters as rp
 from escooter_stability import simulator_config as sc
 from escooter_stability.model import ModelError
 from escooter_stability.parameters import ParameterError
-from escooter_stability.parameters import preset as make_preset
-from escooter_stability.parameters import PRESETS
 from escooter_stability.ros_process import run_node
 from escooter_stability.simulation import ConstraintError
 from escooter_stability.simulation import FallError
@@ -99,18 +97,10 @@ class SimulatorNode(Node):
     def _declare_parameters(self):
         """Declare the preset, the model parameters and the simulator's (as the monitor)."""
         try:
-            preset_declaration = rp.declarations([nc.PRESET_SPEC])
-            chosen = rp.declare(self, preset_declaration)[nc.PRESET]
-            if chosen not in PRESETS:
-                raise StartupError('unknown preset %r; known: %s'
-                                   % (chosen, ', '.join(PRESETS)))
-            declared = rp.declarations(nc.MODEL_SPECS + sc.SIMULATOR_SPECS,
-                                       make_preset(chosen).as_dict())
-            values = {nc.PRESET: chosen}
-            values.update(rp.declare(self, declared))
+            values, self._types = rp.declare_from_preset(
+                self, nc.PRESET_SPEC, nc.MODEL_SPECS + sc.SIMULATOR_SPECS)
         except rp.DeclarationError as e:
             raise StartupError(str(e)) from None
-        self._types = {name: d.type for name, _, d in preset_declaration + declared}
         self._specs = {spec.name: spec for spec in sc.simulator_specs()}
         return values
 

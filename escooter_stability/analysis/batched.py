@@ -20,12 +20,13 @@ sets, invalid ones included).
 from __future__ import annotations
 
 from dataclasses import dataclass
+import functools
 from typing import List, Sequence, Tuple
 
 import numpy as np
 
 from . import tracking
-from .boundaries import _brent, stability
+from .boundaries import _brent, _refine_margin, stability
 from .polynomials import _quartic_roots
 from .results import AnalysisError, CAPSIZE, CASTERING, WEAVE
 from .speeds import speed_grid
@@ -404,7 +405,8 @@ def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
             roots[fast] = _bisect(lambda v: ch.margins(sel, v[:, None])[:, 0],
                                   lo[fast], hi[fast], flo[fast])
         for t in np.nonzero(~fast)[0].tolist():
-            roots[t] = _refine_exact(ch, int(rr[t]), float(a[t]), float(c[t]), cand[r_b[t]])
+            roots[t] = _refine_margin(functools.partial(ch.margin, int(rr[t])), float(a[t]),
+                                      float(c[t]), cand[r_b[t]])
     out = []
     bounds = np.searchsorted(r_b, np.arange(R + 1))
     for r in range(R):
@@ -420,20 +422,6 @@ def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
             ranges.append((start, v_max))
         out.append(ranges)
     return out
-
-
-def _refine_exact(ch, row, a, c, hints):
-    """boundaries._refine_margin on one set: Brent's method on the LAPACK margin."""
-    def f(v):
-        return ch.margin(row, v)
-    for r in hints:
-        if a < r < c:
-            d = max(1e-9, 1e-10 * abs(r))
-            lo, hi = max(a, r - d), min(c, r + d)
-            flo, fhi = f(lo), f(hi)
-            if (flo < 0) != (fhi < 0):
-                return _brent(f, lo, hi, flo, fhi)
-    return _brent(f, a, c, f(a), f(c))
 
 
 def _crossing_brackets(rows, ev, modes):

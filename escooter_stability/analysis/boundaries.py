@@ -30,14 +30,13 @@ def _brent(f: Callable[[float], float], a: float, b: float, fa: float, fb: float
                         maxiter=200))
 
 
-def _refine_margin(b, a, c, hints):
+def _refine_margin(f, a, c, hints):
     """
-    Return the root of the margin in [a, c].
+    Return the root of the margin ``f(v)`` in [a, c].
 
     First in a tight bracket around a hint (a root of det L or H3), else in the whole
     bracket; Brent's method on the margin either way.
     """
-    f = b.margin
     for r in hints:
         if a < r < c:
             d = max(1e-9, 1e-10 * abs(r))
@@ -114,7 +113,7 @@ def stability(model, v_min: float = 0.0, v_max: float = 10.0,
     stable = sm < 0.0
     boundaries = []
     for k in np.nonzero(stable[1:] != stable[:-1])[0].tolist():
-        root = _refine_margin(b, float(sv[k]), float(sv[k + 1]), cand.tolist())
+        root = _refine_margin(b.margin, float(sv[k]), float(sv[k + 1]), cand.tolist())
         becomes_stable = bool(stable[k + 1])
         mode = _mode_on_unstable_side(b, sw, root, unstable_above=not becomes_stable)
         boundaries.append(Boundary(speed=root, mode=mode,
