@@ -18,6 +18,7 @@ from escooter_stability.analysis import sensitivities, stability  # noqa: E402
 from escooter_stability.model import LinearizedModel  # noqa: E402
 from escooter_stability.model.derivatives import parameter_names  # noqa: E402
 from escooter_stability.model.derivatives import parameter_value  # noqa: E402
+from escooter_stability.model.derivatives import with_value  # noqa: E402
 from escooter_stability.parameters import ParameterError, preset  # noqa: E402
 
 
@@ -27,16 +28,6 @@ def per_call(fn, number, repeat=5):
                                                                repeat=repeat))
 
 
-def changed(p, name, value):
-    """Return ``p`` with the parameter or array component ``name`` set to ``value``."""
-    base, _, index = name.partition('[')
-    if not index:
-        return p.updated({base: value})
-    values = list(p.get(base))
-    values[int(index[:-1])] = value
-    return p.updated({base: values})
-
-
 def finite_differences(p):
     """Boundaries of stability() on models with each parameter moved by -h and +h."""
     out = {}
@@ -44,8 +35,8 @@ def finite_differences(p):
         q = parameter_value(p, name)
         h = 1e-4 * max(abs(q), 0.01)
         try:
-            plus = stability(LinearizedModel(changed(p, name, q + h)))
-            minus = stability(LinearizedModel(changed(p, name, q - h)))
+            plus = stability(LinearizedModel(with_value(p, name, q + h)))
+            minus = stability(LinearizedModel(with_value(p, name, q - h)))
         except ParameterError:
             continue
         out[name] = [(a.speed - b.speed) / (2 * h)

@@ -8,19 +8,10 @@ full validation), with and without suspensions and with toroidal wheels.
 
 from escooter_stability.model import LinearizedModel
 from escooter_stability.model.derivatives import (jacobian_derivatives, parameter_names,
-                                                  parameter_value)
+                                                  parameter_value, with_value)
 from escooter_stability.parameters import ParameterError, preset
 import numpy as np
 import pytest
-
-
-def changed(p, name, value):
-    base, _, index = name.partition('[')
-    if not index:
-        return p.updated({base: value})
-    values = list(p.get(base))
-    values[int(index[:-1])] = value
-    return p.updated({base: values})
 
 
 def stacked(p):
@@ -44,7 +35,7 @@ def test_derivatives_of_J_equal_finite_differences(name, changes):
         q = parameter_value(p, param)
         h = 1e-3 * max(abs(q), 0.01)
         try:
-            J = {i: stacked(changed(p, param, q + i * h)) for i in (1, -1, 2, -2)}
+            J = {i: stacked(with_value(p, param, q + i * h)) for i in (1, -1, 2, -2)}
         except ParameterError:
             continue
         fd = (4 * (J[1] - J[-1]) / (2 * h) - (J[2] - J[-2]) / (4 * h)) / 3

@@ -32,7 +32,8 @@ from . import _generated as gen
 from .linearization import _case, LinearizedModel, numeric_parameters, Partition
 from ..parameters import _validate, ParameterError, ScooterParameters
 
-__all__ = ['JacobianDerivatives', 'jacobian_derivatives', 'parameter_names']
+__all__ = ['JacobianDerivatives', 'jacobian_derivatives', 'parameter_names', 'parameter_value',
+           'with_value']
 
 _H_COMPLEX = 1e-30
 _H_RELATIVE = 6e-6
@@ -67,6 +68,21 @@ _CACHED = tuple(name for name, attr in vars(ScooterParameters).items()
 _FIELDS = {f.metadata['spec'].name: f for f in dataclasses.fields(ScooterParameters)}
 
 
+def _assignment(p, name, value):
+    """Return (parameter, value) that sets the parameter or array component ``name``."""
+    base, _, index = name.partition('[')
+    if not index:
+        return base, value
+    values = list(p.get(base))
+    values[int(index[:-1])] = value
+    return base, values
+
+
+def with_value(p: ScooterParameters, name: str, value: float) -> ScooterParameters:
+    """Return ``p`` with the parameter or array component ``name`` set (all checks)."""
+    return p.updated(dict([_assignment(p, name, value)]))
+
+
 def _with(p, name, value):
     """
     Return ``p`` with the parameter or component ``name`` set to ``value``.
@@ -75,11 +91,7 @@ def _with(p, name, value):
     spec and the whole-set rules (the other fields are unchanged, so already valid),
     without re-checking every field, which would dominate the cost here.
     """
-    base, _, index = name.partition('[')
-    if index:
-        values = list(p.get(base))
-        values[int(index[:-1])] = value
-        value = values
+    base, value = _assignment(p, name, value)
     f = _FIELDS[base]
     new = copy.copy(p)
     for cached in _CACHED:

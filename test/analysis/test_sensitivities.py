@@ -8,7 +8,7 @@ tolerance; one-sided next to a bound of the parameter set), for every parameter.
 
 from escooter_stability.analysis import AnalysisError, sensitivities, stability
 from escooter_stability.model import LinearizedModel
-from escooter_stability.model.derivatives import parameter_names, parameter_value
+from escooter_stability.model.derivatives import parameter_names, parameter_value, with_value
 from escooter_stability.parameters import ParameterError, preset
 import numpy as np
 import pytest
@@ -25,22 +25,13 @@ def speeds_of(p):
                                               if x is not None]
 
 
-def changed(p, name, value):
-    base, _, index = name.partition('[')
-    if not index:
-        return p.updated({base: value})
-    values = list(p.get(base))
-    values[int(index[:-1])] = value
-    return p.updated({base: values})
-
-
 def finite_difference(p, name, h):
     """Richardson-extrapolated central (or one-sided) difference of every boundary."""
     q = parameter_value(p, name)
 
     def at(k):
         try:
-            return np.array(speeds_of(changed(p, name, q + k * h)))
+            return np.array(speeds_of(with_value(p, name, q + k * h)))
         except ParameterError:
             return None
 
