@@ -26,7 +26,8 @@ from typing import List, Sequence, Tuple
 import numpy as np
 
 from . import tracking
-from .boundaries import _brent, _refine_margin, stability
+from .batched_tracking import track_and_cross
+from .boundaries import _refine_margin, stability
 from .polynomials import _quartic_roots
 from .results import AnalysisError, CAPSIZE, CASTERING, WEAVE
 from .speeds import speed_grid
@@ -39,7 +40,7 @@ __all__ = ['BatchedStability', 'batched_stability']
 _COMPOSE = np.array(tracking._COMPOSE, dtype=np.intp)
 _ASSIGN = np.array(tracking._LATERAL_ASSIGNMENTS, dtype=np.intp)  # (12, 4): label per column
 _LABELS = (WEAVE, CAPSIZE, CASTERING)
-_CHUNK = 32  # sets per step of the tracked grid work (~0.5 MB of temporaries per set)
+_CHUNK = 128  # sets per step of the grid work (~0.5 MB of temporaries per set)
 _CHUNK_RANGES = 64
 
 
@@ -243,90 +244,19 @@ class _Chunk:
         return max(m, float(self.sus_max[row]))
 
 
-def _track(raw):
-    """tracking._track over a stack (R, N, 4): the relative orders composed by a scan."""
-    R, N = raw.shape[:2]
-    if N < 2:
-        return raw.copy()
-    re, im = raw.real, raw.imag
-    dr = re[:, 1:, None, :] - re[:, :-1, :, None]  # [r, k, old j, new i]
-    di = im[:, 1:, None, :] - im[:, :-1, :, None]
-    D = dr * dr
-    D += di * di
-    nn = np.argmin(D, axis=3)  # for each old j, the nearest new i
-    code = 64 * nn[..., 0] + 16 * nn[..., 1] + 4 * nn[..., 2] + nn[..., 3]
-    rel = tracking._CODE_TO_PERM[code]
-    bad = np.nonzero(rel < 0)
-    if bad[0].size:
-        Db = D[bad]
-        cost = Db[:, np.arange(4), tracking._PERMS].sum(axis=2)
-        rel[bad] = np.argmin(cost, axis=1)
-    # prefix[k] = rel[k] o rel[k-1] o ... o rel[0] (Hillis-Steele scan).
-    table = _COMPOSE.ravel()
-    prefix = rel
-    shift = 1
-    while shift < N - 1:
-        head = prefix[:, :shift]
-        prefix = np.concatenate(
-            [head, table[prefix[:, shift:] * 24 + prefix[:, :-shift]]], axis=1)
-        shift *= 2
-    idx = np.concatenate([np.zeros((R, 1), dtype=np.intp), prefix], axis=1)
-    order = tracking._PERMS[idx]
-    return np.take_along_axis(raw, order, axis=2)
+def _grid_coefficients(ch, rows, grid):
+    """a3, a2, a1, a0 (R, 4, N) of the sets ``rows`` at the grid speeds."""
+    c = ch.charpoly[rows]
+    powers = grid[None, :] ** np.arange(9)[:, None]
+    return (c.reshape(-1, 9) @ powers).reshape(c.shape[:2] + grid.shape)  # one BLAS call
 
 
-def _vote_names(speeds, tracked):
-    """tracking._vote_names per set: (R, 4) label indices into _LABELS."""
-    lo, hi = tracking._NAMING_RANGE
-    inside = (speeds >= lo - 1e-12) & (speeds <= hi + 1e-12)
-    T = tracked[:, inside] if np.any(inside) else tracked
-    complex_ = T.imag != 0.0
-    rows = complex_.sum(axis=2) == 2
-    R = len(T)
-    # Where one pair is complex: the pair votes weave, the lower real castering and the
-    # other real capsize (the order core's stable argsort gives, also for equal values).
-    lower = np.argmin(np.where(complex_, np.inf, T.real), axis=2)
-    upper = np.where(rows, (np.arange(4) * ~complex_).sum(axis=2) - lower, 0)
-    w = rows.astype(float)
-    votes = np.zeros((R, 4, 3))
-    votes[:, :, 0] = np.einsum('rn,rnj->rj', w, complex_.astype(float))
-    base = (np.arange(R) * 4)[:, None]
-    for column, label in ((lower, 2), (upper, 1)):
-        votes[:, :, label] = np.bincount((base + column).ravel(), weights=w.ravel(),
-                                         minlength=4 * R).reshape(R, 4)
-    score = votes[:, np.arange(4), _ASSIGN].sum(axis=2)  # (R, 12)
-    names = _ASSIGN[np.argmax(score, axis=1)]
-    none = ~np.any(votes, axis=(1, 2))
-    if np.any(none):
-        last = np.argsort(-tracked[none, -1].real, axis=1, kind='stable')
-        by_rank = np.array([0, 0, 1, 2])
-        fallback = np.empty_like(last)
-        np.put_along_axis(fallback, last, by_rank[None, :], axis=1)
-        names[none] = fallback
-    return names
-
-
-def _grid_flags(ch, rows, grid):
+def _grid_flags(ch, rows, a):
     """Stable flags (R, N) on the grid by the Routh-Hurwitz conditions (as design.py)."""
-    a = np.moveaxis(ch.charpoly[rows] @ (grid[None, :] ** np.arange(9)[:, None]), 1, 0)
+    a = np.moveaxis(a, 1, 0)
     h3 = a[0] * a[1] * a[2] - a[2] * a[2] - a[0] * a[0] * a[3]
     ind = np.minimum(np.minimum(np.minimum(a[0], a[1]), np.minimum(a[2], a[3])), h3)
     return (ind > 0.0) & (ch.sus_max[rows] < 0.0)[:, None]
-
-
-def _chunk_results(ch, rows, grid):
-    """Return the stable flags on the grid and the crossing brackets of ``rows``."""
-    raw = ch.lateral_values(rows, grid)
-    tracked = _track(raw)
-    names = _vote_names(grid, tracked)
-    # Columns in the order of sweeps.sweep: mode rank, then -mean imaginary part.
-    mean_imag = tracked.imag.mean(axis=1)
-    rank = np.array([tracking._RANK[n] for n in _LABELS])[names]
-    order = np.lexsort((-mean_imag, rank), axis=-1)
-    ev = np.take_along_axis(tracked, order[:, None, :], axis=2)
-    labels = np.take_along_axis(names, order, axis=1)
-    margin = np.maximum(np.max(ev.real, axis=2), ch.sus_max[rows][:, None])
-    return margin < 0.0, _crossing_brackets(rows, ev, labels)
 
 
 def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
@@ -424,41 +354,6 @@ def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
     return out
 
 
-def _crossing_brackets(rows, ev, modes):
-    """
-    Return the grid steps of the lowest weave and capsize crossings of each set.
-
-    As boundaries._mode_crossings: sign changes of each tracked column's real part
-    (the conjugate of a weave pair skipped), named by what crosses; of the stabilizing
-    weave and destabilizing capsize crossings, those in each set's first such step
-    (the lowest root lies there).  Arrays (set row, kind 0 weave / 1 capsize, step k,
-    real at both ends, complex at both ends, the column's values at both ends).
-    """
-    neg = ev.real < 0.0
-    change = neg[:, 1:] != neg[:, :-1]  # (R, N-1, 4)
-    cplx = ev.imag != 0.0
-    same01 = modes[:, 0] == modes[:, 1]
-    pair = cplx[:, :, 0] & cplx[:, :, 1]
-    change[:, :, 1] &= ~(same01[:, None] & pair[:, 1:] & pair[:, :-1])
-    r_c, k_c, j_c = np.nonzero(change)
-    real = ~cplx[r_c, k_c, j_c] & ~cplx[r_c, k_c + 1, j_c]
-    both_complex = cplx[r_c, k_c, j_c] & cplx[r_c, k_c + 1, j_c]
-    branch = modes[r_c, j_c]  # label index: 0 weave, 1 capsize, 2 castering
-    name = np.where((branch == 0) & real, 1, branch)
-    stabilizing = neg[r_c, k_c + 1, j_c]
-    parts = []
-    for kind, want in ((0, stabilizing), (1, ~stabilizing)):
-        hit = np.nonzero((name == kind) & want)[0]
-        first_k = np.full(len(ev), np.iinfo(np.intp).max)
-        np.minimum.at(first_k, r_c[hit], k_c[hit])
-        hit = hit[k_c[hit] == first_k[r_c[hit]]]
-        ends = np.stack([ev[r_c[hit], k_c[hit], j_c[hit]],
-                         ev[r_c[hit], k_c[hit] + 1, j_c[hit]]], axis=1)
-        parts.append((rows[r_c[hit]], np.full(len(hit), kind), k_c[hit], real[hit],
-                      both_complex[hit], ends))
-    return tuple(np.concatenate(x) for x in zip(*parts))
-
-
 def _crossing_speeds(ch, grid, n, brackets):
     """Return (weave, capsize) speeds (n,) from all sets' brackets at once."""
     r, kind, k, real, both_complex, ends = brackets
@@ -482,23 +377,39 @@ def _crossing_speeds(ch, grid, n, brackets):
             cg = coeffs[go]
             roots[tg] = _bisect(lambda v: _horner(cg, v), a[tg], c[tg], fa[go])
             done[tg] = True
-    for t in np.nonzero(~done)[0].tolist():
-        roots[t] = _branch_root(ch, int(r[t]), float(a[t]), float(c[t]), ends[t])
+    rest = np.nonzero(~done)[0]
+    if rest.size:
+        roots[rest] = _branch_roots(ch, r[rest], a[rest], c[rest], ends[rest])
     speeds = np.full((2, n), np.nan)
     np.fmin.at(speeds, (kind, r), roots)
     return speeds[0], speeds[1]
 
 
-def _branch_root(ch, row, a, c, ends):
-    """Brent's method on the branch's real part itself (boundaries._mode_crossings' fallback)."""
-    L0, L1, L2 = (A[row] for A in ch.L)
+def _branch_roots(ch, rows, a, c, ends):
+    """
+    Zeros of each branch's own real part in [a, c] (boundaries._mode_crossings' fallback).
 
-    def f(v):
-        t = (v - a) / (c - a)
-        guess = (1 - t) * ends[0] + t * ends[1]
-        lat = np.linalg.eigvals(L0 + v * L1 + (v * v) * L2)
-        return float(lat[np.argmin(np.abs(lat - guess))].real)
-    return _brent(f, a, c, f(a), f(c))
+    The branch at v is the eigenvalue of L(v) (LAPACK) nearest to the straight line
+    between its values at the bracket ends; bisection on all brackets at once where
+    the one-set path runs Brent's method, the same root to ~1e-13 m/s.
+    """
+    L0, L1, L2 = (A[rows] for A in ch.L)
+
+    def f(v, sel=slice(None)):
+        t = (v - a[sel]) / (c[sel] - a[sel])
+        guess = (1 - t) * ends[sel, 0] + t * ends[sel, 1]
+        lat = np.linalg.eigvals(L0[sel] + v[:, None, None] * L1[sel]
+                                + (v * v)[:, None, None] * L2[sel])
+        j = np.argmin(np.abs(lat - guess[:, None]), axis=1)
+        return lat[np.arange(len(v)), j].real
+    fa, fc = f(a), f(c)
+    out = np.where(np.abs(fa) <= np.abs(fc), a, c)  # no sign change: the nearer end
+    out = np.where(fc == 0.0, c, out)
+    out = np.where(fa == 0.0, a, out)
+    go = np.nonzero((fa != 0.0) & (fc != 0.0) & ((fa < 0) != (fc < 0)))[0]
+    if go.size:
+        out[go] = _bisect(lambda v: f(v, go), a[go], c[go], fa[go])
+    return out
 
 
 # -- public API ---------------------------------------------------------------------------
@@ -562,15 +473,24 @@ def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float 
         rows = np.arange(len(idx))
         chunks = [rows[s:s + (_CHUNK if modes else _CHUNK_RANGES)]
                   for s in range(0, len(idx), _CHUNK if modes else _CHUNK_RANGES)]
+        flags = []
+        brackets = []
+        exotic = np.zeros(len(idx), dtype=bool)
+        for part in chunks:
+            coeffs = _grid_coefficients(ch, part, grid)
+            flags.append(_grid_flags(ch, part, coeffs))
+            if modes:
+                _, found, odd = track_and_cross(ch.charpoly[part], coeffs, grid)
+                brackets.append((part[found[0]],) + found[1:])
+                exotic[part[odd]] = True
+        flags = np.concatenate(flags)
         if modes:
-            done = [_chunk_results(ch, part, grid) for part in chunks]
-            flags = np.concatenate([f for f, _ in done])
-            brackets = tuple(np.concatenate(x) for x in zip(*(b for _, b in done)))
+            brackets = tuple(np.concatenate(x) for x in zip(*brackets))
             weave[idx], capsize[idx] = _crossing_speeds(ch, grid, len(idx), brackets)
-        else:
-            flags = np.concatenate([_grid_flags(ch, part, grid) for part in chunks])
         for t, got in enumerate(_stable_ranges(ch, rows, grid, flags, v_min, v_max)):
             ranges[int(idx[t])] = got
+        for i in idx[exotic].tolist():
+            _serial_into(parameter_sets[i], i, v_min, v_max, step, ranges, weave, capsize)
     return BatchedStability(stable_ranges=ranges, weave_speed=weave, capsize_speed=capsize,
                             valid=valid, reason=reason, v_min=v_min, v_max=v_max)
 

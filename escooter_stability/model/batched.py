@@ -4,7 +4,7 @@ Reduced linearized equations of many parameter sets at once (Sect. 3, App. B).
 The same steps as :class:`~escooter_stability.model.LinearizedModel`, over arrays:
 the generated terms of ``_generated_batched.py`` (numpy broadcasting), the
 equilibrium of the suspensions by a Newton iteration per set run side by side, the
-multipliers by a stacked pseudo-inverse and the coordinate partition of Eq. (50)
+multipliers by a stacked least-squares solve and the coordinate partition of Eq. (50)
 (:class:`~escooter_stability.model.linearization.Partition`, which takes stacks).  A
 set that admits no steady forward motion is reported with the reason
 :class:`~escooter_stability.model.ModelError` would give, never raised.
@@ -73,6 +73,26 @@ def _equilibrium(values, ok):
     return th, config, found & ok
 
 
+def _least_squares(A, b):
+    """
+    Least-squares solutions x of A x = -b for stacks A (K, m, n), b (K, m, 1).
+
+    The multipliers of Eq. (41) as LinearizedModel finds them (numpy.linalg.lstsq),
+    by a stacked QR factorization (numpy has no stacked lstsq); a rank-deficient
+    constraint Jacobian falls back to the pseudo-inverse.
+    """
+    Q, R = np.linalg.qr(A)
+    diag = np.abs(np.diagonal(R, axis1=1, axis2=2))
+    full = np.min(diag, axis=1) > 1e-12 * np.maximum(np.max(diag, axis=1), 1e-300)
+    x = np.empty(A.shape[:1] + A.shape[2:])
+    if np.any(full):
+        rhs = np.swapaxes(Q[full], 1, 2) @ b[full]
+        x[full] = -np.linalg.solve(R[full], rhs)[..., 0]
+    if not np.all(full):
+        x[~full] = -(np.linalg.pinv(A[~full]) @ b[~full])[..., 0]
+    return x
+
+
 def _no_equilibrium(p: ScooterParameters) -> str:
     return ('no equilibrium of the suspensions: the springs cannot carry the load '
             f'(rear_suspension.stiffness = {p.rear_suspension_stiffness:g} N m/rad, '
@@ -112,7 +132,7 @@ def _build_case(params, indices, suspended):
     B = np.broadcast_to(B, (len(keep),) + B.shape[-2:])
     F0 = np.broadcast_to(F0, (len(keep),) + F0.shape[-2:])
     Dt = np.swapaxes(np.concatenate([Cx, B], axis=1), 1, 2)
-    lam = -(np.linalg.pinv(Dt) @ F0)[..., 0]
+    lam = _least_squares(Dt, F0)
     residual = np.linalg.norm((Dt @ lam[..., None])[..., 0] + F0[..., 0], axis=1)
     total_mass = np.array([params[k].total_mass for k in keep])
     tolerance = 1e-8 * total_mass * np.maximum(g[keep], 1.0)
