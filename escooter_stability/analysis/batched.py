@@ -26,6 +26,7 @@ from typing import List, Sequence, Tuple
 import numpy as np
 
 from . import tracking
+from .batched_grid import stable_flags
 from .batched_tracking import track_and_cross
 from .boundaries import _refine_margin, stability
 from .polynomials import _quartic_roots
@@ -188,18 +189,43 @@ def _horner(c, v):
     return acc
 
 
-def _bisect(f, a, c, fa):
-    """Roots of f in brackets [a, c] (arrays) with a sign change, to the last bit."""
-    a, c = a.copy(), c.copy()
-    neg_a = fa < 0
-    for _ in range(80):
-        m = 0.5 * (a + c)
-        if not np.any((m != a) & (m != c)):
+def _bracketed_roots(f, a, c, fa, fc):
+    """
+    Roots of f in brackets [a, c] (arrays) with a sign change, to the last bit.
+
+    The Illinois variant of regula falsi, with a bisection step wherever the bracket
+    did not halve: the few evaluations of a secant method, the guarantee of bisection.
+    f takes the speeds of the rows still open and their row indices.
+    """
+    a, c, fa, fc = a.copy(), c.copy(), fa.copy(), fc.copy()
+    out = np.full(len(a), np.nan)
+    open_ = np.arange(len(a))
+    slow = np.zeros(len(a), dtype=bool)
+    for _ in range(200):
+        ao, co, fao, fco = a[open_], c[open_], fa[open_], fc[open_]
+        m = 0.5 * (ao + co)
+        done = (m == ao) | (m == co)
+        out[open_[done]] = m[done]
+        keep = ~done
+        open_, ao, co, fao, fco, m = (x[keep] for x in (open_, ao, co, fao, fco, m))
+        if not open_.size:
             break
-        left = (f(m) < 0) == neg_a
-        a = np.where(left, m, a)
-        c = np.where(left, c, m)
-    return 0.5 * (a + c)
+        with np.errstate(invalid='ignore', divide='ignore'):
+            x = co - fco * (co - ao) / (fco - fao)
+        x = np.where(slow[open_] | ~((x > ao) & (x < co)), m, x)
+        fx = f(x, open_)
+        zero = fx == 0.0
+        out[open_[zero]] = x[zero]
+        width = co - ao
+        left = (fx < 0) == (fao < 0)  # the root is in [x, c]
+        # Illinois: halve the value at the end that stays, so that it moves too.
+        a[open_] = np.where(left, x, ao)
+        c[open_] = np.where(left, co, x)
+        fa[open_] = np.where(left, fx, 0.5 * fao)
+        fc[open_] = np.where(left, 0.5 * fco, fx)
+        slow[open_] = (c[open_] - a[open_]) > 0.5 * width
+        open_ = open_[~zero]
+    return out
 
 
 # -- per chunk of sets ------------------------------------------------------------------------
@@ -249,14 +275,6 @@ def _grid_coefficients(ch, rows, grid):
     c = ch.charpoly[rows]
     powers = grid[None, :] ** np.arange(9)[:, None]
     return (c.reshape(-1, 9) @ powers).reshape(c.shape[:2] + grid.shape)  # one BLAS call
-
-
-def _grid_flags(ch, rows, a):
-    """Stable flags (R, N) on the grid by the Routh-Hurwitz conditions (as design.py)."""
-    a = np.moveaxis(a, 1, 0)
-    h3 = a[0] * a[1] * a[2] - a[2] * a[2] - a[0] * a[0] * a[3]
-    ind = np.minimum(np.minimum(np.minimum(a[0], a[1]), np.minimum(a[2], a[3])), h3)
-    return (ind > 0.0) & (ch.sus_max[rows] < 0.0)[:, None]
 
 
 def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
@@ -332,8 +350,8 @@ def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
         fast = inside & ((flo < 0) != (fhi < 0)) & (np.minimum(np.abs(flo), np.abs(fhi)) > 1e-12)
         if np.any(fast):
             sel = rr[fast]
-            roots[fast] = _bisect(lambda v: ch.margins(sel, v[:, None])[:, 0],
-                                  lo[fast], hi[fast], flo[fast])
+            roots[fast] = _bracketed_roots(lambda v, k: ch.margins(sel[k], v[:, None])[:, 0],
+                                           lo[fast], hi[fast], flo[fast], fhi[fast])
         for t in np.nonzero(~fast)[0].tolist():
             roots[t] = _refine_margin(functools.partial(ch.margin, int(rr[t])), float(a[t]),
                                       float(c[t]), cand[r_b[t]])
@@ -375,7 +393,8 @@ def _crossing_speeds(ch, grid, n, brackets):
         if np.any(go):
             tg = t[go]
             cg = coeffs[go]
-            roots[tg] = _bisect(lambda v: _horner(cg, v), a[tg], c[tg], fa[go])
+            roots[tg] = _bracketed_roots(lambda v, k: _horner(cg[k], v), a[tg], c[tg], fa[go],
+                                         fc[go])
             done[tg] = True
     rest = np.nonzero(~done)[0]
     if rest.size:
@@ -389,17 +408,14 @@ def _branch_roots(ch, rows, a, c, ends):
     """
     Zeros of each branch's own real part in [a, c] (boundaries._mode_crossings' fallback).
 
-    The branch at v is the eigenvalue of L(v) (LAPACK) nearest to the straight line
-    between its values at the bracket ends; bisection on all brackets at once where
-    the one-set path runs Brent's method, the same root to ~1e-13 m/s.
+    The branch at v is the eigenvalue of L(v) nearest to the straight line between its
+    values at the bracket ends; bisection on all brackets at once where the one-set
+    path runs Brent's method on LAPACK's eigenvalues: the same root to ~1e-13 m/s.
     """
-    L0, L1, L2 = (A[rows] for A in ch.L)
-
     def f(v, sel=slice(None)):
         t = (v - a[sel]) / (c[sel] - a[sel])
         guess = (1 - t) * ends[sel, 0] + t * ends[sel, 1]
-        lat = np.linalg.eigvals(L0[sel] + v[:, None, None] * L1[sel]
-                                + (v * v)[:, None, None] * L2[sel])
+        lat = ch.lateral_values(rows[sel], v[:, None])[:, 0]
         j = np.argmin(np.abs(lat - guess[:, None]), axis=1)
         return lat[np.arange(len(v)), j].real
     fa, fc = f(a), f(c)
@@ -408,7 +424,7 @@ def _branch_roots(ch, rows, a, c, ends):
     out = np.where(fa == 0.0, a, out)
     go = np.nonzero((fa != 0.0) & (fc != 0.0) & ((fa < 0) != (fc < 0)))[0]
     if go.size:
-        out[go] = _bisect(lambda v: f(v, go), a[go], c[go], fa[go])
+        out[go] = _bracketed_roots(lambda v, k: f(v, go[k]), a[go], c[go], fa[go], fc[go])
     return out
 
 
@@ -478,7 +494,7 @@ def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float 
         exotic = np.zeros(len(idx), dtype=bool)
         for part in chunks:
             coeffs = _grid_coefficients(ch, part, grid)
-            flags.append(_grid_flags(ch, part, coeffs))
+            flags.append(stable_flags(coeffs, ch.sus_max[part] < 0.0))
             if modes:
                 _, found, odd = track_and_cross(ch.charpoly[part], coeffs, grid)
                 brackets.append((part[found[0]],) + found[1:])

@@ -144,7 +144,8 @@ def _certify(charpoly, r, va, vb, lam, rho_out, dist):
     """
     Rouché's certificate of [va, vb] for the eigenvalues lam at va (module docstring).
 
-    ``dist`` (4, 4) is scratch for the distances; the disc radius goes to rho_out[0].
+    ``dist`` (4, 4) is scratch for the distances; the disc radius goes to rho_out[0] and
+    the radius of a disc that holds each root (no larger) to rho_out[1:5].
     """
     sep = np.inf
     big = 0.0
@@ -174,20 +175,33 @@ def _certify(charpoly, r, va, vb, lam, rho_out, dist):
     for i in range(4):
         lm = lam[i]
         al = _modulus(lm)
-        x = al + rho
         # |p(lam_i; v)|: the first order exactly, the rest by the bound on a_k''.
         dp = ((der0 * lm + der1) * lm + der2) * lm + der3
         rest = ((sec0 * al + sec1) * al + sec2) * al + sec3
-        bound = h * _modulus(dp) + hh * rest
-        # |p(lam; v) - p(lam_i; v) - (the same at va)| on the circle |lam - lam_i| = rho.
-        bound += c0 * (x * x * x - al * al * al) + c1 * (x * x - al * al) + c2 * rho
-        below = rho  # <= |p(lam; va)| on that circle
+        centre = h * _modulus(dp) + hh * rest
+        if not _rouche(centre, c0, c1, c2, al, rho, dist, i):
+            return False
+        # A tighter disc where Rouché holds too: where the root stays (for the signs).
+        slope = 1.0
         for j in range(4):
             if j != i:
-                below *= dist[i, j] - rho
-        if not bound < SPARE * below:
-            return False
+                slope *= dist[i, j]
+        tight = min(rho, 3.0 * centre / slope + 1e-12 * (1.0 + big))
+        rho_out[1 + i] = tight if _rouche(centre, c0, c1, c2, al, tight, dist, i) else rho
     return True
+
+
+@_jit
+def _rouche(centre, c0, c1, c2, al, rho, dist, i):
+    """|p(lam; v) - p(lam; va)| < |p(lam; va)| on the circle |lam - lam_i| = rho."""
+    x = al + rho
+    # |p(lam; v) - p(lam_i; v) - (the same at va)| on that circle, from |a_k(v) - a_k(va)|.
+    bound = centre + c0 * (x * x * x - al * al * al) + c1 * (x * x - al * al) + c2 * rho
+    below = rho  # <= |p(lam; va)| on that circle
+    for j in range(4):
+        if j != i:
+            below *= dist[i, j] - rho
+    return bound < SPARE * below
 
 
 @_jit
@@ -251,6 +265,8 @@ def _touching_events(lam, rho, order, coeffs, r, i0, i1, ev, evz, n_ev):
     """
     Crossings in a certified interval, from the signs of a0 or H3 on the grid.
 
+    ``rho`` (4,) are radii of discs around ``lam`` that hold the roots over the interval.
+
     Returns (simple, n_ev): simple is False where the signs cannot be read off (two
     discs touch the imaginary axis, a sign is not fixed, or a polynomial is zero).
     """
@@ -258,7 +274,7 @@ def _touching_events(lam, rho, order, coeffs, r, i0, i1, ev, evz, n_ev):
     n_real = 0
     n_cplx = 0
     for i in range(4):
-        if abs(lam[i].real) <= 1.05 * rho:
+        if abs(lam[i].real) <= 1.05 * rho[i]:
             if lam[i].imag == 0.0:
                 n_real += 1
             else:
@@ -282,18 +298,20 @@ def _touching_events(lam, rho, order, coeffs, r, i0, i1, ev, evz, n_ev):
             if j != slot and abs(lam[j] - lam[slot].conjugate()) < best:
                 conj, best = j, abs(lam[j] - lam[slot].conjugate())
         total = 0.0
+        spread = 0.0
         other_c = False
         re_c = 0.0
         for j in range(4):
             if j != slot and j != conj:
                 total += lam[j].real
+                spread += 1.05 * rho[j]
                 if lam[j].imag != 0.0:
                     other_c = True
                     re_c = lam[j].real
         if other_c:
             rest = 1.0 if re_c > 0 else -1.0
         else:
-            if not abs(total) > 2.1 * rho:
+            if not abs(total) > spread:
                 return False, n_ev
             rest = 1.0 if total > 0 else -1.0
     col = -1
@@ -398,7 +416,7 @@ def _track_set(charpoly, coeffs, grid, weights, r, names, found, found_z, count,
         return
     stack_i = np.empty(64, np.int64)
     stack_v = np.empty((64, 4), np.complex128)
-    rho = np.zeros(1)
+    rho = np.zeros(5)
     dist = np.zeros((4, 4))
     old = np.empty(4, np.complex128)
     new = np.empty(4, np.complex128)
@@ -419,7 +437,7 @@ def _track_set(charpoly, coeffs, grid, weights, r, names, found, found_z, count,
         ok = perm >= 0
         if ok:
             n_save = n_ev
-            ok, n_ev = _touching_events(v0, rho[0], order, coeffs, r, i0, i1, ev, evz, n_ev)
+            ok, n_ev = _touching_events(v0, rho[1:], order, coeffs, r, i0, i1, ev, evz, n_ev)
             if not ok:
                 n_ev = n_save
         if ok:
