@@ -9,6 +9,7 @@ Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_batched.py [--sets N]
 """
 
 import argparse
+import gc
 import os
 import time
 
@@ -37,18 +38,26 @@ def design_sets(count, seed=0):
 
 
 def loop(sets):
-    """Run the per-set loop: one model and one stability() per set."""
+    """
+    Run the per-set loop: one model and one stability() per set.
+
+    Keeps the figures the batched path returns (not each result's sweep, whose
+    gigabytes would slow whatever runs next in the same process).
+    """
     out = []
     for p in sets:
         try:
-            out.append(stability(LinearizedModel(p)))
+            r = stability(LinearizedModel(p))
         except ModelError:
             out.append(None)
+            continue
+        out.append((r.stable_ranges, r.weave_speed, r.capsize_speed))
     return out
 
 
 def timed(fn, *args, **kwargs):
-    """Return (CPU seconds of this process, result) of one call."""
+    """Return (CPU seconds of this process, result) of one call, after a collection."""
+    gc.collect()
     start = time.process_time()
     result = fn(*args, **kwargs)
     return time.process_time() - start, result
@@ -60,14 +69,17 @@ def main():
     parser.add_argument('--sets', type=int, default=10000, help='parameter sets (10000)')
     args = parser.parse_args()
     sets = design_sets(args.sets)
+    # The sets are long-lived input: keep the collector's full passes off them, in the
+    # loop and the batched runs alike.
+    gc.freeze()
     batched_stability(sets[:64])  # warm-up: imports, first allocations
     t_loop, ref = timed(loop, sets)
     t_full, full = timed(batched_stability, sets)
     t_ranges, _ = timed(batched_stability, sets, modes=False)
     worst = 0.0
     for i, r in enumerate(ref):
-        if r is not None and len(r.stable_ranges) == len(full.stable_ranges[i]):
-            for a, b in zip(np.ravel(r.stable_ranges), np.ravel(full.stable_ranges[i])):
+        if r is not None and len(r[0]) == len(full.stable_ranges[i]):
+            for a, b in zip(np.ravel(r[0]), np.ravel(full.stable_ranges[i])):
                 worst = max(worst, abs(a - b))
     n = len(sets)
     print(f'{n} ES2 designs, speeds 0-10 m/s step 0.01, one core (machine shared: ratios '

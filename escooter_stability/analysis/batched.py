@@ -154,13 +154,17 @@ def _check_blocks(batch):
 
 # -- polynomial roots (as polynomials._real_roots, stacked) ------------------------------------
 def _real_roots(c, lo, hi):
-    """Per row of c (K, n): the list of real roots in (lo, hi), as polynomials._real_roots."""
+    """
+    Real roots in (lo, hi) of each row of c (K, n), as polynomials._real_roots.
+
+    Returns (K, w): each row's roots in increasing order, padded with inf.
+    """
     scale_v = max(abs(lo), abs(hi), 1.0)
     weights = np.abs(c) * scale_v ** np.arange(c.shape[1])
     top = weights.max(axis=1)
     keep = weights > 1e-13 * top[:, None]
     length = np.where(top > 0, c.shape[1] - np.argmax(keep[:, ::-1], axis=1), 0)
-    out: List[List[float]] = [[] for _ in range(len(c))]
+    found = []
     for n in np.unique(length).tolist():
         if n < 2:
             continue
@@ -176,8 +180,21 @@ def _real_roots(c, lo, hi):
             roots = np.sort(np.linalg.eigvals(mat[:, ::-1, ::-1]), axis=1)
         real = np.abs(roots.imag) <= 1e-6 * (1.0 + np.abs(roots.real))
         inside = real & (roots.real > lo) & (roots.real < hi)
-        for r, k in zip(rows.tolist(), range(len(rows))):
-            out[r] = roots[k][inside[k]].real.tolist()
+        k, j = np.nonzero(inside)
+        found.append((rows[k], roots.real[k, j]))
+    r = np.concatenate([x[0] for x in found]) if found else np.zeros(0, np.intp)
+    v = np.concatenate([x[1] for x in found]) if found else np.zeros(0)
+    return _padded(r, v, len(c))
+
+
+def _padded(rows, values, K):
+    """Rows (K, w) of the values of each row in increasing order, padded with inf."""
+    order = np.lexsort((values, rows))
+    rows, values = rows[order], values[order]
+    counts = np.bincount(rows, minlength=K)
+    out = np.full((K, max(int(counts.max(initial=0)), 1)), np.inf)
+    start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    out[rows, np.arange(len(rows)) - start[rows]] = values
     return out
 
 
@@ -284,12 +301,8 @@ def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
     ``stable_grid`` (R, N) flags the grid speeds where the margin is negative.
     """
     R = len(rows)
-    cand = [sorted(a + b) for a, b in zip(_real_roots(ch.det[rows], v_min, v_max),
-                                          _real_roots(ch.hurwitz[rows], v_min, v_max))]
-    width = max((len(c) for c in cand), default=0)
-    C = np.full((R, max(width, 1)), np.inf)
-    for r, c in enumerate(cand):
-        C[r, :len(c)] = c
+    C = np.sort(np.concatenate([_real_roots(ch.det[rows], v_min, v_max),
+                                _real_roots(ch.hurwitz[rows], v_min, v_max)], axis=1), axis=1)
     # Neighbours of each candidate in grid U candidates (boundaries.stability's pts).
     finite = np.isfinite(C)
     Cf = np.where(finite, C, v_max)
@@ -354,7 +367,7 @@ def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
                                            lo[fast], hi[fast], flo[fast], fhi[fast])
         for t in np.nonzero(~fast)[0].tolist():
             roots[t] = _refine_margin(functools.partial(ch.margin, int(rr[t])), float(a[t]),
-                                      float(c[t]), cand[r_b[t]])
+                                      float(c[t]), C[r_b[t]][np.isfinite(C[r_b[t]])].tolist())
     out = []
     bounds = np.searchsorted(r_b, np.arange(R + 1))
     for r in range(R):

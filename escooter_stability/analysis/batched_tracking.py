@@ -48,6 +48,8 @@ __all__ = ['track_and_cross']
 
 #: Grid steps between the first nodes.
 STRIDE = 20
+#: Longest interval tried after certified ones (grid steps).
+MAX_STRIDE = 160
 #: Intervals not certified at this many steps are tracked step by step.
 MIN_STRIDE = 5
 #: Disc radius as a fraction of the least distance between the eigenvalues at a node.
@@ -181,13 +183,16 @@ def _certify(charpoly, r, va, vb, lam, rho_out, dist):
         centre = h * _modulus(dp) + hh * rest
         if not _rouche(centre, c0, c1, c2, al, rho, dist, i):
             return False
-        # A tighter disc where Rouché holds too: where the root stays (for the signs).
-        slope = 1.0
-        for j in range(4):
-            if j != i:
-                slope *= dist[i, j]
-        tight = min(rho, 3.0 * centre / slope + 1e-12 * (1.0 + big))
-        rho_out[1 + i] = tight if _rouche(centre, c0, c1, c2, al, tight, dist, i) else rho
+        rho_out[1 + i] = rho
+        if abs(lm.real) <= 1.05 * rho:
+            # A tighter disc where Rouché holds too, for the sign of the real part.
+            slope = 1.0
+            for j in range(4):
+                if j != i:
+                    slope *= dist[i, j]
+            tight = min(rho, 3.0 * centre / slope + 1e-12 * (1.0 + big))
+            if _rouche(centre, c0, c1, c2, al, tight, dist, i):
+                rho_out[1 + i] = tight
     return True
 
 
@@ -423,9 +428,10 @@ def _track_set(charpoly, coeffs, grid, weights, r, names, found, found_z, count,
     nxt = np.empty(4, np.int64)
     i0 = 0
     top = 0
+    span = STRIDE
     while i0 < N - 1:
         if top == 0:  # the next first-level node
-            stack_i[0] = min(i0 + STRIDE, N - 1)
+            stack_i[0] = min(i0 + span, N - 1)
             if not _roots_at(coeffs, r, stack_i[0], stack_v[0]):
                 exotic[r] = 1
                 return
@@ -447,6 +453,8 @@ def _track_set(charpoly, coeffs, grid, weights, r, names, found, found_z, count,
             _vote(v0, order, w, votes)
             for j in range(4):
                 order[j] = _PERMS[perm, order[j]]
+            # Like a step-size control: after a certified interval try one twice as long.
+            span = min(2 * (i1 - i0), MAX_STRIDE)
         elif i1 - i0 > MIN_STRIDE:
             mid = (i0 + i1) // 2
             if top == 64 or not _roots_at(coeffs, r, mid, stack_v[top]):
@@ -461,6 +469,7 @@ def _track_set(charpoly, coeffs, grid, weights, r, names, found, found_z, count,
             if not good:
                 exotic[r] = 2
                 return
+            span = STRIDE
         v0[:] = v1
         i0 = i1
         top -= 1

@@ -23,6 +23,8 @@ from ..parameters import ScooterParameters
 
 __all__ = ['ModelBatch', 'build_models']
 
+_CHUNK = 512  # sets per batch: the stacks stay in the caches
+
 
 @dataclass(frozen=True)
 class ModelBatch:
@@ -172,21 +174,40 @@ def _build_case(params, indices, suspended):
     return batch, errors
 
 
+def _joined(parts):
+    """One ModelBatch of the batches ``parts`` of one case."""
+    if len(parts) == 1:
+        return parts[0]
+    first = parts[0]
+    return ModelBatch(indices=np.concatenate([b.indices for b in parts]),
+                      J0=np.concatenate([b.J0 for b in parts]),
+                      J1=np.concatenate([b.J1 for b in parts]),
+                      J2=np.concatenate([b.J2 for b in parts]),
+                      states=first.states, lateral_indices=first.lateral_indices,
+                      suspension_indices=first.suspension_indices,
+                      trivial_indices=first.trivial_indices)
+
+
 def build_models(parameter_sets: Sequence[ScooterParameters]):
     """
     Return ([ModelBatch, ...], {index: reason}) for the valid ``parameter_sets``.
 
-    One batch per case (rigid, suspended) that has sets; ``indices`` in each batch are
-    positions in ``parameter_sets``.  Sets without a steady forward motion are left out
+    One batch per case (rigid, suspended) that has sets, built in runs of at most
+    ``_CHUNK`` sets (so that the stacks stay in the caches); ``indices`` in each batch
+    are positions in ``parameter_sets``.  Sets without a steady forward motion are left out
     and their reasons (the ModelError message) returned by position.
     """
     batches, errors = [], {}
     for suspended in (False, True):
         idx = [i for i, p in enumerate(parameter_sets) if p.suspension_enabled == suspended]
-        if idx:
-            batch, errs = _build_case([parameter_sets[i] for i in idx], np.array(idx),
+        parts = []
+        for start in range(0, len(idx), _CHUNK):  # cache-sized stacks
+            chunk = idx[start:start + _CHUNK]
+            batch, errs = _build_case([parameter_sets[i] for i in chunk], np.array(chunk),
                                       suspended)
             errors.update(errs)
             if batch is not None:
-                batches.append(batch)
+                parts.append(batch)
+        if parts:
+            batches.append(_joined(parts))
     return batches, errors

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+import operator
 from typing import Dict, Tuple
 
 import numpy as np
@@ -53,6 +54,9 @@ RIGID_STATES = _states(n for n in _AI if n not in ('s', 'theta_SR'))
 INPUTS = gen.INPUTS
 
 
+_IN_GENERATED_ORDER = operator.itemgetter(*gen.PARAMETERS)
+
+
 class ModelError(ValueError):
     """The parameters admit no steady forward motion (e.g. no equilibrium)."""
 
@@ -81,7 +85,7 @@ def numeric_parameters(p: ScooterParameters) -> Tuple[float, ...]:
         'd_r': p.rear_suspension_damping, 'd_f': p.front_suspension_damping,
         's_star': g.spring_natural_length, 'g': p.gravity,
     }
-    return tuple(values[name] for name in gen.PARAMETERS)
+    return _IN_GENERATED_ORDER(values)
 
 
 @dataclass(frozen=True)
