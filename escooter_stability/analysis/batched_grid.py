@@ -37,6 +37,7 @@ def stable_flags(coeffs: np.ndarray, sus_stable: np.ndarray) -> np.ndarray:
     sus_stable : ndarray (R,) of bool
         Whether the set's suspension block (which does not depend on the speed) is
         stable; where it is not, no speed is.
+
     """
     out = np.zeros((coeffs.shape[0], coeffs.shape[2]), dtype=bool)
     _flags(np.ascontiguousarray(coeffs, dtype=float), np.asarray(sus_stable, dtype=bool), out)

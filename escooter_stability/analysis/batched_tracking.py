@@ -1,6 +1,5 @@
 """
-The tracked, named lateral branches of many parameter sets, without the eigenvalues at
-every speed of the grid.
+Tracked, named lateral branches of many parameter sets from a few speeds of the grid.
 
 :mod:`.tracking` matches the four lateral eigenvalues between neighbouring speeds of
 the grid (nearest neighbours) and names each tracked column by votes.  Far from any
@@ -407,7 +406,8 @@ def _stepwise(coeffs, r, i0, i1, v0, v1, order, weights, votes, ev, evz, n_ev, o
 
 
 @_jit
-def _track_set(charpoly, coeffs, grid, weights, r, names, found, found_z, count, exotic):
+def _track_set(charpoly, coeffs, grid, weights, cum, r, names, found, found_z, count,
+               exotic):
     """Tracking, names and the first weave/capsize crossings of set r (track_and_cross)."""
     N = grid.shape[0]
     votes = np.zeros((4, 3))
@@ -447,10 +447,7 @@ def _track_set(charpoly, coeffs, grid, weights, r, names, found, found_z, count,
             if not ok:
                 n_ev = n_save
         if ok:
-            w = 0.0
-            for i in range(i0, i1):
-                w += weights[i]
-            _vote(v0, order, w, votes)
+            _vote(v0, order, cum[i1] - cum[i0], votes)
             for j in range(4):
                 order[j] = _PERMS[perm, order[j]]
             # Like a step-size control: after a certified interval try one twice as long.
@@ -546,8 +543,12 @@ def _track_set(charpoly, coeffs, grid, weights, r, names, found, found_z, count,
 
 @_jit
 def _track_all(charpoly, coeffs, grid, weights, names, found, found_z, count, exotic):
+    cum = np.zeros(weights.shape[0] + 1)  # cum[i] = sum of weights[:i]
+    for i in range(weights.shape[0]):
+        cum[i + 1] = cum[i] + weights[i]
     for r in range(coeffs.shape[0]):
-        _track_set(charpoly, coeffs, grid, weights, r, names, found, found_z, count, exotic)
+        _track_set(charpoly, coeffs, grid, weights, cum, r, names, found, found_z, count,
+                   exotic)
 
 
 def track_and_cross(charpoly, coeffs, grid):
@@ -577,6 +578,7 @@ def track_and_cross(charpoly, coeffs, grid):
     exotic : ndarray (R,) of bool
         Sets the one-set path must do (a degenerate quartic, two weave columns complex
         in different pairs at a crossing, too many crossings).
+
     """
     R = coeffs.shape[0]
     lo, hi = tracking._NAMING_RANGE
