@@ -204,6 +204,32 @@ def parameter_value(parameter):
     return value
 
 
+def coerce_request(parameters, types):
+    """
+    Return the parameters of a request with :func:`coerce_parameter` applied (pre-set).
+
+    :param types: {name: ROS parameter type} of the node's parameters; others pass
+        unchanged.
+    """
+    return [coerce_parameter(p, types[p.name]) if p.name in types else p for p in parameters]
+
+
+def refusal(reason):
+    """Return the ``SetParametersResult`` refusing an update, ``reason`` on one line."""
+    return SetParametersResult(successful=False, reason=' '.join(str(reason).split()))
+
+
+def request_key(parameters):
+    """Return a hashable key of a request: its (name, type, value) in order."""
+    key = []
+    for p in parameters:
+        value = p.value
+        if isinstance(value, (list, array.array)):
+            value = tuple(value)
+        key.append((p.name, p.type_, value))
+    return tuple(key)
+
+
 def _same(a, b):
     if isinstance(a, (list, tuple, array.array)) or isinstance(b, (list, tuple, array.array)):
         return a is not None and b is not None and list(a) == list(b)
@@ -273,6 +299,23 @@ def set_request(node, parameters, atomic, specs, refuse):
         if results[i] is None:
             results[i] = _set_together(node, [p])
     return results
+
+
+def serve_set_request(node, parameters, atomic, specs, refuse, on_error=None):
+    """
+    Return :func:`set_request`, or a failure for every parameter if it raises.
+
+    The ``~/set_parameters`` services must answer, never crash: an unexpected
+    exception is handed to ``on_error(exception)`` (if given) and answered
+    ``internal error: ...``.
+    """
+    try:
+        return set_request(node, parameters, atomic, specs, refuse)
+    except Exception as e:
+        if on_error is not None:
+            on_error(e)
+        failed = SetParametersResult(successful=False, reason='internal error: %s' % e)
+        return failed if atomic else [failed] * len(parameters)
 
 
 def _set_together(node, parameters):

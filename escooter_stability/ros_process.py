@@ -38,6 +38,10 @@ from rclpy.signals import SignalHandlerOptions
 SHUTDOWN_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
+class StartupError(RuntimeError):
+    """A node cannot start with the parameters it was given (wrong types)."""
+
+
 class ShutdownSignals:
     """
     The Python-level SIGINT/SIGTERM handler of a node process (see the module doc).
