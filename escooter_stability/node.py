@@ -4,31 +4,28 @@ ROS 2 node of escooter_stability and its ``stability_node`` entry point.
 The node ``escooter_stability`` holds the linearized multibody model of the
 e-scooter (:class:`~escooter_stability.model.LinearizedModel`) for its current
 parameters, and turns the measured forward speed into eigenvalues, a
-stability verdict and the self-stable speed ranges. It is a thin layer: the
-science is in :mod:`escooter_stability.model` and
-:mod:`escooter_stability.analysis`, the parameter descriptors in
-:mod:`escooter_stability.ros_parameters`, what it checks, answers and reports
-without ROS in :mod:`~escooter_stability.node_config`,
+stability verdict and the self-stable speed ranges. It is a thin adapter
+between ROS and what is tested without a ROS graph: the science is in
+:mod:`escooter_stability.model` and :mod:`escooter_stability.analysis`; what
+the node checks, answers and reports in :mod:`~escooter_stability.node_config`,
 :mod:`~escooter_stability.speed_input`, :mod:`~escooter_stability.node_answer`,
-:mod:`~escooter_stability.node_services` and :mod:`~escooter_stability.node_status`,
-its result topics in :mod:`~escooter_stability.result_publishers`. The README's "ROS interface"
+:mod:`~escooter_stability.node_services` and :mod:`~escooter_stability.node_status`.
+The ROS side it shares with the simulator node is in
+:mod:`~escooter_stability.node_parameters` (parameters),
+:mod:`~escooter_stability.diagnostics` and :mod:`~escooter_stability.ros_process`;
+its own in :mod:`~escooter_stability.speed_subscription` and
+:mod:`~escooter_stability.result_publishers`. The README's "ROS interface"
 section documents every parameter, topic and service.
 
 ``preset`` picks the defaults at start and is read-only after that; switching
 presets at run time is ``ros2 param load`` of ``config/presets/NAME.yaml``.
-The ``~/set_parameters`` service sees each request whole
-(:func:`escooter_stability.ros_parameters.set_request`), so a file loads
-exactly whatever the order of its lines. Updates then go through rclpy's
-three callbacks:
-
-* pre-set (:meth:`StabilityNode._pre_set_parameters`): integers become
-  doubles, empty lists of any element type ``double[]``;
-* on-set (:meth:`StabilityNode._validate_parameters`): builds the candidate
-  parameter set, model and stable ranges without touching the node; any
-  error refuses the whole request with a reason;
-* post-set (:meth:`StabilityNode._apply_parameters`): swaps the candidate in
-  (one model build per request, atomic or not) and republishes the stable
-  ranges, the results at the current speed and the diagnostics.
+A request is validated whole (:meth:`StabilityNode._validate`: the candidate
+parameter set, model and stable ranges are built without touching the node;
+any error refuses the whole request with a reason) and then applied
+(:meth:`StabilityNode._apply`: the candidate is swapped in, one model build per
+request, atomic or not, and the stable ranges, the results at the current
+speed and the diagnostics are republished); see
+:mod:`~escooter_stability.node_parameters`.
 
 Threads: :func:`main` spins the node in a
 :class:`~rclpy.executors.SingleThreadedExecutor` (rclpy's multi-threaded
@@ -65,8 +62,11 @@ from escooter_stability import node_status as ns
 from escooter_stability import rclpy_private
 from escooter_stability import ros_parameters as rp
 from escooter_stability import speed_subscription as ss
+from escooter_stability.callback_guards import guarded
+from escooter_stability.callback_guards import guarded_service
 from escooter_stability.diagnostics import diagnostic_array
 from escooter_stability.model import ModelError
+from escooter_stability.node_parameters import NodeParameters
 from escooter_stability.parameters import ParameterError
 from escooter_stability.result_publishers import MessageAnalysis
 from escooter_stability.result_publishers import ResultPublishers
@@ -75,7 +75,6 @@ from escooter_stability.ros_process import StartupError
 from escooter_stability.speed_input import SpeedInput
 from escooter_stability.turning.monitor import TurnMonitor
 import numpy as np
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from rclpy.task import Future
@@ -93,31 +92,6 @@ _SPEED_TYPES = ss.SPEED_TYPES
 format_ranges = ns.format_ranges
 
 
-def _guarded(method):
-    """Log and count an unexpected exception of a callback instead of ending the node."""
-    @functools.wraps(method)
-    def wrapper(self, *args):
-        try:
-            return method(self, *args)
-        except Exception as e:
-            self._internal_error(method.__name__, e)
-    return wrapper
-
-
-def _guarded_service(method):
-    """Answer a service call with success false when its callback fails unexpectedly."""
-    @functools.wraps(method)
-    def wrapper(self, request, response):
-        try:
-            return method(self, request, response)
-        except Exception as e:
-            self._internal_error(method.__name__, e)
-            response.success = False
-            response.message = 'internal error: %s' % (e,)
-            return response
-    return wrapper
-
-
 class StabilityNode(Node):
     """The ``escooter_stability`` node: live model parameters in, stability out."""
 
@@ -131,7 +105,6 @@ class StabilityNode(Node):
         self._parameter_group = self.default_callback_group
         self._speed_group = MutuallyExclusiveCallbackGroup()
         self._sweep_group = MutuallyExclusiveCallbackGroup()
-        self._pending = None
         self._sweep_lock = threading.Lock()
         self._margin = math.nan
         self._speed = None
@@ -143,7 +116,9 @@ class StabilityNode(Node):
         self._turns = TurnMonitor()
         self._input = SpeedInput(self._counts, self._drop)
 
-        self._values = self._declare_parameters()
+        self._declared = NodeParameters(
+            self, nc.MODEL_SPECS + nc.ANALYSIS_SPECS + nc.TURNING_SPECS, nc.node_specs())
+        self._values = self._declared.values
         candidate = self._build_candidate({}, force=True)
         self._config = candidate.config
         self._analysis = candidate.analysis
@@ -169,13 +144,10 @@ class StabilityNode(Node):
                           callback_group=self._speed_group)
 
         # Parameters are declared above; only now the callbacks come in.
-        self.add_pre_set_parameters_callback(self._pre_set_parameters)
-        self.add_on_set_parameters_callback(self._validate_parameters)
-        self.add_post_set_parameters_callback(self._apply_parameters)
+        self._declared.start(self._validate, self._apply, self._refuse,
+                             self._internal_error, services)
         self._start_values = {name: value for name, value in self._values.items()
-                              if not self._specs[name].read_only}
-        if services:
-            rclpy_private.RequestParameterService(self, self._set_request)
+                              if not self._declared.specs[name].read_only}
 
         with self._lock:
             if self._analysis is not None:
@@ -190,50 +162,17 @@ class StabilityNode(Node):
                 format_ranges(self._analysis.ranges) if self._analysis else 'unknown',
                 self._speed_topic(), self._config.message_type))
 
-    # -- parameters: declaration ------------------------------------------------------
-    def _declare_parameters(self):
-        """Declare every parameter (overrides from the command line and files apply)."""
+    # -- parameters: on-set (validate) and post-set (apply), see node_parameters ------
+    def _validate(self, changes):
+        """Build the candidate model of ``changes`` without side effects, or refuse."""
         try:
-            values, self._types = rp.declare_from_preset(
-                self, nc.PRESET_SPEC, nc.MODEL_SPECS + nc.ANALYSIS_SPECS + nc.TURNING_SPECS)
-        except rp.DeclarationError as e:
-            raise StartupError(str(e)) from None
-        self._specs = {spec.name: spec for spec in nc.node_specs()}
-        return values
-
-    # -- parameters: pre-set, on-set (validate), post-set (apply) ---------------------
-    def _pre_set_parameters(self, parameters):
-        """Coerce integers to doubles and empty lists of any type to ``double[]``."""
-        try:
-            return rp.coerce_request(parameters, self._types)
-        except Exception as e:  # leave the request as it came; on-set judges it
-            self._internal_error('_pre_set_parameters', e)
-            return parameters
-
-    def _set_request(self, parameters, atomic):
-        """Serve ``~/set_parameters`` (atomic or not) with the whole request in view."""
-        return rp.serve_set_request(
-            self, parameters, atomic, self._specs, self._refuse,
-            functools.partial(self._internal_error, '_set_request'))
-
-    def _validate_parameters(self, parameters):
-        """Validate a request without side effects: build the candidate model or refuse."""
-        changes = {}
-        for p in parameters:
-            if p.name in self._types:
-                changes[p.name] = rp.parameter_value(p)
-        if not changes:
-            return SetParametersResult(successful=True)
-        try:
-            candidate = self._build_candidate(changes)
+            return self._build_candidate(changes), None
         except (ParameterError, ModelError, ValueError, ArithmeticError,
                 np.linalg.LinAlgError) as e:
-            return self._refuse(str(e))
+            return None, self._refuse(str(e))
         except Exception as e:  # a bug must refuse the update, not crash the service
             self.get_logger().error('validation failed: %r' % (e,))
-            return self._refuse('internal error while validating: %s' % (e,))
-        self._pending = (rp.request_key(parameters), candidate)
-        return SetParametersResult(successful=True)
+            return None, self._refuse('internal error while validating: %s' % (e,))
 
     def _refuse(self, reason):
         result = rp.refusal(reason)
@@ -257,22 +196,8 @@ class StabilityNode(Node):
         self._counts['internal_errors'] += 1
         self._warn_throttled('internal:' + where, 'unexpected error in %s: %r' % (where, error))
 
-    @_guarded
-    def _apply_parameters(self, parameters):
+    def _apply(self, candidate, names):
         """Apply an accepted request: swap the candidate in and republish."""
-        names = {p.name for p in parameters} & set(self._types)
-        if not names:
-            return
-        pending, self._pending = self._pending, None
-        key, candidate = pending if pending is not None else (None, None)
-        if candidate is None or key != rp.request_key(parameters):
-            changes = {p.name: rp.parameter_value(p) for p in parameters
-                       if p.name in self._types}
-            try:
-                candidate = self._build_candidate(changes)
-            except Exception as e:  # accepted by the on-set callback, so not expected
-                self.get_logger().error('could not apply accepted parameters: %r' % (e,))
-                return
         old_config = self._config
         with self._lock:
             self._values = candidate.values
@@ -298,7 +223,7 @@ class StabilityNode(Node):
                 if len(names) <= 4 else '%d parameters' % len(names),
                 format_ranges(self._analysis.ranges)))
 
-    @_guarded_service
+    @guarded_service
     def _on_reset(self, request, response):
         """Set every writable parameter back to the value the node started with."""
         result = self.set_parameters_atomically(
@@ -328,7 +253,7 @@ class StabilityNode(Node):
         subscription = self._subscription
         return None if subscription is None else rclpy_private.take_message(subscription)
 
-    @_guarded
+    @guarded
     def _on_speed(self, extract, msg):
         """
         Answer the newest speed: this message's or that of the last one queued behind it.
@@ -347,7 +272,7 @@ class StabilityNode(Node):
         if speed is not None:  # else held: answered by the rate timer, unless superseded
             self._answer(*speed)
 
-    @_guarded
+    @guarded
     def _on_rate_timer(self):
         """Answer the speed held back by ``publish.max_rate``, once the rate allows."""
         held = self._input.due(time.monotonic(), self._config.max_rate)
@@ -486,13 +411,13 @@ class StabilityNode(Node):
             self.get_clock().now().to_msg(), level, '%s: self-stability' % self.get_name(),
             message, 'e-scooter model (%s)' % self._values[nc.PRESET], values))
 
-    @_guarded
+    @guarded
     def _on_turn_table(self):
         """Announce a finished turn table in the diagnostics (called by its thread)."""
         with self._lock:
             self._publish_diagnostics(force=True)
 
-    @_guarded
+    @guarded
     def _on_diagnostics_timer(self):
         with self._lock:
             self._publish_diagnostics(force=True)

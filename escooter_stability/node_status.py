@@ -1,19 +1,21 @@
 """
-What the stability node reports about itself, without ROS: its counters and diagnostics.
+What the package's nodes report about themselves, without ROS: status and diagnostics.
 
-The node (:mod:`escooter_stability.node`) keeps one dict of counters
+The stability node (:mod:`escooter_stability.node`) keeps one dict of counters
 (:data:`COUNTERS`), judges its state as a (level, message) pair
 (:func:`stability_status`: a level is ``'OK'``, ``'WARN'`` or ``'ERROR'``, the
 names of ``diagnostic_msgs/DiagnosticStatus``), lists its key/values
-(:func:`stability_values`) and throttles repeated warnings (:class:`Throttle`).
-The message itself is built by :func:`escooter_stability.diagnostics.diagnostic_array`.
-It imports no rclpy, so it is tested without a ROS graph.
+(:func:`stability_values`) and throttles repeated warnings (:class:`Throttle`);
+the simulator node (:mod:`escooter_stability.simulator_node`) has
+:func:`simulator_status` and :func:`simulator_values`. Both build the message
+with :func:`escooter_stability.diagnostics.diagnostic_array`. This module
+imports no rclpy, so it is tested without a ROS graph.
 """
 
 import math
 
 __all__ = ['COUNTERS', 'Throttle', 'format_ranges', 'format_speed', 'new_counts',
-           'stability_status', 'stability_values']
+           'simulator_status', 'simulator_values', 'stability_status', 'stability_values']
 
 #: The node's counters, each a key of its diagnostics.
 COUNTERS = ('speed_messages', 'speeds_superseded', 'dropped_non_finite', 'dropped_unusable',
@@ -95,6 +97,37 @@ def stability_values(speed, preset, analysis, result, turn_values, model_error, 
     values.append(('model_error', model_error or ''))
     values += [(key, str(count)) for key, count in sorted(counts.items())]
     return values
+
+
+def simulator_status(fall, lag, lag_warn):
+    """
+    Return (level, message) of the simulator's diagnostics.
+
+    :param fall: why the scooter fell (the simulation then waits for ``~/reset``),
+        None or empty while it runs.
+    :param lag: how far the simulation is behind real time (s).
+    :param lag_warn: the lag (s) beyond which it is not keeping up.
+    """
+    if fall:
+        return 'ERROR', '%s; call ~/reset' % (fall,)
+    if lag > lag_warn:
+        return 'WARN', 'not keeping up with real time: %.3f s behind' % lag
+    return 'OK', 'real time'
+
+
+def simulator_values(t, lag, command, fall, independent_speeds, counts):
+    """
+    Return the simulator's diagnostics key/values [(key, text)].
+
+    :param t: simulation time (s); ``lag`` (s) behind real time.
+    :param command: the speed command (m/s).
+    :param independent_speeds: names of the independent speeds of the simulation.
+    :param counts: {counter: count}, listed in their order.
+    """
+    return [('sim_time', '%.3f' % t), ('lag', '%.4f' % lag), ('speed_command', '%g' % command),
+            ('fallen', str(bool(fall)).lower()),
+            ('independent_speeds', ' '.join(independent_speeds))] + [
+        (k, str(v)) for k, v in counts.items()]
 
 
 class Throttle:

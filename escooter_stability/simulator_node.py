@@ -12,9 +12,11 @@ to straight running at ``initial_speed``.  /diagnostics says how far the simulat
 lags real time, and whether the scooter fell.
 
 The ``preset`` and the model parameters are declared exactly as by the stability node,
-from the same specs (:mod:`escooter_stability.node_config`,
-:mod:`escooter_stability.ros_parameters`), then the simulator's own
-(:mod:`escooter_stability.simulator_config`).  A change is validated at once (refused
+from the same specs and through the same layer (:mod:`escooter_stability.node_config`,
+:mod:`escooter_stability.node_parameters`), then the simulator's own
+(:mod:`escooter_stability.simulator_config`); the diagnostics are built as the
+stability node's (:mod:`escooter_stability.node_status`,
+:mod:`escooter_stability.diagnostics`).  A change is validated at once (refused
 with a reason if the simulation cannot be built); the controller gains apply at once,
 the vehicle at the next ``~/reset``.
 The process ends like the stability node's (:mod:`escooter_stability.ros_process`).
@@ -25,21 +27,21 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from diagnostic_msgs.msg import DiagnosticStatus
-from diagnostic_msgs.msg import KeyValue
 from escooter_stability import node_config as nc
-from escooter_stability import rclpy_private
+from escooter_stability import node_status as ns
 from escooter_stability import ros_parameters as rp
 from escooter_stability import simulator_config as sc
+from escooter_stability.diagnostics import diagnostic_array
 from escooter_stability.model import ModelError
+from escooter_stability.node_parameters import NodeParameters
 from escooter_stability.parameters import ParameterError
 from escooter_stability.ros_process import run_node
+from escooter_stability.ros_process import StartupError
 from escooter_stability.simulation import ConstraintError
 from escooter_stability.simulation import FallError
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 import numpy as np
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
@@ -63,12 +65,13 @@ class SimulatorNode(Node):
         # Parameter services of our own: ~/set_parameters judges a request as a whole.
         start_parameter_services = kwargs.pop('start_parameter_services', True)
         super().__init__(NODE_NAME, start_parameter_services=False, **kwargs)
-        self._values = self._declare_parameters()
+        self._declared = NodeParameters(self, nc.MODEL_SPECS + sc.SIMULATOR_SPECS,
+                                        sc.simulator_specs())
+        self._values = self._declared.values
         try:
             self._sim = sc.build_simulator(self._values)
         except _BUILD_ERRORS as e:
             raise StartupError('no usable model: %s' % e) from None
-        self._pending = None
         self._fall = None
         self._command = self._values['initial_speed']
         self._rebase()
@@ -80,11 +83,8 @@ class SimulatorNode(Node):
         self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, 10)
         self.create_service(Trigger, '~/perturb', self._on_perturb)
         self.create_service(Trigger, '~/reset', self._on_reset)
-        self.add_pre_set_parameters_callback(self._pre_set_parameters)
-        self.add_on_set_parameters_callback(self._validate_parameters)
-        self.add_post_set_parameters_callback(self._store_parameters)
-        if start_parameter_services:
-            rclpy_private.RequestParameterService(self, self._set_request)
+        self._declared.start(self._validate, self._store, on_error=self._internal_error,
+                             services=start_parameter_services)
         self.create_timer(1.0 / self._values['publish_rate'], self._on_tick)
         self.create_timer(1.0, self._publish_diagnostics)
         self.get_logger().info(
@@ -93,54 +93,27 @@ class SimulatorNode(Node):
                 'suspensions' if self._values['suspension.enabled'] else 'rigid',
                 self._command, self._values['publish_rate']))
 
-    # -- parameters ---------------------------------------------------------------------
-    def _declare_parameters(self):
-        """Declare the preset, the model parameters and the simulator's (as the monitor)."""
-        try:
-            values, self._types = rp.declare_from_preset(
-                self, nc.PRESET_SPEC, nc.MODEL_SPECS + sc.SIMULATOR_SPECS)
-        except rp.DeclarationError as e:
-            raise StartupError(str(e)) from None
-        self._specs = {spec.name: spec for spec in sc.simulator_specs()}
-        return values
-
-    def _pre_set_parameters(self, parameters):
-        return [rp.coerce_parameter(p, self._types[p.name]) if p.name in self._types
-                else p for p in parameters]
-
-    def _set_request(self, parameters, atomic):
-        try:
-            return rp.set_request(self, parameters, atomic, self._specs, self._refuse)
-        except Exception as e:  # answer, never crash the service
-            failed = SetParametersResult(successful=False, reason='internal error: %s' % e)
-            return failed if atomic else [failed] * len(parameters)
-
-    def _refuse(self, reason):
-        return SetParametersResult(successful=False, reason=' '.join(str(reason).split()))
-
-    def _validate_parameters(self, parameters):
+    # -- parameters (declared and connected by node_parameters) -------------------------
+    def _validate(self, changes):
         """Build the simulation of the changed values, or refuse with the reason."""
         values = dict(self._values)
-        values.update({p.name: rp.parameter_value(p) for p in parameters
-                       if p.name in self._types})
+        values.update(changes)
         try:
             sc.build_simulator(values)
         except _BUILD_ERRORS as e:
-            return self._refuse(e)
+            return None, rp.refusal(e)
         except Exception as e:  # a bug must refuse the update, not crash the node
-            return self._refuse('internal error while validating: %s' % (e,))
-        self._pending = values
-        return SetParametersResult(successful=True)
+            return None, rp.refusal('internal error while validating: %s' % (e,))
+        return values, None
 
-    def _store_parameters(self, parameters):
+    def _store(self, values, names):
         """Keep the new values; gains and steer torque apply at once, the vehicle at ~/reset."""
-        if self._pending is not None:
-            self._values, self._pending = self._pending, None
-            controller = self._sim.controller
-            controller.k_p = self._values['speed_controller.k_p']
-            controller.k_i = self._values['speed_controller.k_i']
-            controller.max_torque = self._values['speed_controller.max_torque']
-            self._sim.set_inputs({'steer_torque': self._values['steer_torque']})
+        self._values = values
+        controller = self._sim.controller
+        controller.k_p = values['speed_controller.k_p']
+        controller.k_i = values['speed_controller.k_i']
+        controller.max_torque = values['speed_controller.max_torque']
+        self._sim.set_inputs({'steer_torque': values['steer_torque']})
 
     # -- commands -----------------------------------------------------------------------
     def _on_cmd_vel(self, msg):
@@ -249,31 +222,17 @@ class SimulatorNode(Node):
             joints.velocity.append(float(u[i]) if i is not None else 0.0)
         self._pub_joints.publish(joints)
 
+    def _internal_error(self, where, error):
+        self.get_logger().error('unexpected error in %s: %r' % (where, error))
+
     def _publish_diagnostics(self):
-        status = DiagnosticStatus(name='%s: simulation' % self.get_name(),
-                                  hardware_id='escooter_sim')
-        if self._fall:
-            status.level, status.message = DiagnosticStatus.ERROR, '%s; call ~/reset' % (
-                self._fall,)
-        elif self._lag > _LAG_WARN:
-            status.level = DiagnosticStatus.WARN
-            status.message = 'not keeping up with real time: %.3f s behind' % self._lag
-        else:
-            status.level, status.message = DiagnosticStatus.OK, 'real time'
+        level, message = ns.simulator_status(self._fall, self._lag, _LAG_WARN)
         sim = self._sim
-        values = {'sim_time': '%.3f' % sim.t, 'lag': '%.4f' % self._lag,
-                  'speed_command': '%g' % self._command,
-                  'fallen': str(bool(self._fall)).lower(),
-                  'independent_speeds': ' '.join(sim.partitions[-1][1]),
-                  **{k: str(v) for k, v in self._counts.items()}}
-        status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self._pub_diagnostics.publish(msg)
-
-
-class StartupError(RuntimeError):
-    """The node cannot start with the parameters given."""
+        values = ns.simulator_values(sim.t, self._lag, self._command, self._fall,
+                                     sim.partitions[-1][1], self._counts)
+        self._pub_diagnostics.publish(diagnostic_array(
+            self.get_clock().now().to_msg(), level, '%s: simulation' % self.get_name(),
+            message, 'escooter_sim', values))
 
 
 def main(args=None):
