@@ -37,9 +37,9 @@ def test_ranges_and_speeds_as_text():
 
 def status(**changes):
     """Return stability_status of a healthy node at a stable speed, with ``changes``."""
-    kw = dict(model_error=None, has_model=True, subscription_error=None, subscribed=True,
-              topic='/speed', speed=5.0, speed_age=0.5, timeout=0.0, margin=-0.3,
-              dominant_mode='capsize')
+    kw = {'model_error': None, 'has_model': True, 'subscription_error': None,
+          'subscribed': True, 'topic': '/speed', 'speed': 5.0, 'speed_age': 0.5,
+          'timeout': 0.0, 'margin': -0.3, 'dominant_mode': 'capsize'}
     kw.update(changes)
     return ns.stability_status(**kw)
 

@@ -81,3 +81,46 @@ def test_empty_arrays_of_any_element_type_become_double_arrays(kind):
     p = rp.coerce_parameter(Parameter('x', Parameter.Type.BOOL_ARRAY, [True]),
                             ParameterType.PARAMETER_DOUBLE_ARRAY)
     assert p.type_ == Parameter.Type.BOOL_ARRAY
+
+
+def test_a_request_is_coerced_for_the_nodes_parameters_only():
+    types = {'m': ParameterType.PARAMETER_DOUBLE}
+    request = [Parameter('m', value=80), Parameter('other', value=3)]
+    m, other = rp.coerce_request(request, types)
+    assert m.type_ == Parameter.Type.DOUBLE and m.value == 80.0
+    assert other is request[1]
+
+
+def test_a_refusal_is_unsuccessful_with_its_reason_on_one_line():
+    result = rp.refusal('mass  -1 is refused:\n  it must be positive')
+    assert result.successful is False
+    assert result.reason == 'mass -1 is refused: it must be positive'
+    assert rp.refusal(ValueError('bad')).reason == 'bad'
+
+
+def test_request_keys_tell_requests_apart():
+    a = [Parameter('m', value=80.0), Parameter('i', Parameter.Type.DOUBLE_ARRAY, [1.0, 2.0])]
+    same = [Parameter('m', value=80.0), Parameter('i', Parameter.Type.DOUBLE_ARRAY, [1.0, 2.0])]
+    assert rp.request_key(a) == rp.request_key(same)
+    hash(rp.request_key(a))
+    for other in ([Parameter('m', value=81.0), a[1]], [a[1], a[0]], a[:1],
+                  [Parameter('m', value=80), a[1]]):  # an integer is another request
+        assert rp.request_key(other) != rp.request_key(a)
+
+
+class _FailingNode:
+    def has_parameter(self, name):
+        raise RuntimeError('graph gone')
+
+
+@pytest.mark.parametrize('atomic', [True, False])
+def test_a_failing_request_is_answered_with_the_error(atomic):
+    seen = []
+    request = [Parameter('m', value=1.0), Parameter('n', value=2.0)]
+    result = rp.serve_set_request(_FailingNode(), request, atomic, {}, rp.refusal,
+                                  seen.append)
+    results = [result] if atomic else result
+    assert len(results) == (1 if atomic else 2)
+    assert all(not r.successful and r.reason == 'internal error: graph gone'
+               for r in results)
+    assert [str(e) for e in seen] == ['graph gone']
