@@ -498,26 +498,74 @@ def test_survives_a_storm_of_bad_parameters_and_messages(node):
         assert not any(r.successful for r in results)
         refused += len(results)
     assert refused == 40 * 51
+    # The speed storm, in two phases: every message the node reads (best effort: some may
+    # be lost under load, never counted) must be accounted for. Between two diagnostics
+    # snapshots, each taken once a sentinel speed is answered (the node handles speeds in
+    # order), speed_messages = dropped + superseded + answered, and only the sentinels
+    # (finite, answerable) can be answered.
+    model = model_for({'handlebar.inertia_scale': 0.1})
     publisher = node.speed_publisher()
-    diagnostics_before = node.count('diagnostics')
-    last = node.wait_for_diagnostics(lambda s: True, after=diagnostics_before - 1)
-    dropped_before = sum(int(diagnostic_values(last)[key])
-                         for key in ('dropped_non_finite', 'dropped_unusable'))
-    for i in range(3000):
-        publisher.publish(node.speed_message((float('nan'), float('inf'),
-                                              -float('inf'), 1e300)[i % 4]))
-        if i % 100 == 99:
-            time.sleep(0.01)  # let the node drain its queue: best effort, depth 100
-    reference = analysis.eigenvalues(model_for({'handlebar.inertia_scale': 0.1}), 5.0)
-    node.drive(5.0, lambda m: same_eigenvalues(eigen_pairs(m)[0], reference.eigenvalues))
-    # The node handles speeds in order: the diagnostics at 5 m/s count the whole storm.
-    status = node.wait_for_diagnostics(
-        lambda s: s.level == b'\x00' and diagnostic_values(s)['speed'] == '5.000000',
-        after=diagnostics_before)
+    counters = ('speed_messages', 'speeds_superseded', 'dropped_non_finite',
+                'dropped_unusable', 'dropped_no_model')
+
+    def settle(v):
+        """Publish sentinel ``v`` until answered; return (counters shown at v, sent)."""
+        reference = analysis.eigenvalues(model, v)
+        start, diagnostics = node.count('eigenvalues'), node.count('diagnostics')
+        deadline = time.monotonic() + 10.0
+        sent = 0
+        while True:
+            publisher.publish(node.speed_message(v))
+            sent += 1
+            try:
+                node.wait_for_message('eigenvalues', lambda m: same_eigenvalues(
+                    eigen_pairs(m)[0], reference.eigenvalues), timeout=0.2, after=start)
+                break
+            except AssertionError:
+                assert time.monotonic() < deadline, 'sentinel %r m/s not answered' % v
+        status = node.wait_for_diagnostics(
+            lambda s: diagnostic_values(s)['speed'] == '%.6f' % v, after=diagnostics)
+        kv = diagnostic_values(status)
+        return {key: int(kv[key]) for key in counters}, sent, status
+
+    def storm(values, count):
+        for i in range(count):
+            publisher.publish(node.speed_message(values[i % len(values)]))
+            if i % 100 == 99:
+                time.sleep(0.01)  # let the node drain its queue: best effort, depth 100
+
+    before, sent_before, _ = settle(4.75)
+    # Phase 1: 2250 non-finite speeds; each one read is dropped as non-finite.
+    storm((float('nan'), float('inf'), -float('inf')), 2250)
+    after, sent, _ = settle(5.0)
+    d = {key: after[key] - before[key] for key in counters}
+    sentinels_read = d['speed_messages'] - d['dropped_non_finite']
+    assert 1 <= sentinels_read <= sent_before + sent, d
+    assert d['dropped_unusable'] == d['dropped_no_model'] == 0, d
+    assert 1 <= d['dropped_non_finite'] <= 2250, d
+    assert d['speeds_superseded'] <= sentinels_read - 1, d
+    # Phase 2: 750 finite speeds the model cannot answer (1e300 m/s); each one read is
+    # dropped as unusable or superseded by a newer one, and at least one is dropped.
+    storm((1e300,), 750)
+    diagnostics = node.count('diagnostics')
+    deadline = time.monotonic() + 10.0
+    while True:
+        publisher.publish(node.speed_message(1e300))
+        try:
+            node.wait_for_diagnostics(lambda s: int(diagnostic_values(s)['dropped_unusable'])
+                                      > after['dropped_unusable'], timeout=0.2,
+                                      after=diagnostics)
+            break
+        except AssertionError:
+            assert time.monotonic() < deadline, 'no 1e300 m/s speed dropped as unusable'
+    final, sent_final, status = settle(5.25)
+    d = {key: final[key] - after[key] for key in counters}
+    answered = d['speed_messages'] - d['dropped_unusable'] - d['speeds_superseded']
+    assert 1 <= answered <= sent + sent_final, d
+    assert d['dropped_non_finite'] == d['dropped_no_model'] == 0, d
+    assert d['dropped_unusable'] >= 1, d
     kv = diagnostic_values(status)
-    dropped = int(kv['dropped_non_finite']) + int(kv['dropped_unusable']) - dropped_before
-    # Best effort: under heavy load a few could be lost, never most of them.
-    assert dropped >= 2000, kv
+    assert status.level == b'\x00', kv  # self-stable at 5.25 m/s, as before the storm
     assert int(kv['parameters_refused']) >= 40, kv
     values = node.get_parameters(['rear_body.mass', 'suspension.enabled', 'preset'])
     assert values == {'rear_body.mass': 77.0, 'suspension.enabled': False,
