@@ -8,7 +8,6 @@ ROS_FREE = ('escooter_stability.node_status', 'escooter_stability.speed_input',
             'escooter_stability.callback_guards')
 
 
-
 def ros_modules(names):
     """Return the ROS packages among the top-level module ``names``."""
     return {n for n in names if n.startswith(('rclpy', 'rcl_interfaces', 'std_msgs',
