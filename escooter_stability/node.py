@@ -31,7 +31,8 @@ Threads: :func:`main` spins the node in a
 :class:`~rclpy.executors.SingleThreadedExecutor` (rclpy's multi-threaded
 executor costs milliseconds per callback; the single-threaded one keeps the
 speed-to-eigenvalues path well under one). ``~/sweep`` is a coroutine that
-hands the sweep to a worker thread and awaits it, so a long sweep never blocks
+hands the sweep to a worker thread and awaits it
+(:mod:`~escooter_stability.worker_thread`), so a long sweep never blocks
 speed handling or the parameter services. The speed callback also reads the
 messages already queued behind the one it was called for and answers only
 the newest (coalescing), so at sensor rates the answer stays fresh instead of
@@ -74,10 +75,10 @@ from escooter_stability.ros_process import run_node
 from escooter_stability.ros_process import StartupError
 from escooter_stability.speed_input import SpeedInput
 from escooter_stability.turning.monitor import TurnMonitor
+from escooter_stability.worker_thread import in_thread
 import numpy as np
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
-from rclpy.task import Future
 from std_srvs.srv import Trigger
 
 __all__ = ['NODE_NAME', 'StabilityNode', 'StartupError', 'format_ranges', 'main']
@@ -353,28 +354,22 @@ class StabilityNode(Node):
                 response.success = False
                 response.message = refusal
                 return response
-            executor = self.executor
-            future = Future(executor=executor)
-            threading.Thread(target=self._sweep_worker, args=(state, config, future, executor),
-                             name='sweep', daemon=True).start()
-            response.success, response.message = await future
+            response.success, response.message = await in_thread(
+                self.executor, functools.partial(self._sweep_worker, state, config), 'sweep')
         except Exception as e:
             self._internal_error('_on_sweep', e)
             response.success = False
             response.message = 'internal error: %s' % (e,)
         return response
 
-    def _sweep_worker(self, state, config, future, executor):
-        """Compute and publish one sweep; set ``future`` to (success, message)."""
+    def _sweep_worker(self, state, config):
+        """Compute and publish one sweep (in the worker thread); return (success, message)."""
         try:
             with self._sweep_lock:
-                outcome = self._sweep(state, config)
+                return self._sweep(state, config)
         except Exception as e:
             self._internal_error('_sweep', e)
-            outcome = (False, 'internal error: %s' % (e,))
-        future.set_result(outcome)
-        if executor is not None:
-            executor.wake()
+            return False, 'internal error: %s' % (e,)
 
     def _sweep(self, state, config):
         """Return (success, one-line summary) of a sweep, after publishing it."""
