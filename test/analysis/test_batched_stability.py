@@ -94,7 +94,7 @@ def assert_same(results, i, ref):
 
 
 def test_batched_equals_one_set_path_on_random_sets():
-    sets = random_sets(7, 90)
+    sets = random_sets(7, 240)
     results = batched_stability(sets)
     refs = [serial(p) for p in sets]
     assert any(isinstance(r, str) for r in refs), 'the sample must hold invalid sets'
@@ -110,6 +110,24 @@ def test_batched_equals_one_set_path_on_random_sets():
             widths = [b - a for a, b in ref.stable_ranges]
             assert widest[i] == pytest.approx(max(widths, default=0.0), abs=2e-12)
             assert total[i] == pytest.approx(sum(widths), abs=4e-12)
+
+
+def test_batched_equals_one_set_path_on_es2_designs():
+    """The benchmark's family: many certified intervals, crossings near the grid."""
+    rng = np.random.default_rng(21)
+    base = preset('seat-exs-es2')
+    sets = [base.updated({
+        'geometry.steer_axis_tilt': rng.uniform(0.2, 0.6),
+        'handlebar.inertia_scale': rng.uniform(0.05, 1.5),
+        'rear_body.com': [rng.uniform(0.3, 0.5), rng.uniform(0.8, 1.0)],
+        'front_wheel.torus_aspect_ratio': rng.uniform(0.0, 0.4),
+        'front_wheel.ellipse_aspect_ratio': rng.uniform(0.8, 1.2)}) for _ in range(300)]
+    results = batched_stability(sets)
+    refs = [serial(p) for p in sets]
+    assert sum(1 for r in refs if r.weave_speed) >= 50
+    assert sum(1 for r in refs if r.capsize_speed) >= 50
+    for i, ref in enumerate(refs):
+        assert_same(results, i, ref)
 
 
 def test_ranges_only_gives_the_same_ranges():

@@ -48,7 +48,8 @@ def stop_after(proc, path, count, sig, timeout=120.0):
 
 @pytest.mark.slow
 def test_interrupted_and_resumed_run_equals_an_uninterrupted_one(tmp_path):
-    run = ARGS + ['--samples', '480', '--chunk-size', '8', '--scheduler', 'serial']
+    # 120 partitions: enough that the run is still going when the signal arrives.
+    run = ARGS + ['--samples', '960', '--chunk-size', '8', '--scheduler', 'serial']
     ref = tmp_path / 'ref'
     assert main(run + ['--out', str(ref)]) == 0
     out = tmp_path / 'out'
@@ -60,13 +61,13 @@ def test_interrupted_and_resumed_run_equals_an_uninterrupted_one(tmp_path):
     proc.stdout.close()
     proc.stderr.close()
     first = parts(out)
-    assert 3 <= len(first) < 60
+    assert 3 <= len(first) < 120
     # Killed outright while resuming: again only whole partitions stay.
     proc = subprocess.Popen(command(*run, '--out', str(out), '--resume'),
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     assert stop_after(proc, out, len(first) + 3, signal.SIGKILL) == -signal.SIGKILL
     second = parts(out)
-    assert len(first) < len(second) < 60
+    assert len(first) < len(second) < 120
     assert all(second[name] == first[name] for name in first)
     # The resumed run computes exactly the missing partitions and leaves the others.
     done = subprocess.run(command(*run, '--out', str(out), '--resume'),
@@ -74,7 +75,7 @@ def test_interrupted_and_resumed_run_equals_an_uninterrupted_one(tmp_path):
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout)
     assert (report['chunks'], report['computed'], report['skipped']) == (
-        60, 60 - len(second), len(second))
+        120, 120 - len(second), len(second))
     final = parts(out)
     assert all(final[name] == second[name] for name in second)
     assert not [p for p in os.listdir(out) if p.endswith('.tmp')]
@@ -83,7 +84,7 @@ def test_interrupted_and_resumed_run_equals_an_uninterrupted_one(tmp_path):
         a, b = pq.read_table(out / name), pq.read_table(ref / name)
         assert a.equals(b) and a.schema.metadata == b.schema.metadata
     frame, _ = read_dataset(out)
-    assert frame['sample'].tolist() == list(range(480))
+    assert frame['sample'].tolist() == list(range(960))
 
 
 def test_plot_json_and_refusals(tmp_path, capsys):

@@ -1,4 +1,4 @@
-"""The one-set analysis, the node and the CLI start without Dask, pandas or pyarrow."""
+"""The one-set analysis, the node and the CLI start without Dask, pandas, pyarrow, numba."""
 
 import subprocess
 import sys
@@ -30,3 +30,19 @@ def test_the_exploration_really_uses_them():
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True, timeout=120).stdout.strip().splitlines()[-1]
     assert out == str(sorted(HEAVY[2:]))
+
+
+def test_only_the_batched_analysis_compiles_with_numba():
+    code = ('import sys\n'
+            'from escooter_stability.parameters import preset\n'
+            'from escooter_stability.model import LinearizedModel\n'
+            'from escooter_stability.analysis import stability\n'
+            'import escooter_stability.node\n'
+            'import escooter_stability.cli\n'
+            "stability(LinearizedModel(preset('seat-exs-es2')))\n"
+            "print('numba' in sys.modules)\n"
+            'import escooter_stability.analysis.batched\n'
+            "print('numba' in sys.modules)\n")
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         check=True, timeout=120).stdout.strip().splitlines()[-2:]
+    assert out == ['False', 'True']

@@ -100,8 +100,13 @@ def test_a_killed_worker_costs_only_its_chunk(tmp_path):
     def progress(done, samples):
         # After the first partition: kill one worker process while chunks are in flight.
         if done == 1 and not killed:
-            workers = [p for p in me.children(recursive=True)
-                       if 'resource_tracker' not in ' '.join(p.cmdline())]
+            workers = []
+            for p in me.children(recursive=True):
+                try:
+                    if 'resource_tracker' not in ' '.join(p.cmdline()):
+                        workers.append(p)
+                except psutil.Error:  # a child that has just ended (a zombie)
+                    continue
             assert workers
             workers[0].kill()
             killed.append(workers[0].pid)
