@@ -18,6 +18,8 @@ from escooter_stability.exploration.dataset import read_dataset
 import pyarrow.parquet as pq
 import pytest
 
+from .common import default_sigint
+
 ARGS = ['explore', '--vary', 'geometry.steer_axis_tilt=0.2:0.6',
         '--vary', 'handlebar.inertia_scale=0.05:1.5', '--method', 'lhs', '--seed', '5',
         '--quiet', '--format', 'json']
@@ -55,7 +57,7 @@ def test_interrupted_and_resumed_run_equals_an_uninterrupted_one(tmp_path):
     out = tmp_path / 'out'
     # Ctrl-C: a clean stop with exit code 130 and whole partitions only.
     proc = subprocess.Popen(command(*run, '--out', str(out)), stderr=subprocess.PIPE,
-                            stdout=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, text=True, preexec_fn=default_sigint)
     assert stop_after(proc, out, 3, signal.SIGINT) == 130
     assert '--resume' in proc.stderr.read()
     proc.stdout.close()

@@ -25,6 +25,8 @@ from stability_client import same_eigenvalues
 from stability_client import stability_node_executable
 from stability_client import StabilityClient
 
+from .common import default_sigint
+
 MONITOR = os.path.join(os.path.dirname(sys.executable), 'escooter-stability')
 
 
@@ -98,7 +100,7 @@ def test_once_prints_the_table_of_a_running_node(node):
 @pytest.mark.slow
 def test_live_view_redraws_in_place_and_ends_cleanly_on_ctrl_c(node):
     monitor = subprocess.Popen([MONITOR, 'monitor'], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True)
+                               stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
     try:
         seen = ''
         while 'SELF-STABLE' not in seen:
