@@ -2,15 +2,19 @@
 Benchmark the batched models: many parameter sets at once against the per-set loop.
 
 The baseline, measured in the same run on the same sets: ``stability(LinearizedModel(p))``
-for each set.  Figures are sets per CPU second of this process (one core: BLAS threads
-off), which a machine shared with other work disturbs less than wall time, and the
-ratio to that loop.
+for each set.  Each path runs in a fresh process of its own after a warm-up on other
+designs, so that none inherits another's heap.  Figures are sets per CPU
+second of this process (one core: BLAS threads off), which a machine shared with other
+work disturbs less than wall time, and the ratio to that loop.
 Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_batched.py [--sets N]``.
 """
 
 import argparse
 import gc
+import json
 import os
+import subprocess
+import sys
 import time
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -63,27 +67,54 @@ def timed(fn, *args, **kwargs):
     return time.process_time() - start, result
 
 
+def measure(what, count):
+    """
+    Time one path on ``count`` designs in this process; return (CPU s, stable ranges).
+
+    First a warm-up on other designs (seed 1), so that the process's one-off costs
+    (imports, the compiled loop's load, the first large allocations) are not timed:
+    the loop on 200 of them, the batched path on as many as it is timed on.
+    """
+    sets = design_sets(count)
+    others = design_sets(count, seed=1)
+    if what == 'loop':
+        loop(others[:200])
+    else:
+        batched_stability(others, modes=what == 'full')
+    del others
+    gc.freeze()  # the sets are long-lived input: keep the collector's full passes off them
+    if what == 'loop':
+        seconds, out = timed(loop, sets)
+        return seconds, [None if r is None else r[0] for r in out]
+    seconds, out = timed(batched_stability, sets, modes=what == 'full')
+    return seconds, out.stable_ranges
+
+
 def main():
-    """Print the batched-model benchmark."""
+    """Print the batched-model benchmark: each path in a fresh process of its own."""
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('--sets', type=int, default=10000, help='parameter sets (10000)')
+    parser.add_argument('--measure', choices=('loop', 'full', 'ranges'),
+                        help=argparse.SUPPRESS)  # one path, for the driver below
     args = parser.parse_args()
-    sets = design_sets(args.sets)
-    # The sets are long-lived input: keep the collector's full passes off them, in the
-    # loop and the batched runs alike.
-    gc.freeze()
-    batched_stability(sets[:64])  # warm-up: imports, first allocations
-    t_loop, ref = timed(loop, sets)
-    t_full, full = timed(batched_stability, sets)
-    t_ranges, _ = timed(batched_stability, sets, modes=False)
+    if args.measure:
+        seconds, ranges = measure(args.measure, args.sets)
+        json.dump({'seconds': seconds, 'ranges': ranges}, sys.stdout)
+        return
+    runs = {}
+    for what in ('loop', 'full', 'ranges'):
+        out = subprocess.run([sys.executable, __file__, '--sets', str(args.sets),
+                              '--measure', what], capture_output=True, text=True, check=True)
+        runs[what] = json.loads(out.stdout)
+    t_loop, t_full, t_ranges = (runs[k]['seconds'] for k in ('loop', 'full', 'ranges'))
     worst = 0.0
-    for i, r in enumerate(ref):
-        if r is not None and len(r[0]) == len(full.stable_ranges[i]):
-            for a, b in zip(np.ravel(r[0]), np.ravel(full.stable_ranges[i])):
+    for r, got in zip(runs['loop']['ranges'], runs['full']['ranges']):
+        if r is not None and len(r) == len(got):
+            for a, b in zip(np.ravel(r), np.ravel(got)):
                 worst = max(worst, abs(a - b))
-    n = len(sets)
-    print(f'{n} ES2 designs, speeds 0-10 m/s step 0.01, one core (machine shared: ratios '
-          'are the figures)')
+    n = args.sets
+    print(f'{n} ES2 designs, speeds 0-10 m/s step 0.01, one core, each path in a fresh '
+          'process after a warm-up (machine shared: ratios are the figures)')
     print(f'  per-set loop stability(LinearizedModel(p)) {n / t_loop:9.0f} sets/s  '
           f'({t_loop / n * 1e6:7.1f} us/set)  = 1.00 x')
     print(f'  batched, ranges + weave/capsize            {n / t_full:9.0f} sets/s  '

@@ -19,7 +19,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
 import math
-from typing import Any, Dict, Mapping, Tuple
+from typing import Any, Dict, Mapping, NamedTuple, Tuple
 
 from .specs import format_value, ParameterError, Spec
 
@@ -332,13 +332,13 @@ class ScooterParameters:
         return tuple(self.handlebar_inertia_scale * x for x in self.handlebar_inertia)
 
 
-@dataclass(frozen=True)
-class WheelGeometry:
+class WheelGeometry(NamedTuple):
     """
     Elliptic torus wheel: rho + a = R, mu = a / rho, sigma = b / a (Eqs. 6-10).
 
     ``profile_curvature_ratio`` is kappa = r''(0) / a = 1 - 1/sigma^2 of the polar profile
-    r(eta) of Eq. (7); the hoop (a = 0) has no profile and takes kappa = 0.
+    r(eta) of Eq. (7); the hoop (a = 0) has no profile and takes kappa = 0.  (A named
+    tuple: built for every parameter set, it costs a quarter of a frozen dataclass.)
     """
 
     radius: float
@@ -394,8 +394,7 @@ def _yeadon_rear_body(p: ScooterParameters) -> RearBody:
     return RearBody(mass, com, inertia, rider)
 
 
-@dataclass(frozen=True)
-class DerivedGeometry:
+class DerivedGeometry(NamedTuple):
     """
     Appendix A quantities at the current steer axis tilt nu (Eqs. 74-79).
 

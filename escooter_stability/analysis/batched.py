@@ -39,8 +39,7 @@ from ..parameters import ScooterParameters
 
 __all__ = ['BatchedStability', 'batched_stability']
 
-_CHUNK = 128  # sets per step of the grid work (~40 kB of temporaries per set)
-_CHUNK_RANGES = 64
+_CHUNK = 64  # sets per step of the grid work (~40 kB of temporaries per set)
 
 
 @dataclass(frozen=True)
@@ -361,8 +360,7 @@ def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float 
             continue
         # The grid work chunk by chunk (memory, cache); the refinements of all sets at once.
         rows = np.arange(len(idx))
-        chunks = [rows[s:s + (_CHUNK if modes else _CHUNK_RANGES)]
-                  for s in range(0, len(idx), _CHUNK if modes else _CHUNK_RANGES)]
+        chunks = [rows[s:s + _CHUNK] for s in range(0, len(idx), _CHUNK)]
         flags = []
         brackets = []
         exotic = np.zeros(len(idx), dtype=bool)
