@@ -64,6 +64,8 @@ _CODE_TO_PERM = np.ascontiguousarray(tracking._CODE_TO_PERM, dtype=np.int64)
 _ASSIGN = np.ascontiguousarray(tracking._LATERAL_ASSIGNMENTS, dtype=np.int64)
 _WEAVE, _CAPSIZE, _CASTERING = 0, 1, 2  # label indices, as batched._LABELS
 
+# Every compiled function lives in this one module: numba's on-disk cache does not
+# notice changes to compiled code in other files (nor to module constants elsewhere).
 _jit = numba.njit(cache=True, nogil=True)
 
 
