@@ -78,15 +78,20 @@ def _check_blocks(batch):
     lat, sus, triv = (list(batch.lateral_indices), list(batch.suspension_indices),
                       list(batch.trivial_indices))
     J = (batch.J0, batch.J1, batch.J2)
-    scale = np.max([np.max(np.abs(A), axis=(1, 2)) for A in J], axis=0)
+    n = batch.J0.shape[1]
+    coupling = np.zeros((n, n), dtype=bool)  # entries that must vanish
+    phys = lat + sus
+    for rows, cols in ((phys, triv), (lat, sus), (sus, lat)):
+        if rows and cols:
+            coupling[np.ix_(rows, cols)] = True
+    absolute = [np.abs(A) for A in J]
+    scale = np.max([np.max(A, axis=(1, 2)) for A in absolute], axis=0)
     scale = np.where(scale == 0.0, 1.0, scale)
     reasons = [''] * len(batch.J0)
     bad = np.zeros(len(scale), dtype=bool)
-    phys = lat + sus
-    for A in J:
-        for rows, cols in ((phys, triv), (lat, sus), (sus, lat)):
-            if rows and cols:
-                bad |= np.max(np.abs(A[:, rows][:, :, cols]), axis=(1, 2)) > 1e-9 * scale
+    if coupling.any():
+        for A in absolute:
+            bad |= np.max(A[:, coupling], axis=1) > 1e-9 * scale
     for k in np.nonzero(bad)[0].tolist():
         reasons[k] = ('J(v) is not block triangular: the trivial states or the suspension '
                       'feed into other modes')
@@ -346,8 +351,8 @@ def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float 
             continue
         idx = batch.indices[ok]
         lat, sus = list(batch.lateral_indices), list(batch.suspension_indices)
-        L = tuple(np.ascontiguousarray(A[ok][:, lat][:, :, lat])
-                  for A in (batch.J0, batch.J1, batch.J2))
+        keep = np.ix_(np.nonzero(ok)[0], lat, lat)
+        L = tuple(A[keep] for A in (batch.J0, batch.J1, batch.J2))
         if sus:
             sus_max = np.max(np.linalg.eigvals(batch.J0[ok][:, sus][:, :, sus]).real, axis=1)
         else:
