@@ -307,12 +307,6 @@ def _branch_roots(ch, rows, a, c, ends):
 
 
 # -- public API ---------------------------------------------------------------------------
-def _names_by_votes(grid):
-    lo, hi = tracking._NAMING_RANGE
-    return (grid[0] <= lo + 1e-12 and grid[-1] >= hi - 1e-12
-            and (len(grid) < 2 or np.max(np.diff(grid)) <= tracking._TRACK_STEP * (1 + 1e-9)))
-
-
 def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float = 0.0,
                       v_max: float = 10.0, step: float = 0.01,
                       modes: bool = True) -> BatchedStability:
@@ -341,7 +335,7 @@ def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float 
     batches, errors = build_models(parameter_sets)
     for i, text in errors.items():
         reason[i] = text
-    by_votes = _names_by_votes(grid)
+    by_votes = tracking._names_itself(grid)
     for batch in batches:
         reasons = _check_blocks(batch)
         ok = np.array([not r for r in reasons], dtype=bool)

@@ -583,8 +583,7 @@ def track_and_cross(charpoly, coeffs, grid):
 
     """
     R = coeffs.shape[0]
-    lo, hi = tracking._NAMING_RANGE
-    weights = ((grid >= lo - 1e-12) & (grid <= hi + 1e-12)).astype(float)
+    weights = tracking._in_naming_range(grid).astype(float)
     names = np.zeros((R, 4), np.int64)
     width = 8
     found = np.zeros((R, 2, width, 3), np.int64)

@@ -24,7 +24,7 @@ import numpy as np
 from .polynomials import _charpoly, _quartic_roots, _real_roots, _sub, _trim
 from .results import AnalysisError, WEAVE
 from .tracking import (_greedy_match, _interp_columns, _MAX_TRACK_POINTS, _name_suspension,
-                       _NAMING_RANGE, _PERMS, _REFERENCE_STEP, _track, _TRACK_STEP,
+                       _names_itself, _NAMING_RANGE, _PERMS, _REFERENCE_STEP, _track,
                        _vote_names)
 
 
@@ -165,8 +165,7 @@ class _Blocks:
 
     def names_for_columns(self, speeds, tracked):
         """Name tracked lateral columns: by votes if they cover 0-10 m/s, else by ref."""
-        if speeds[0] <= _NAMING_RANGE[0] + 1e-12 and speeds[-1] >= _NAMING_RANGE[1] - 1e-12 \
-                and (len(speeds) < 2 or np.max(np.diff(speeds)) <= _TRACK_STEP * (1 + 1e-9)):
+        if _names_itself(speeds):
             names = _vote_names(speeds, tracked)
             if self.reference is None:
                 self._set_reference(speeds, tracked, names)

@@ -89,9 +89,20 @@ def _track(raw):
     return np.take_along_axis(raw, order, axis=1)
 
 
+def _in_naming_range(speeds):
+    """Return the flags of the speeds inside the naming range, 0-10 m/s (to rounding)."""
+    return (speeds >= _NAMING_RANGE[0] - 1e-12) & (speeds <= _NAMING_RANGE[1] + 1e-12)
+
+
+def _names_itself(speeds):
+    """Tell whether a sweep on ``speeds`` names its branches by its own votes."""
+    return (speeds[0] <= _NAMING_RANGE[0] + 1e-12 and speeds[-1] >= _NAMING_RANGE[1] - 1e-12
+            and (len(speeds) < 2 or np.max(np.diff(speeds)) <= _TRACK_STEP * (1 + 1e-9)))
+
+
 def _vote_names(speeds, tracked):
     """Name the four tracked lateral columns by the rule of the module docstring."""
-    inside = (speeds >= _NAMING_RANGE[0] - 1e-12) & (speeds <= _NAMING_RANGE[1] + 1e-12)
+    inside = _in_naming_range(speeds)
     T = tracked[inside] if np.any(inside) else tracked
     complex_ = T.imag != 0.0
     rows = complex_.sum(axis=1) == 2
