@@ -25,7 +25,8 @@ from ..analysis.tracking import _greedy_match
 from ..model import LinearizedModel
 from ..simulation.equations import ConstraintError
 
-__all__ = ['SteadyTurn', 'TurnError', 'TurnSolver', 'linear_turn', 'steady_turn']
+__all__ = ['SteadyTurn', 'TurnError', 'TurnSolver', 'TurnStability', 'linear_turn',
+           'steady_turn']
 
 _TOL = 1e-12
 _ITERATIONS = 25
@@ -38,8 +39,22 @@ class TurnError(ValueError):
     """No steady turn exists (a fall, lost contact, steer past 90 degrees) or bad input."""
 
 
+class TurnStability:
+    """The stability of a turn from its ``eigenvalues`` (all physical), for the results."""
+
+    @property
+    def margin(self) -> float:
+        """Largest real part of the physical eigenvalues (1/s)."""
+        return float(np.max(self.eigenvalues.real))
+
+    @property
+    def is_stable(self) -> bool:
+        """Return True when every physical eigenvalue has a negative real part."""
+        return self.margin < 0.0
+
+
 @dataclass(frozen=True)
-class SteadyTurn:
+class SteadyTurn(TurnStability):
     """
     One steady turn: configuration, steer torque and stability.
 
@@ -70,16 +85,6 @@ class SteadyTurn:
     def radius(self) -> float:
         """Signed radius of the rear contact's path (m), inf when straight."""
         return math.inf if self.curvature == 0.0 else 1.0 / self.curvature
-
-    @property
-    def margin(self) -> float:
-        """Largest real part of the physical eigenvalues (1/s)."""
-        return float(np.max(self.eigenvalues.real))
-
-    @property
-    def is_stable(self) -> bool:
-        """Return True when every physical eigenvalue has a negative real part."""
-        return self.margin < 0.0
 
 
 def linear_turn(model: LinearizedModel, speed: float, curvature: float):

@@ -21,7 +21,7 @@ from typing import Dict, Optional, Tuple
 
 import numpy as np
 
-from .steady import linear_turn, TurnError, TurnSolver
+from .steady import linear_turn, TurnError, TurnSolver, TurnStability
 from ..analysis import eigenvalues as straight_eigenvalues
 from ..analysis.tracking import _greedy_match
 
@@ -29,7 +29,7 @@ __all__ = ['TurnLookup', 'TurnTable']
 
 
 @dataclass(frozen=True)
-class TurnLookup:
+class TurnLookup(TurnStability):
     """An interpolated steady turn: angles in rad, torque in N m, eigenvalues in 1/s."""
 
     speed: float
@@ -39,16 +39,6 @@ class TurnLookup:
     steer_torque: float
     eigenvalues: np.ndarray
     modes: Tuple[str, ...]
-
-    @property
-    def margin(self) -> float:
-        """Largest real part of the physical eigenvalues (1/s)."""
-        return float(np.max(self.eigenvalues.real))
-
-    @property
-    def is_stable(self) -> bool:
-        """Return True when every physical eigenvalue has a negative real part."""
-        return self.margin < 0.0
 
     @property
     def dominant_mode(self) -> str:
