@@ -7,7 +7,7 @@
 #                 package (editable)
 #   make bench    run the scripts in benchmarks/ (if any)
 #   make generate re-derive the model symbolically and rewrite model/_generated.py,
-#                 simulation/_generated.py and turning/_generated.py, then `make params`
+#                 simulation/_generated.py, then `make params`
 #   make params   rewrite the files generated from the parameter specs (no sympy):
 #                 config/escooter_params.yaml, config/presets/*.yaml, README tables
 #   make clean    remove .venv and colcon/pytest leftovers
@@ -80,7 +80,6 @@ bench: install
 generate: install
 	$(VPY) -m escooter_stability.model.codegen
 	$(VPY) -m escooter_stability.simulation.codegen
-	$(VPY) -m escooter_stability.turning.codegen
 	$(VPY) -m escooter_stability.generate_params
 
 params: install

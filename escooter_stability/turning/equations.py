@@ -29,7 +29,7 @@ from typing import Tuple
 
 import numpy as np
 
-from . import _generated as cgen
+from . import complex_code as cgen
 from ..parameters import ScooterParameters
 from ..simulation import _generated as rgen
 from ..simulation.equations import ConstraintError, DEPENDENT, NonlinearEquations

@@ -1,26 +1,14 @@
-"""The committed complex-safe equations are the simulator's generated code, transformed."""
+"""turning/complex_code.py: the simulator's generated code, complex-safe."""
 
 import subprocess
 import sys
 
 from escooter_stability.parameters import preset
 from escooter_stability.simulation import _generated as real
-from escooter_stability.turning import _generated as cplx
-from escooter_stability.turning.codegen import generate, SOURCE
+from escooter_stability.turning import complex_code as cplx
 from escooter_stability.turning.equations import TurnEquations
 import numpy as np
 import pytest
-
-
-def test_regenerating_reproduces_the_committed_file():
-    result = subprocess.run([sys.executable, '-m', 'escooter_stability.turning.codegen',
-                             '--check'], capture_output=True, text=True, timeout=60)
-    assert result.returncode == 0, result.stdout + result.stderr
-
-
-def test_a_changed_source_is_refused():
-    with pytest.raises(ValueError, match='unexpected generated code'):
-        generate(SOURCE.read_text().replace('from math import', 'from numpy import'))
 
 
 @pytest.mark.parametrize('name', ['seat-exs-es2-full', 'meijaard2007-bicycle'])
