@@ -5,6 +5,7 @@ Numbers are checked against the published benchmark (test/meijaard2007.py) and t
 paper's ranges; formats against the documented ones.
 """
 
+from commands.common import run, run_json  # (the linter files 'commands' as stdlib)
 import csv
 import json
 import os
@@ -19,18 +20,6 @@ import pytest
 V_W, V_C = mj.PUBLISHED['v_w'], mj.PUBLISHED['v_c']
 STATES = ['x_b', 'phi_b', 'delta', 's', 'theta_SR', 'v_xb', 'omega_phi', 'omega_delta',
           'v_s', 'omega_theta_SR', 'y_b', 'psi_b', 'theta_R', 'theta_F']
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def run_json(capsys, *argv):
-    code, out, err = run(capsys, *argv)
-    assert code == 0, err
-    return json.loads(out)
 
 
 def test_boundaries_json_of_the_benchmark_bicycle(capsys):
