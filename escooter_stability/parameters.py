@@ -415,47 +415,53 @@ class DerivedGeometry(NamedTuple):
     fork_offset: float
 
 
-def _steer_frame_coordinates(nu, x_I_abs, z_I, point):
+def _steer_frame_coordinates(nu, x_I_abs, z_I, point, xp=math):
     """Return (perpendicular, axial-down) coordinates of ``point`` from I."""
     dx, dz = point[0] - x_I_abs, point[1] - z_I
-    return dx * math.cos(nu) + dz * math.sin(nu), dx * math.sin(nu) - dz * math.cos(nu)
+    return dx * xp.cos(nu) + dz * xp.sin(nu), dx * xp.sin(nu) - dz * xp.cos(nu)
 
 
-def _axis_distances(p: ScooterParameters, nu: float):
+def _axis_distances(p: ScooterParameters, nu: float, xp=math):
     """Return (l, x_I) for tilt nu: the front wheel centre stays at (w, R_F)."""
     x_B, z_B = p.rear_body.com
     f_o, R_F = p.fork_offset, p.front_wheel_radius
     # G_F = I + R_y(-nu) (f_o, 0, -l) with I at the height of G_B (Eq. 5).
-    l = (z_B - R_F + f_o * math.sin(nu)) / math.cos(nu)  # noqa: E741
-    x_I = p.wheelbase - x_B - f_o * math.cos(nu) - l * math.sin(nu)
+    l = (z_B - R_F + f_o * xp.sin(nu)) / xp.cos(nu)  # noqa: E741
+    x_I = p.wheelbase - x_B - f_o * xp.cos(nu) - l * xp.sin(nu)
     return l, x_I
 
 
-def _derive_geometry(p: ScooterParameters) -> DerivedGeometry:
+def _derive_geometry(p: ScooterParameters, xp=math) -> DerivedGeometry:
+    """Eqs. (74)-(79) for ``p``; with ``xp`` numpy, for columns of many sets at once."""
     x_B, z_B = p.rear_body.com
     nu, nu_ref = p.steer_axis_tilt, p.reference_steer_axis_tilt
     f_o, R_F = p.fork_offset, p.front_wheel_radius
     # G_H relative to the steer axis at nu* (Eq. 78 is the axial part of this).
-    l_ref, x_I_ref = _axis_distances(p, nu_ref)
-    offset_H, b_ref = _steer_frame_coordinates(nu_ref, x_B + x_I_ref, z_B, p.handlebar_com)
+    l_ref, x_I_ref = _axis_distances(p, nu_ref, xp)
+    offset_H, b_ref = _steer_frame_coordinates(nu_ref, x_B + x_I_ref, z_B, p.handlebar_com,
+                                               xp)
     # Changing nu turns the front frame about G_F (Eqs. 76-77): G_H keeps its place
     # in the steer frame relative to G_F, so s* = l - b does not change.
-    l, x_I = _axis_distances(p, nu)  # noqa: E741
+    l, x_I = _axis_distances(p, nu, xp)  # noqa: E741
     b = l - (l_ref - b_ref)
     ax, az = x_B + x_I, z_B
-    x_H = ax + offset_H * math.cos(nu) + b * math.sin(nu)
-    z_H = az + offset_H * math.sin(nu) - b * math.cos(nu)
-    trail = (R_F * math.sin(nu) - f_o) / math.cos(nu)
+    x_H = ax + offset_H * xp.cos(nu) + b * xp.sin(nu)
+    z_H = az + offset_H * xp.sin(nu) - b * xp.cos(nu)
+    trail = (R_F * xp.sin(nu) - f_o) / xp.cos(nu)
     return DerivedGeometry(trail=trail, x_I=x_I, b=b, l=l, spring_natural_length=l - b,
                            handlebar_com=(x_H, z_H), handlebar_axis_offset=offset_H,
                            fork_offset=f_o)
 
 
-def _wheel(radius, mass, mu, sigma, explicit) -> WheelGeometry:
+def _wheel(radius, mass, mu, sigma, explicit, xp=math) -> WheelGeometry:
+    """Eqs. (6)-(10); ``xp`` numpy derives columns of many wheels at once."""
     rho = radius / (1.0 + mu)
     a = radius - rho
     b = sigma * a
-    curvature = 0.0 if a == 0.0 else 1.0 - 1.0 / sigma ** 2
+    if xp is math:
+        curvature = 0.0 if a == 0.0 else 1.0 - 1.0 / sigma ** 2
+    else:  # sigma may be 0 for a hoop
+        curvature = xp.where(a == 0.0, 0.0, 1.0 - 1.0 / xp.where(a == 0.0, 1.0, sigma) ** 2)
     if explicit:
         i_axial, i_spin = explicit
     else:

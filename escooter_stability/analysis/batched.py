@@ -26,7 +26,7 @@ from typing import List, Sequence, Tuple
 import numpy as np
 
 from . import tracking
-from .batched_grid import stable_flags
+from .batched_grid import flag_changes, stable_flags
 from .batched_polynomials import _bracketed_roots, _charpoly, _conv, _horner, _real_roots
 from .batched_tracking import track_and_cross
 from .boundaries import _refine_margin, stability
@@ -159,11 +159,12 @@ def _grid_coefficients(ch, rows, grid):
     return (c.reshape(-1, 9) @ powers).reshape(c.shape[:2] + grid.shape)  # one BLAS call
 
 
-def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
+def _stable_ranges(ch, rows, grid, stable_grid, changes, v_min, v_max):
     """
     boundaries.stability's sampled margin and refined sign changes, for each set of rows.
 
-    ``stable_grid`` (R, N) flags the grid speeds where the margin is negative.
+    ``stable_grid`` (R, N) flags the grid speeds where the margin is negative, and
+    ``changes`` (rows, steps) are the grid steps where that flag changes.
     """
     R = len(rows)
     C = np.sort(np.concatenate([_real_roots(ch.det[rows], v_min, v_max),
@@ -197,12 +198,11 @@ def _stable_ranges(ch, rows, grid, stable_grid, v_min, v_max):
     # change only in grid steps whose flags differ or that hold extras, so only their
     # ends, the first speed and the extras are merged (same order as a stable sort).
     N = len(grid)
-    mark = stable_grid[:, 1:] != stable_grid[:, :-1]
     r_e, c_e = np.nonzero(has)
     v_e = extra[r_e, c_e]
-    mark[r_e, np.clip(np.searchsorted(grid, v_e, 'right') - 1, 0, N - 2)] = True
-    r_m, k_m = np.nonzero(mark)
-    key = np.unique(np.concatenate([np.arange(R) * N, r_m * N + k_m, r_m * N + k_m + 1]))
+    k_e = np.clip(np.searchsorted(grid, v_e, 'right') - 1, 0, N - 2)
+    marked = np.concatenate([changes[0] * N + changes[1], r_e * N + k_e])
+    key = np.unique(np.concatenate([np.arange(R) * N, marked, marked + 1]))
     r_g, k_g = key // N, key % N
     r_s = np.concatenate([r_g, r_e])
     v_s = np.concatenate([grid[k_g], v_e])
@@ -335,7 +335,8 @@ def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float 
     batches, errors = build_models(parameter_sets)
     for i, text in errors.items():
         reason[i] = text
-    by_votes = tracking._names_itself(grid)
+    # The lateral blocks of all sets that blocks._Blocks accepts, whatever their case.
+    indices, lateral, sus_max = [], [], []
     for batch in batches:
         reasons = _check_blocks(batch)
         ok = np.array([not r for r in reasons], dtype=bool)
@@ -343,43 +344,55 @@ def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float 
             reason[int(batch.indices[k])] = reasons[k]
         if not np.any(ok):
             continue
-        idx = batch.indices[ok]
+        indices.append(batch.indices[ok])
         lat, sus = list(batch.lateral_indices), list(batch.suspension_indices)
         keep = np.ix_(np.nonzero(ok)[0], lat, lat)
-        L = tuple(A[keep] for A in (batch.J0, batch.J1, batch.J2))
+        lateral.append(tuple(A[keep] for A in (batch.J0, batch.J1, batch.J2)))
         if sus:
-            sus_max = np.max(np.linalg.eigvals(batch.J0[ok][:, sus][:, :, sus]).real, axis=1)
+            sus_max.append(np.max(np.linalg.eigvals(batch.J0[ok][:, sus][:, :, sus]).real,
+                                  axis=1))
         else:
-            sus_max = np.full(len(idx), -np.inf)
-        ch = _Chunk(L, _charpoly(*L), sus_max)
+            sus_max.append(np.full(int(np.sum(ok)), -np.inf))
+    if indices:
+        idx = np.concatenate(indices)
+        L = tuple(np.concatenate(A) for A in zip(*lateral))
+        ch = _Chunk(L, _charpoly(*L), np.concatenate(sus_max))
         valid[idx] = True
-        if modes and not by_votes:
-            for i in idx.tolist():
-                _serial_into(parameter_sets[i], i, v_min, v_max, step, ranges, weave, capsize)
-            continue
-        # The grid work chunk by chunk (memory, cache); the refinements of all sets at once.
-        rows = np.arange(len(idx))
-        chunks = [rows[s:s + _CHUNK] for s in range(0, len(idx), _CHUNK)]
-        flags = []
-        brackets = []
-        exotic = np.zeros(len(idx), dtype=bool)
-        for part in chunks:
-            coeffs = _grid_coefficients(ch, part, grid)
-            flags.append(stable_flags(coeffs, ch.sus_max[part] < 0.0))
-            if modes:
-                _, found, odd = track_and_cross(ch.charpoly[part], coeffs, grid)
-                brackets.append((part[found[0]],) + found[1:])
-                exotic[part[odd]] = True
-        flags = np.concatenate(flags)
-        if modes:
-            brackets = tuple(np.concatenate(x) for x in zip(*brackets))
-            weave[idx], capsize[idx] = _crossing_speeds(ch, grid, len(idx), brackets)
-        for t, got in enumerate(_stable_ranges(ch, rows, grid, flags, v_min, v_max)):
-            ranges[int(idx[t])] = got
-        for i in idx[exotic].tolist():
-            _serial_into(parameter_sets[i], i, v_min, v_max, step, ranges, weave, capsize)
+        _analyse(parameter_sets, ch, idx, grid, v_min, v_max, step, modes,
+                 ranges, weave, capsize)
     return BatchedStability(stable_ranges=ranges, weave_speed=weave, capsize_speed=capsize,
                             valid=valid, reason=reason, v_min=v_min, v_max=v_max)
+
+
+def _analyse(parameter_sets, ch, idx, grid, v_min, v_max, step, modes, ranges, weave,
+             capsize):
+    """stability()'s figures of the sets ``idx`` (rows of ``ch``), into the outputs."""
+    if modes and not tracking._names_itself(grid):
+        for i in idx.tolist():
+            _serial_into(parameter_sets[i], i, v_min, v_max, step, ranges, weave, capsize)
+        return
+    # The grid work chunk by chunk (memory, cache); the refinements of all sets at once.
+    rows = np.arange(len(idx))
+    flags, changes, brackets = [], [], []
+    exotic = np.zeros(len(idx), dtype=bool)
+    for part in (rows[s:s + _CHUNK] for s in range(0, len(idx), _CHUNK)):
+        coeffs = _grid_coefficients(ch, part, grid)
+        flags.append(stable_flags(coeffs, ch.sus_max[part] < 0.0))
+        r, k = flag_changes(flags[-1])
+        changes.append((part[r], k))
+        if modes:
+            _, found, odd = track_and_cross(ch.charpoly[part], coeffs, grid)
+            brackets.append((part[found[0]],) + found[1:])
+            exotic[part[odd]] = True
+    flags = np.concatenate(flags)
+    if modes:
+        brackets = tuple(np.concatenate(x) for x in zip(*brackets))
+        weave[idx], capsize[idx] = _crossing_speeds(ch, grid, len(idx), brackets)
+    changes = tuple(np.concatenate(x) for x in zip(*changes))
+    for t, got in enumerate(_stable_ranges(ch, rows, grid, flags, changes, v_min, v_max)):
+        ranges[int(idx[t])] = got
+    for i in idx[exotic].tolist():
+        _serial_into(parameter_sets[i], i, v_min, v_max, step, ranges, weave, capsize)
 
 
 def _serial_into(p, i, v_min, v_max, step, ranges, weave, capsize):

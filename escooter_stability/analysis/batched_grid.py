@@ -12,10 +12,13 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ['stable_flags']
+__all__ = ['flag_changes', 'stable_flags']
 
 
-@numba.njit(cache=True, nogil=True)
+_jit = numba.njit(cache=True, nogil=True)
+
+
+@_jit
 def _flags(coeffs, sus_stable, out):
     for r in range(coeffs.shape[0]):
         if not sus_stable[r]:
@@ -42,3 +45,30 @@ def stable_flags(coeffs: np.ndarray, sus_stable: np.ndarray) -> np.ndarray:
     out = np.zeros((coeffs.shape[0], coeffs.shape[2]), dtype=bool)
     _flags(np.ascontiguousarray(coeffs, dtype=float), np.asarray(sus_stable, dtype=bool), out)
     return out
+
+
+@_jit
+def _changes(flags, rows, steps):
+    n = 0
+    for r in range(flags.shape[0]):
+        for k in range(flags.shape[1] - 1):
+            if flags[r, k] != flags[r, k + 1]:
+                if n < rows.shape[0]:
+                    rows[n], steps[n] = r, k
+                n += 1
+    return n
+
+
+def flag_changes(flags: np.ndarray):
+    """
+    Return (rows, steps): the grid steps k of each row where flags[r, k] != flags[r, k + 1].
+
+    In row-major order, as ``numpy.nonzero(flags[:, 1:] != flags[:, :-1])``.
+    """
+    flags = np.ascontiguousarray(flags, dtype=bool)
+    rows, steps = np.empty(64, np.int64), np.empty(64, np.int64)
+    n = _changes(flags, rows, steps)
+    if n > rows.shape[0]:  # rare: room for all of them, and again
+        rows, steps = np.empty(n, np.int64), np.empty(n, np.int64)
+        _changes(flags, rows, steps)
+    return rows[:n], steps[:n]

@@ -19,6 +19,7 @@ import numpy as np
 
 from . import _generated_batched as gen
 from .linearization import _AD, _AI, _SPEED_NAMES, numeric_parameters, Partition
+from ..parameter_columns import ParameterColumns
 from ..parameters import ScooterParameters
 
 __all__ = ['ModelBatch', 'build_models']
@@ -105,7 +106,8 @@ def _no_equilibrium(p: ScooterParameters) -> str:
 def _build_case(params, indices, suspended):
     """Return (ModelBatch or None, {index: reason}) for sets of one case."""
     errors: Dict[int, str] = {}
-    values = np.array([numeric_parameters(p) for p in params]).T  # (n_parameters, n)
+    columns = ParameterColumns(params, suspended)
+    values = np.array(np.broadcast_arrays(*numeric_parameters(columns)))  # (n_parameters, n)
     n = values.shape[1]
     g = values[gen.PARAMETERS.index('g')]
     if suspended:
@@ -136,7 +138,7 @@ def _build_case(params, indices, suspended):
     Dt = np.swapaxes(np.concatenate([Cx, B], axis=1), 1, 2)
     lam = _least_squares(Dt, F0)
     residual = np.linalg.norm((Dt @ lam[..., None])[..., 0] + F0[..., 0], axis=1)
-    total_mass = np.array([params[k].total_mass for k in keep])
+    total_mass = columns.total_mass[keep]
     tolerance = 1e-8 * total_mass * np.maximum(g[keep], 1.0)
     if suspended:
         k_r = values[gen.PARAMETERS.index('k_r')]
@@ -174,40 +176,24 @@ def _build_case(params, indices, suspended):
     return batch, errors
 
 
-def _joined(parts):
-    """One ModelBatch of the batches ``parts`` of one case."""
-    if len(parts) == 1:
-        return parts[0]
-    first = parts[0]
-    return ModelBatch(indices=np.concatenate([b.indices for b in parts]),
-                      J0=np.concatenate([b.J0 for b in parts]),
-                      J1=np.concatenate([b.J1 for b in parts]),
-                      J2=np.concatenate([b.J2 for b in parts]),
-                      states=first.states, lateral_indices=first.lateral_indices,
-                      suspension_indices=first.suspension_indices,
-                      trivial_indices=first.trivial_indices)
-
-
 def build_models(parameter_sets: Sequence[ScooterParameters]):
     """
     Return ([ModelBatch, ...], {index: reason}) for the valid ``parameter_sets``.
 
-    One batch per case (rigid, suspended) that has sets, built in runs of at most
-    ``_CHUNK`` sets (so that the stacks stay in the caches); ``indices`` in each batch
-    are positions in ``parameter_sets``.  Sets without a steady forward motion are left out
-    and their reasons (the ModelError message) returned by position.
+    The batches are runs of at most ``_CHUNK`` sets of one case (rigid, suspended),
+    small enough that their stacks and the analysis of them stay in the caches;
+    ``indices`` in each batch are positions in ``parameter_sets``.  Sets without a steady
+    forward motion are left out and their reasons (the ModelError message) returned by
+    position.
     """
     batches, errors = [], {}
     for suspended in (False, True):
         idx = [i for i, p in enumerate(parameter_sets) if p.suspension_enabled == suspended]
-        parts = []
-        for start in range(0, len(idx), _CHUNK):  # cache-sized stacks
+        for start in range(0, len(idx), _CHUNK):
             chunk = idx[start:start + _CHUNK]
             batch, errs = _build_case([parameter_sets[i] for i in chunk], np.array(chunk),
                                       suspended)
             errors.update(errs)
             if batch is not None:
-                parts.append(batch)
-        if parts:
-            batches.append(_joined(parts))
+                batches.append(batch)
     return batches, errors

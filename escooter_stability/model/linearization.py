@@ -62,7 +62,12 @@ class ModelError(ValueError):
 
 
 def numeric_parameters(p: ScooterParameters) -> Tuple[float, ...]:
-    """Return the inputs of the generated code, in ``_generated.PARAMETERS`` order."""
+    """
+    Return the inputs of the generated code, in ``_generated.PARAMETERS`` order.
+
+    Given :class:`~escooter_stability.parameter_columns.ParameterColumns` instead of one
+    set, each input is an array over those sets (or a float that all of them share).
+    """
     g, rw, fw = p.geometry, p.rear_wheel, p.front_wheel
     masses = p.body_masses()
     ib, ih = p.rear_body.inertia, p.scaled_handlebar_inertia()

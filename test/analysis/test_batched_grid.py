@@ -1,7 +1,8 @@
 """analysis/batched_grid.py: the Routh-Hurwitz flags against LAPACK's eigenvalues."""
 
-from escooter_stability.analysis.batched_grid import stable_flags
+from escooter_stability.analysis.batched_grid import flag_changes, stable_flags
 import numpy as np
+import pytest
 
 
 def test_flags_are_where_every_root_has_a_negative_real_part():
@@ -23,3 +24,14 @@ def test_flags_are_where_every_root_has_a_negative_real_part():
             if abs(np.max(lam.real)) > 1e-9:
                 assert flags[r, n] == want
     assert flags.any() and (~flags).any()
+
+
+@pytest.mark.parametrize('p_change', [0.01, 0.3])  # few, and more than the first room
+def test_flag_changes_are_where_neighbouring_flags_differ(p_change):
+    rng = np.random.default_rng(4)
+    flags = np.cumsum(rng.random((40, 300)) < p_change, axis=1) % 2 == 1
+    flags[7] = True  # a row without changes
+    rows, steps = flag_changes(flags)
+    want_rows, want_steps = np.nonzero(flags[:, 1:] != flags[:, :-1])
+    assert rows.tolist() == want_rows.tolist() and steps.tolist() == want_steps.tolist()
+    assert len(rows) > 0
