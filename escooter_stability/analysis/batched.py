@@ -27,7 +27,8 @@ import numpy as np
 
 from . import tracking
 from .batched_grid import flag_changes, stable_flags
-from .batched_polynomials import _bracketed_roots, _charpoly, _conv, _horner, _real_roots
+from .batched_polynomials import (_bracketed_roots, _charpoly, _conv, _horner,
+                                  _polynomial_roots, _real_roots)
 from .batched_tracking import track_and_cross
 from .boundaries import _refine_margin, stability
 from .polynomials import _quartic_roots
@@ -167,8 +168,11 @@ def _stable_ranges(ch, rows, grid, stable_grid, changes, v_min, v_max):
     ``changes`` (rows, steps) are the grid steps where that flag changes.
     """
     R = len(rows)
-    C = np.sort(np.concatenate([_real_roots(ch.det[rows], v_min, v_max),
-                                _real_roots(ch.hurwitz[rows], v_min, v_max)], axis=1), axis=1)
+    D = _real_roots(ch.det[rows], v_min, v_max)
+    C = np.concatenate([D, _real_roots(ch.hurwitz[rows], v_min, v_max)], axis=1)
+    by_value = np.argsort(C, axis=1, kind='stable')
+    C = np.take_along_axis(C, by_value, axis=1)
+    of_hurwitz = by_value >= D.shape[1]  # the candidate is a root of H3 (else of det L)
     # Neighbours of each candidate in grid U candidates (boundaries.stability's pts).
     finite = np.isfinite(C)
     Cf = np.where(finite, C, v_max)
@@ -226,10 +230,23 @@ def _stable_ranges(ch, rows, grid, stable_grid, changes, v_min, v_max):
         flo = ch.margins(rr, lo[:, None])[:, 0]
         fhi = ch.margins(rr, hi[:, None])[:, 0]
         fast = inside & ((flo < 0) != (fhi < 0)) & (np.minimum(np.abs(flo), np.abs(fhi)) > 1e-12)
-        if np.any(fast):
-            sel = rr[fast]
-            roots[fast] = _bracketed_roots(lambda v, k: ch.margins(sel[k], v[:, None])[:, 0],
-                                           lo[fast], hi[fast], flo[fast], fhi[fast])
+        # The margin crosses zero where its hint's polynomial does, when that is the
+        # only candidate near and changes sign in the bracket: refine that polynomial.
+        alone = ((C[r_b, np.maximum(first - 1, 0)] < lo - d) | (first == 0)) & (
+            np.concatenate([C, np.full((R, 1), np.inf)], axis=1)[r_b, first + 1] > hi + d)
+        poly = np.where(of_hurwitz[r_b, first][:, None], ch.hurwitz[rr],
+                        np.pad(ch.det[rr], ((0, 0), (0, ch.hurwitz.shape[1] - 9))))
+        plo, phi = _horner(poly, lo), _horner(poly, hi)
+        by_poly = fast & alone & ((plo < 0) != (phi < 0)) & (plo != 0.0) & (phi != 0.0)
+        if np.any(by_poly):
+            roots[by_poly] = _polynomial_roots(poly[by_poly], lo[by_poly], hi[by_poly],
+                                               plo[by_poly], phi[by_poly])
+        by_margin = fast & ~by_poly
+        if np.any(by_margin):
+            sel = rr[by_margin]
+            roots[by_margin] = _bracketed_roots(
+                lambda v, k: ch.margins(sel[k], v[:, None])[:, 0], lo[by_margin],
+                hi[by_margin], flo[by_margin], fhi[by_margin])
         for t in np.nonzero(~fast)[0].tolist():
             roots[t] = _refine_margin(functools.partial(ch.margin, int(rr[t])), float(a[t]),
                                       float(c[t]), C[r_b[t]][np.isfinite(C[r_b[t]])].tolist())
@@ -271,8 +288,7 @@ def _crossing_speeds(ch, grid, n, brackets):
         if np.any(go):
             tg = t[go]
             cg = coeffs[go]
-            roots[tg] = _bracketed_roots(lambda v, k: _horner(cg[k], v), a[tg], c[tg], fa[go],
-                                         fc[go])
+            roots[tg] = _polynomial_roots(cg, a[tg], c[tg], fa[go], fc[go])
             done[tg] = True
     rest = np.nonzero(~done)[0]
     if rest.size:

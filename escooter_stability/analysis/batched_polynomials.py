@@ -3,12 +3,13 @@ Polynomials in the speed of many parameter sets at once (stacked :mod:`.polynomi
 
 The lateral blocks' characteristic quartics by Newton's identities, the real roots of
 stacked coefficient rows (numpy's companion matrices), their evaluation by Horner's
-rule and the roots in many brackets at once (regula falsi, Illinois variant).
-Coefficient rows hold the lowest degree first.
+rule and the roots in many brackets at once (regula falsi, Illinois variant; compiled
+for the roots of polynomials).  Coefficient rows hold the lowest degree first.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 __all__ = []
@@ -147,4 +148,44 @@ def _bracketed_roots(f, a, c, fa, fc):
         fc[open_] = np.where(left, 0.5 * fco, fx)
         slow[open_] = (c[open_] - a[open_]) > 0.5 * width
         open_ = open_[~zero]
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _illinois_polynomials(c, a, b, fa, fb, out):
+    for t in range(a.shape[0]):
+        lo, hi, flo, fhi = a[t], b[t], fa[t], fb[t]
+        slow = False
+        for _ in range(200):  # as _bracketed_roots, one bracket at a time
+            m = 0.5 * (lo + hi)
+            if m == lo or m == hi:
+                out[t] = m
+                break
+            x = hi - fhi * (hi - lo) / (fhi - flo) if fhi != flo else m
+            if slow or not (x > lo and x < hi):
+                x = m
+            fx = 0.0
+            for j in range(c.shape[1] - 1, -1, -1):
+                fx = fx * x + c[t, j]
+            if fx == 0.0:
+                out[t] = x
+                break
+            width = hi - lo
+            if (fx < 0) == (flo < 0):
+                lo, flo, fhi = x, fx, 0.5 * fhi
+            else:
+                hi, fhi, flo = x, fx, 0.5 * flo
+            slow = (hi - lo) > 0.5 * width
+
+
+def _polynomial_roots(c, a, b, fa, fb):
+    """
+    Roots of the rows of c (K, n) in brackets [a, b] with a sign change, to the last bit.
+
+    :func:`_bracketed_roots` with f the polynomial of each row by :func:`_horner`, compiled:
+    the same steps, one bracket at a time.  ``fa``, ``fb`` are the values at the ends.
+    """
+    out = np.full(len(a), np.nan)
+    _illinois_polynomials(np.ascontiguousarray(c, dtype=float), *(
+        np.ascontiguousarray(x, dtype=float) for x in (a, b, fa, fb)), out)
     return out

@@ -81,16 +81,18 @@ def _least_squares(A, b):
     Least-squares solutions x of A x = -b for stacks A (K, m, n), b (K, m, 1).
 
     The multipliers of Eq. (41) as LinearizedModel finds them (numpy.linalg.lstsq),
-    by a stacked QR factorization (numpy has no stacked lstsq); a rank-deficient
-    constraint Jacobian falls back to the pseudo-inverse.
+    by a stacked QR factorization (numpy has no stacked lstsq) of [A b]: its R holds
+    R_A and Q^T b, so Q is never formed.  A rank-deficient constraint Jacobian falls
+    back to the pseudo-inverse.
     """
-    Q, R = np.linalg.qr(A)
-    diag = np.abs(np.diagonal(R, axis1=1, axis2=2))
+    n = A.shape[2]
+    R = np.linalg.qr(np.concatenate([A, b], axis=2), mode='r')
+    R_A, Qb = R[:, :n, :n], R[:, :n, n:]
+    diag = np.abs(np.diagonal(R_A, axis1=1, axis2=2))
     full = np.min(diag, axis=1) > 1e-12 * np.maximum(np.max(diag, axis=1), 1e-300)
     x = np.empty(A.shape[:1] + A.shape[2:])
     if np.any(full):
-        rhs = np.swapaxes(Q[full], 1, 2) @ b[full]
-        x[full] = -np.linalg.solve(R[full], rhs)[..., 0]
+        x[full] = -np.linalg.solve(R_A[full], Qb[full])[..., 0]
     if not np.all(full):
         x[~full] = -(np.linalg.pinv(A[~full]) @ b[~full])[..., 0]
     return x

@@ -43,3 +43,15 @@ def test_stacked_jacobians_equal_the_one_set_model():
 
 def test_no_sets():
     assert build_models([]) == ([], {})
+
+
+def test_stacked_least_squares_equal_lstsq_also_rank_deficient():
+    from escooter_stability.model.batched import _least_squares
+    rng = np.random.default_rng(8)
+    A = rng.normal(size=(6, 13, 10))
+    A[2, :, 9] = A[2, :, 0]  # rank 9: lstsq's minimum-norm solution
+    b = rng.normal(size=(6, 13, 1))
+    x = _least_squares(A, b)
+    for k in range(6):
+        want = np.linalg.lstsq(A[k], -b[k, :, 0], rcond=None)[0]
+        np.testing.assert_allclose(x[k], want, rtol=1e-12, atol=1e-12)
