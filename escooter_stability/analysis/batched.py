@@ -27,7 +27,7 @@ import numpy as np
 
 from . import tracking
 from .batched_grid import flag_changes, stable_flags
-from .batched_polynomials import (_bracketed_roots, _charpoly, _conv, _horner,
+from .batched_polynomials import (_bracketed_roots, _charpoly, _horner, _hurwitz,
                                   _polynomial_roots, _real_roots)
 from .batched_tracking import track_and_cross
 from .boundaries import _refine_margin, stability
@@ -117,12 +117,8 @@ class _Chunk:
 
     def __init__(self, L, charpoly, sus_max):
         self.L, self.charpoly, self.sus_max = L, charpoly, sus_max
-        a3, a2, a1, a0 = (charpoly[:, k] for k in range(4))
-        self.det = a0
-        h = _conv(_conv(a3, a2), a1)
-        h[:, :17] -= _conv(a1, a1)
-        h -= _conv(_conv(a3, a3), a0)
-        self.hurwitz = h
+        self.det = charpoly[:, 3]
+        self.hurwitz = _hurwitz(charpoly)
 
     def lateral_values(self, rows, speeds):
         """Eigenvalues (len(rows), N, 4) of the lateral blocks of ``rows`` at ``speeds``."""

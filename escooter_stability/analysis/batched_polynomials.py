@@ -15,47 +15,99 @@ import numpy as np
 __all__ = []
 
 
-def _conv(a, b):
-    """Row-wise polynomial products of (K, m) and (K, n) coefficients, lowest first."""
-    out = np.zeros((a.shape[0], a.shape[1] + b.shape[1] - 1))
-    for i in range(a.shape[1]):
-        out[:, i:i + b.shape[1]] += a[:, i:i + 1] * b
-    return out
+_jit = numba.njit(cache=True, nogil=True)
+
+
+@_jit
+def _charpolys(L0, L1, L2, out):
+    P = np.empty((3, 4, 4))
+    P2 = np.empty((5, 4, 4))
+    p = np.empty((4, 9))  # traces of L(v)^1..4 as polynomials in v
+    e = np.empty((5, 9))  # elementary symmetric functions e0..e4 of the eigenvalues
+    for k in range(L0.shape[0]):
+        P[0], P[1], P[2] = L0[k], L1[k], L2[k]
+        P2[:] = 0.0
+        for i in range(3):
+            for j in range(3):
+                for a in range(4):
+                    for b in range(4):
+                        acc = 0.0
+                        for c in range(4):
+                            acc += P[i, a, c] * P[j, c, b]
+                        P2[i + j, a, b] += acc
+        p[:] = 0.0
+        for i in range(3):
+            for a in range(4):
+                p[0, i] += P[i, a, a]
+        for i in range(5):
+            for a in range(4):
+                p[1, i] += P2[i, a, a]
+        for i in range(5):
+            for j in range(3):  # tr(L^3) = tr(L^2 L)
+                acc = 0.0
+                for a in range(4):
+                    for b in range(4):
+                        acc += P2[i, a, b] * P[j, b, a]
+                p[2, i + j] += acc
+            for j in range(5):  # tr(L^4) = tr(L^2 L^2)
+                acc = 0.0
+                for a in range(4):
+                    for b in range(4):
+                        acc += P2[i, a, b] * P2[j, b, a]
+                p[3, i + j] += acc
+        # Newton's identities: m e_m = sum_{i=1..m} (-1)^(i-1) e_{m-i} p_i.
+        e[:] = 0.0
+        e[0, 0] = 1.0
+        for m in range(1, 5):
+            for i in range(1, m + 1):
+                sign = 1.0 if i % 2 == 1 else -1.0
+                for d in range(9):
+                    if e[m - i, d] != 0.0:
+                        for f in range(9 - d):
+                            e[m, d + f] += sign * e[m - i, d] * p[i - 1, f]
+            for d in range(9):
+                e[m, d] /= m
+        for d in range(9):
+            out[k, 0, d] = -e[1, d]
+            out[k, 1, d] = e[2, d]
+            out[k, 2, d] = -e[3, d]
+            out[k, 3, d] = e[4, d]
 
 
 def _charpoly(L0, L1, L2):
     """(K, 4, 9): a3, a2, a1, a0 of det(lambda I - L(v)), as polynomials._charpoly per set."""
-    P = np.stack([L0, L1, L2], axis=1)  # (K, 3, 4, 4)
-    K = len(P)
-    P2 = np.zeros((K, 5, 4, 4))
-    for i in range(3):
-        for j in range(3):
-            P2[:, i + j] += P[:, i] @ P[:, j]
+    out = np.empty((L0.shape[0], 4, 9))
+    _charpolys(*(np.ascontiguousarray(A, dtype=float) for A in (L0, L1, L2)), out)
+    return out
 
-    def trace_product(A, B):
-        T = np.einsum('kiab,kjba->kij', A, B)
-        out = np.zeros((K, A.shape[1] + B.shape[1] - 1))
-        for i in range(A.shape[1]):
-            out[:, i:i + B.shape[1]] += T[:, i]
-        return out
-    p1 = np.trace(P, axis1=2, axis2=3)
-    p2 = np.trace(P2, axis1=2, axis2=3)
-    p3 = trace_product(P2, P)
-    p4 = trace_product(P2, P2)
 
-    def sub(a, b):
-        n = max(a.shape[1], b.shape[1])
-        out = np.zeros((K, n))
-        out[:, :a.shape[1]] += a
-        out[:, :b.shape[1]] -= b
-        return out
-    e1 = p1
-    e2 = sub(_conv(e1, p1), p2) / 2
-    e3 = sub(sub(_conv(e2, p1), _conv(e1, p2)), -p3) / 3
-    e4 = sub(sub(sub(_conv(e3, p1), _conv(e2, p2)), -_conv(e1, p3)), p4) / 4
-    out = np.zeros((K, 4, 9))
-    for k, e in enumerate((-e1, e2, -e3, e4)):
-        out[:, k, :min(9, e.shape[1])] = e[:, :9]
+@_jit
+def _hurwitz_rows(charpoly, out):
+    for k in range(charpoly.shape[0]):
+        a3, a2, a1, a0 = charpoly[k, 0], charpoly[k, 1], charpoly[k, 2], charpoly[k, 3]
+        for n in range(out.shape[1]):
+            acc = 0.0
+            for i in range(min(n, 2) + 1):  # a3 a2 a1 (degrees 2 + 4 + 6)
+                for j in range(min(n - i, 4) + 1):
+                    if n - i - j <= 6:
+                        acc += a3[i] * a2[j] * a1[n - i - j]
+            for i in range(max(0, n - 6), min(n, 6) + 1):  # a1^2
+                acc -= a1[i] * a1[n - i]
+            for i in range(min(n, 2) + 1):  # a3^2 a0 (degrees 2 + 2 + 8)
+                for j in range(min(n - i, 2) + 1):
+                    if n - i - j <= 8:
+                        acc -= a3[i] * a3[j] * a0[n - i - j]
+            out[k, n] = acc
+
+
+def _hurwitz(charpoly):
+    """
+    (K, 13): H3 = a3 a2 a1 - a1^2 - a3^2 a0 of each row of ``charpoly`` (K, 4, 9).
+
+    Degree 12 at most: a3, a2, a1, a0 have degrees 2, 4, 6, 8 in v.
+    """
+    out = np.empty((charpoly.shape[0], 13))
+    _hurwitz_rows(np.ascontiguousarray(charpoly, dtype=float), out)
     return out
 
 
