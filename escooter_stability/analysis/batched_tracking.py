@@ -26,8 +26,10 @@ step-by-step tracking inside it could not have done anything else:
   formula H3 = a3 a2 a1 - a1^2 - a3^2 a0 = prod_{i<j} (lambda_i + lambda_j)) and the
   fixed signs of the other factors, so its crossings are found on the grid.
 
-An interval that fails is halved down to :data:`MIN_STRIDE` steps and then tracked
-step by step exactly as :func:`.tracking._track` does.  Each set is one pass of a
+After a certified interval the next is as long as the last one's Rouché ratio (bound
+over what it must stay below) predicts, the bound growing about linearly with the
+length; an interval that fails is halved down to :data:`MIN_STRIDE` steps and then
+tracked step by step exactly as :func:`.tracking._track` does.  Each set is one pass of a
 compiled loop (numba): numpy's vectorized form of the same work spends more time on
 temporaries than on arithmetic.  The result, the names of the tracked columns and the
 grid steps of the weave and capsize crossings, is what tracking every grid speed
@@ -45,10 +47,13 @@ from . import tracking
 
 __all__ = ['track_and_cross']
 
-#: Grid steps between the first nodes.
+#: Grid steps between the first nodes (and after step-by-step tracking).
 STRIDE = 20
 #: Longest interval tried after certified ones (grid steps).
 MAX_STRIDE = 160
+#: The next interval's length: this fraction of the length at which the last certified
+#: interval's worst Rouché ratio would reach 1.
+GROW = 0.85
 #: Intervals not certified at this many steps are tracked step by step.
 MIN_STRIDE = 5
 #: Disc radius as a fraction of the least distance between the eigenvalues at a node.
@@ -147,8 +152,9 @@ def _certify(charpoly, r, va, vb, lam, rho_out, dist):
     """
     Rouché's certificate of [va, vb] for the eigenvalues lam at va (module docstring).
 
-    ``dist`` (4, 4) is scratch for the distances; the disc radius goes to rho_out[0] and
-    the radius of a disc that holds each root (no larger) to rho_out[1:5].
+    ``dist`` (4, 4) is scratch for the distances; the disc radius goes to rho_out[0],
+    the radius of a disc that holds each root (no larger) to rho_out[1:5] and the
+    largest Rouché ratio of the discs checked to rho_out[5] (below 1 where it holds).
     """
     sep = np.inf
     big = 0.0
@@ -163,6 +169,7 @@ def _certify(charpoly, r, va, vb, lam, rho_out, dist):
             sep = min(sep, d)
     rho = RHO * sep
     rho_out[0] = rho
+    rho_out[5] = 0.0
     if not rho > 1e-6 * (1.0 + big):
         return False
     h = vb - va
@@ -182,7 +189,9 @@ def _certify(charpoly, r, va, vb, lam, rho_out, dist):
         dp = ((der0 * lm + der1) * lm + der2) * lm + der3
         rest = ((sec0 * al + sec1) * al + sec2) * al + sec3
         centre = h * _modulus(dp) + hh * rest
-        if not _rouche(centre, c0, c1, c2, al, rho, dist, i):
+        ratio = _rouche(centre, c0, c1, c2, al, rho, dist, i)
+        rho_out[5] = max(rho_out[5], ratio)
+        if not ratio < 1.0:
             return False
         rho_out[1 + i] = rho
         if abs(lm.real) <= 1.05 * rho:
@@ -192,14 +201,18 @@ def _certify(charpoly, r, va, vb, lam, rho_out, dist):
                 if j != i:
                     slope *= dist[i, j]
             tight = min(rho, 3.0 * centre / slope + 1e-12 * (1.0 + big))
-            if _rouche(centre, c0, c1, c2, al, tight, dist, i):
+            if _rouche(centre, c0, c1, c2, al, tight, dist, i) < 1.0:
                 rho_out[1 + i] = tight
     return True
 
 
 @_jit
 def _rouche(centre, c0, c1, c2, al, rho, dist, i):
-    """|p(lam; v) - p(lam; va)| < |p(lam; va)| on the circle |lam - lam_i| = rho."""
+    """
+    Return Rouché's ratio on the circle |lam - lam_i| = rho: the condition holds below 1.
+
+    The ratio is a bound of |p(lam; v) - p(lam; va)| over SPARE |p(lam; va)| there.
+    """
     x = al + rho
     # |p(lam; v) - p(lam_i; v) - (the same at va)| on that circle, from |a_k(v) - a_k(va)|.
     bound = centre + c0 * (x * x * x - al * al * al) + c1 * (x * x - al * al) + c2 * rho
@@ -207,7 +220,7 @@ def _rouche(centre, c0, c1, c2, al, rho, dist, i):
     for j in range(4):
         if j != i:
             below *= dist[i, j] - rho
-    return bound < SPARE * below
+    return bound / (SPARE * below)
 
 
 @_jit
@@ -423,7 +436,7 @@ def _track_set(charpoly, coeffs, grid, weights, cum, r, names, found, found_z, c
         return
     stack_i = np.empty(64, np.int64)
     stack_v = np.empty((64, 4), np.complex128)
-    rho = np.zeros(5)
+    rho = np.zeros(6)
     dist = np.zeros((4, 4))
     old = np.empty(4, np.complex128)
     new = np.empty(4, np.complex128)
@@ -445,15 +458,17 @@ def _track_set(charpoly, coeffs, grid, weights, cum, r, names, found, found_z, c
         ok = perm >= 0
         if ok:
             n_save = n_ev
-            ok, n_ev = _touching_events(v0, rho[1:], order, coeffs, r, i0, i1, ev, evz, n_ev)
+            ok, n_ev = _touching_events(v0, rho[1:5], order, coeffs, r, i0, i1, ev, evz,
+                                        n_ev)
             if not ok:
                 n_ev = n_save
         if ok:
             _vote(v0, order, cum[i1] - cum[i0], votes)
             for j in range(4):
                 order[j] = _PERMS[perm, order[j]]
-            # Like a step-size control: after a certified interval try one twice as long.
-            span = min(2 * (i1 - i0), MAX_STRIDE)
+            # A step-size control: the ratio grows about linearly with the length.
+            grown = GROW * (i1 - i0) / rho[5] if rho[5] > 0.0 else 2.0 * (i1 - i0)
+            span = max(1, min(int(grown), MAX_STRIDE))
         elif i1 - i0 > MIN_STRIDE:
             mid = (i0 + i1) // 2
             if top == 64 or not _roots_at(coeffs, r, mid, stack_v[top]):

@@ -85,7 +85,7 @@ def test_orlando_formula_for_the_hurwitz_determinant():
 def test_certified_intervals_keep_one_eigenvalue_per_disc(lateral):
     """Where Rouché's certificate holds, LAPACK's eigenvalues at every speed agree."""
     sets, L, cp, grid, coeffs = lateral
-    rho = np.zeros(5)
+    rho = np.zeros(6)
     dist = np.zeros((4, 4))
     lam = np.empty(4, complex)
     certified = failed = 0
@@ -94,8 +94,10 @@ def test_certified_intervals_keep_one_eigenvalue_per_disc(lateral):
             i1 = i0 + 20
             assert bt._roots_at(coeffs, r, i0, lam)
             if not bt._certify(cp, r, grid[i0], grid[i1], lam, rho, dist):
+                assert rho[5] >= 1.0 or rho[0] <= 1e-6 * (1 + np.max(np.abs(lam)))
                 failed += 1
                 continue
+            assert 0.0 < rho[5] < 1.0
             certified += 1
             for i in range(i0, i1 + 1):
                 v = grid[i]
