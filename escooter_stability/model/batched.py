@@ -160,11 +160,9 @@ def _build_case(params, indices, suspended):
     lam6 = tuple(lam[sel, i] for i in range(6))
     shape = (len(sel),)
 
-    def reduced(v):
-        terms = [np.broadcast_to(t, shape + t.shape[-2:])
-                 for t in dynamic_terms(values, theta + (v,), lam6)]
-        return partition.reduce(*terms)[0]
-    J0, Jp, Jm = reduced(0.0), reduced(1.0), reduced(-1.0)
+    terms = [[np.broadcast_to(t, shape + t.shape[-2:])
+              for t in dynamic_terms(values, theta + (v,), lam6)] for v in (0.0, 1.0, -1.0)]
+    J0, Jp, Jm = (r[0] for r in partition.reduce_speeds(terms[0][0], [t[1:] for t in terms]))
     ai = [name for name in _AI if name in coords]
     states = tuple(ai) + tuple(_SPEED_NAMES[name] for name in ai) + _AD
     lateral = tuple(states.index(name) for name in (

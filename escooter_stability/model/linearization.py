@@ -216,25 +216,44 @@ class Partition:
         K includes d(C_x^T Lambda^0)/dx.  Mr x_ai'' + Cr x_ai' + Kr x_ai + (x_ad terms)
         = 0 is the projected second-order form on the independent coordinates.
         """
+        return self.reduce_speeds(M, [(C, K, N)])[0]
+
+    def reduce_speeds(self, M, terms):
+        """
+        Return [(J, Mr, Cr, Kr), ...] of :meth:`reduce` for each (C, K, N) of ``terms``.
+
+        The terms of several speeds share the mass matrix M (on the reference motion it
+        does not depend on the speed), so its projection Mr and the factorization that
+        solves for x_ai'' are done once.
+        """
         n_ai, P, T, J32 = self.n_ai, self.P, self.T, self.J32
-        NP = N @ P
-        # x_ad' = J31 x_ai + J32 x_ai' + J33 x_ad (Eq. 52).
-        J31, J33 = -self.B_ad_inv @ NP[..., :n_ai], -self.B_ad_inv @ NP[..., n_ai:]
-        TM, TC, TK = _tr(T) @ M, _tr(T) @ C, _tr(T) @ K
+        TM = _tr(T) @ M
         Mi, Md = TM @ P[..., :n_ai], TM @ P[..., n_ai:]
-        Ci, Cd = TC @ P[..., :n_ai], TC @ P[..., n_ai:]
-        Ki, Kd = TK @ P[..., :n_ai], TK @ P[..., n_ai:]
-        # x_ad'' follows from differentiating Eq. (52).
         Mr = Mi + Md @ J32
-        Cr = Md @ (J31 + J33 @ J32) + Ci + Cd @ J32
-        Kr = Md @ J33 @ J31 + Cd @ J31 + Ki
-        Kad = Md @ J33 @ J33 + Cd @ J33 + Kd
-        n = 2 * n_ai + self.n_ad
-        J = np.zeros(Mr.shape[:-2] + (n, n), dtype=Mr.dtype)
-        J[..., :n_ai, n_ai:2 * n_ai] = np.eye(n_ai)
-        J[..., n_ai:2 * n_ai, :] = -np.linalg.solve(Mr, np.concatenate([Kr, Cr, Kad], -1))
-        J[..., 2 * n_ai:, :] = np.concatenate([J31, J32, J33], axis=-1)
-        return J, Mr, Cr, Kr
+        parts = []
+        for C, K, N in terms:
+            NP = N @ P
+            # x_ad' = J31 x_ai + J32 x_ai' + J33 x_ad (Eq. 52).
+            J31, J33 = -self.B_ad_inv @ NP[..., :n_ai], -self.B_ad_inv @ NP[..., n_ai:]
+            TC, TK = _tr(T) @ C, _tr(T) @ K
+            Ci, Cd = TC @ P[..., :n_ai], TC @ P[..., n_ai:]
+            Ki, Kd = TK @ P[..., :n_ai], TK @ P[..., n_ai:]
+            # x_ad'' follows from differentiating Eq. (52).
+            Cr = Md @ (J31 + J33 @ J32) + Ci + Cd @ J32
+            Kr = Md @ J33 @ J31 + Cd @ J31 + Ki
+            Kad = Md @ J33 @ J33 + Cd @ J33 + Kd
+            parts.append((J31, J33, Cr, Kr, Kad))
+        n = 2 * n_ai + self.n_ad  # also the columns of [Kr, Cr, Kad]
+        rows = -np.linalg.solve(Mr, np.concatenate(
+            [np.concatenate([Kr, Cr, Kad], -1) for _, _, Cr, Kr, Kad in parts], -1))
+        out = []
+        for k, (J31, J33, Cr, Kr, Kad) in enumerate(parts):
+            J = np.zeros(Mr.shape[:-2] + (n, n), dtype=rows.dtype)
+            J[..., :n_ai, n_ai:2 * n_ai] = np.eye(n_ai)
+            J[..., n_ai:2 * n_ai, :] = rows[..., k * n:(k + 1) * n]
+            J[..., 2 * n_ai:, :] = np.concatenate([J31, J32, J33], axis=-1)
+            out.append((J, Mr, Cr, Kr))
+        return out
 
     def input_matrix(self, Mr, E):
         """
@@ -282,10 +301,9 @@ class LinearizedModel:
         lam = self.reference.multipliers[:6]
         theta = (self.reference.theta_0, self.reference.theta_SR0, self.reference.s_0)
         partition = Partition(coords, Cx, B)
-        reduced = {v: partition.reduce(*dynamic_terms(values, theta + (v,), lam))
-                   for v in (0.0, 1.0, -1.0)}
-        (J0, M0, C0, K0), (Jp, _, Cp, Kp), (Jm, _, Cm, Km) = (
-            reduced[0.0], reduced[1.0], reduced[-1.0])
+        terms = [dynamic_terms(values, theta + (v,), lam) for v in (0.0, 1.0, -1.0)]
+        (J0, M0, C0, K0), (Jp, _, Cp, Kp), (Jm, _, Cm, Km) = partition.reduce_speeds(
+            terms[0][0], [t[1:] for t in terms])
         self.J0, self.J1, self.J2 = J0, (Jp - Jm) / 2, (Jp + Jm) / 2 - J0
         # Projected second-order form Mr x'' + Cr(v) x' + Kr(v) x = 0 on x_ai.
         self.mass_matrix = M0
