@@ -3,7 +3,9 @@ Benchmark the batched models: many parameter sets at once against the per-set lo
 
 The baseline, measured in the same run on the same sets: ``stability(LinearizedModel(p))``
 for each set.  Each path runs in a fresh process of its own after a warm-up on other
-designs, so that none inherits another's heap.  Figures are sets per CPU
+designs, so that none inherits another's heap, and the three paths take turns for
+``--repeat`` rounds; the best time of each path counts (the least disturbed, as timeit
+takes it) and the ratios of every round are printed too.  Figures are sets per CPU
 second of this process (one core: BLAS threads off), which a machine shared with other
 work disturbs less than wall time, and the ratio to that loop.
 Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_batched.py [--sets N]``.
@@ -96,17 +98,23 @@ def main():
     parser.add_argument('--sets', type=int, default=10000, help='parameter sets (10000)')
     parser.add_argument('--measure', choices=('loop', 'full', 'ranges'),
                         help=argparse.SUPPRESS)  # one path, for the driver below
+    parser.add_argument('--repeat', type=int, default=2,
+                        help='rounds of the three paths; the best time of each counts (2)')
     args = parser.parse_args()
     if args.measure:
         seconds, ranges = measure(args.measure, args.sets)
         json.dump({'seconds': seconds, 'ranges': ranges}, sys.stdout)
         return
+    times = {'loop': [], 'full': [], 'ranges': []}
     runs = {}
-    for what in ('loop', 'full', 'ranges'):
-        out = subprocess.run([sys.executable, __file__, '--sets', str(args.sets),
-                              '--measure', what], capture_output=True, text=True, check=True)
-        runs[what] = json.loads(out.stdout)
-    t_loop, t_full, t_ranges = (runs[k]['seconds'] for k in ('loop', 'full', 'ranges'))
+    for _ in range(max(1, args.repeat)):  # rounds: each path in turn, so noise hits all
+        for what in times:
+            out = subprocess.run([sys.executable, __file__, '--sets', str(args.sets),
+                                  '--measure', what], capture_output=True, text=True,
+                                 check=True)
+            runs[what] = json.loads(out.stdout)
+            times[what].append(runs[what]['seconds'])
+    t_loop, t_full, t_ranges = (min(times[k]) for k in ('loop', 'full', 'ranges'))
     worst = 0.0
     for r, got in zip(runs['loop']['ranges'], runs['full']['ranges']):
         if r is not None and len(r) == len(got):
@@ -114,7 +122,8 @@ def main():
                 worst = max(worst, abs(a - b))
     n = args.sets
     print(f'{n} ES2 designs, speeds 0-10 m/s step 0.01, one core, each path in a fresh '
-          'process after a warm-up (machine shared: ratios are the figures)')
+          f'process after a warm-up, best of {len(times["loop"])} rounds (machine shared: '
+          'ratios are the figures)')
     print(f'  per-set loop stability(LinearizedModel(p)) {n / t_loop:9.0f} sets/s  '
           f'({t_loop / n * 1e6:7.1f} us/set)  = 1.00 x')
     print(f'  batched, ranges + weave/capsize            {n / t_full:9.0f} sets/s  '
@@ -122,6 +131,10 @@ def main():
     print(f'  batched, stable ranges only                {n / t_ranges:9.0f} sets/s  '
           f'({t_ranges / n * 1e6:7.1f} us/set)  = {t_loop / t_ranges:5.2f} x')
     print(f'  largest difference of a range end from the loop: {worst:.2e} m/s')
+    for label, key in (('ranges + weave/capsize', 'full'), ('ranges only', 'ranges')):
+        each = [a / b for a, b in zip(times['loop'], times[key])]
+        print(f'  ratio in each round ({label}): '
+              + ', '.join(f'{r:.2f} x' for r in each))
     for label, seconds in (('ranges + weave/capsize', t_full), ('ranges only', t_ranges)):
         ratio = t_loop / seconds
         print(f'target >= 20 x the loop ({label}): {"met" if ratio >= 20 else "NOT met"} '
