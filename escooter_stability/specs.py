@@ -197,6 +197,8 @@ def _short(value: Any) -> str:
 
 
 def _is_real(value: Any) -> bool:
+    if type(value) is float:  # the common case, without the slower ABC check below
+        return True
     # numbers.Real covers numpy scalars; bool is a Real but never a number parameter.
     return isinstance(value, numbers.Real) and not isinstance(value, bool)
 

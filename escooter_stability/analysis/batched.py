@@ -299,13 +299,18 @@ def _branch_roots(ch, rows, a, c, ends):
     Zeros of each branch's own real part in [a, c] (boundaries._mode_crossings' fallback).
 
     The branch at v is the eigenvalue of L(v) nearest to the straight line between its
-    values at the bracket ends; bisection on all brackets at once where the one-set
-    path runs Brent's method on LAPACK's eigenvalues: the same root to ~1e-13 m/s.
+    values at the bracket ends; regula falsi on all brackets at once where the one-set
+    path runs Brent's method, both on LAPACK's eigenvalues (these brackets are few, and
+    for few rows LAPACK costs less than the stacked quartic formula): the same root to
+    ~1e-13 m/s.
     """
+    L0, L1, L2 = (A[rows] for A in ch.L)
+
     def f(v, sel=slice(None)):
         t = (v - a[sel]) / (c[sel] - a[sel])
         guess = (1 - t) * ends[sel, 0] + t * ends[sel, 1]
-        lat = ch.lateral_values(rows[sel], v[:, None])[:, 0]
+        w = v[:, None, None]
+        lat = np.linalg.eigvals(L0[sel] + w * L1[sel] + (w * w) * L2[sel])
         j = np.argmin(np.abs(lat - guess[:, None]), axis=1)
         return lat[np.arange(len(v)), j].real
     fa, fc = f(a), f(c)
