@@ -5,9 +5,11 @@ One 4-D Sobol design over ES2 variants, computed four ways in the same run: the
 per-set loop (``stability(LinearizedModel(p))`` for each sample, the baseline), the
 batched chunks in this process (``--scheduler serial``, one core), and a
 dask.distributed LocalCluster on 127.0.0.1 with 1 and with 2 single-threaded worker
-processes (its start-up, about 2 s, timed apart: the run goes to the address of a
-cluster started before).  Parquet writing is included in all but the baseline; the
-last rows repeat the batched runs with ``--no-modes`` (stable ranges only).  Run: ``make bench`` or
+processes (the run goes to the address of a cluster started before).  The batched
+path is warmed up first (a 64-sample run), in this process and on each LocalCluster's
+workers, so the rows are throughput; the cluster's start-up and warm-up are printed
+apart.  Parquet writing is included in all but the baseline; the last rows repeat the
+batched runs with ``--no-modes`` (stable ranges only).  Run: ``make bench`` or
 ``.venv/bin/python benchmarks/bench_explore.py [--samples N]``.
 """
 
@@ -55,6 +57,10 @@ def main():
     rows = [('per-set loop, one core (baseline)', time.perf_counter() - start)]
     startup = []
     with tempfile.TemporaryDirectory() as tmp:
+        # This process's one-off costs (pandas, pyarrow, the compiled loop's load) are
+        # not timed, nor are those of each LocalCluster's workers (below).
+        explore(spec, Design(axes, 'sobol', 64, 1), os.path.join(tmp, 'warm-up'),
+                chunk_size=64, scheduler='serial')
         for modes in (True, False):
             run = RunSpec(**{**spec.__dict__, 'modes': modes})
             tag = '' if modes else ', --no-modes'
@@ -65,8 +71,12 @@ def main():
                 if workers:
                     begin = time.perf_counter()
                     cluster = _local_cluster(workers)
-                    startup.append(time.perf_counter() - begin)
                     scheduler = cluster.scheduler_address
+                    # The workers' one-off imports and loads, as this process's above.
+                    explore(run, Design(axes, 'sobol', 64 * workers, 2),
+                            os.path.join(tmp, f'warm-up{modes}{workers}'), chunk_size=64,
+                            scheduler=scheduler)
+                    startup.append(time.perf_counter() - begin)
                 start = time.perf_counter()
                 explore(run, design, os.path.join(tmp, f'{modes}{workers}'),
                         chunk_size=args.chunk_size, scheduler=scheduler)
@@ -83,7 +93,7 @@ def main():
     one, two = rows[2][1], rows[3][1]
     print(f'  LocalCluster 2 workers / 1 worker: {one / two:.2f} x; --no-modes: '
           f'{rows[5][1] / rows[6][1]:.2f} x')
-    print(f'  LocalCluster start-up (not in the rows above): {min(startup):.2f}-'
+    print(f'  LocalCluster start-up and warm-up (not in the rows above): {min(startup):.2f}-'
           f'{max(startup):.2f} s')
 
 
