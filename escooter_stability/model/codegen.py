@@ -20,6 +20,7 @@ import sys
 import time
 
 import sympy as sm
+from sympy.printing.precedence import PRECEDENCE
 from sympy.printing.pycode import PythonCodePrinter
 
 from . import derivation as dv
@@ -79,6 +80,17 @@ class _Printer(PythonCodePrinter):
 
     def _print_Pi(self, expr):
         return 'pi'
+
+    def _print_Pow(self, expr, rational=False):
+        # Small integer powers as products: x*x*x is one IEEE sequence for floats and
+        # numpy arrays alike, where x**3 is libm's pow for floats and a product for
+        # arrays (and even x**2 differs at times), so both files compute the same bits.
+        base, exp = expr.args
+        if exp.is_Integer and 2 <= abs(int(exp)) <= 4:
+            factor = self.parenthesize(base, PRECEDENCE['Mul'], strict=False)
+            product = '*'.join([factor] * abs(int(exp)))
+            return f'({product})' if exp > 0 else f'(1/({product}))'
+        return super()._print_Pow(expr, rational=rational)
 
 
 def _function(name, doc, inputs, outputs):
