@@ -74,6 +74,7 @@ def test_generated_terms_are_the_same_bits_for_arrays_and_floats():
     calls = [(f'{kind}_terms_{case}', extra)
              for case in ('rigid', 'suspended')
              for kind, extra in (('constraint', ()), ('dynamic', (lam,)), ('input', ()))]
+
     def outputs(x):
         return x if isinstance(x, tuple) else (x,)
     for name, extra in calls:
