@@ -41,6 +41,7 @@ from ..parameters import ScooterParameters
 __all__ = ['BatchedStability', 'batched_stability']
 
 _CHUNK = 64  # sets per step of the grid work (~40 kB of temporaries per set)
+_FEW = 64  # up to this many 4 x 4 blocks LAPACK's eigenvalues cost less than the formula
 
 
 @dataclass(frozen=True)
@@ -300,17 +301,20 @@ def _branch_roots(ch, rows, a, c, ends):
 
     The branch at v is the eigenvalue of L(v) nearest to the straight line between its
     values at the bracket ends; regula falsi on all brackets at once where the one-set
-    path runs Brent's method, both on LAPACK's eigenvalues (these brackets are few, and
-    for few rows LAPACK costs less than the stacked quartic formula): the same root to
-    ~1e-13 m/s.
+    path runs Brent's method on LAPACK's eigenvalues: the same root to ~1e-13 m/s.  The
+    eigenvalues come from LAPACK too for a few brackets, where it costs less than the
+    stacked quartic formula's many small numpy operations.
     """
     L0, L1, L2 = (A[rows] for A in ch.L)
 
     def f(v, sel=slice(None)):
         t = (v - a[sel]) / (c[sel] - a[sel])
         guess = (1 - t) * ends[sel, 0] + t * ends[sel, 1]
-        w = v[:, None, None]
-        lat = np.linalg.eigvals(L0[sel] + w * L1[sel] + (w * w) * L2[sel])
+        if len(v) > _FEW:
+            lat = ch.lateral_values(rows[sel], v[:, None])[:, 0]
+        else:
+            w = v[:, None, None]
+            lat = np.linalg.eigvals(L0[sel] + w * L1[sel] + (w * w) * L2[sel])
         j = np.argmin(np.abs(lat - guess[:, None]), axis=1)
         return lat[np.arange(len(v)), j].real
     fa, fc = f(a), f(c)
