@@ -76,11 +76,11 @@ class ParameterColumns:
         return self._wheel('front')
 
     def _wheel(self, end):
-        field = f'{end}_wheel_'.__add__
-        wheel = _wheel(getattr(self, field('radius')), getattr(self, field('mass')),
-                       getattr(self, field('torus_aspect_ratio')),
-                       getattr(self, field('ellipse_aspect_ratio')), (), np)
-        explicit = [(k, getattr(p, field('inertia'))) for k, p in enumerate(self._sets)]
+        def column(name):
+            return getattr(self, f'{end}_wheel_{name}')
+        wheel = _wheel(column('radius'), column('mass'), column('torus_aspect_ratio'),
+                       column('ellipse_aspect_ratio'), (), np)
+        explicit = [(k, getattr(p, f'{end}_wheel_inertia')) for k, p in enumerate(self._sets)]
         explicit = [(k, value) for k, value in explicit if value]
         if explicit:  # [Ixx, Iyy] given instead of the torus's Eqs. (9)-(10)
             axial, spin = wheel.inertia_axial.copy(), wheel.inertia_spin.copy()

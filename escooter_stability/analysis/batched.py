@@ -112,9 +112,9 @@ def _check_blocks(batch):
     return reasons
 
 
-# -- per chunk of sets ------------------------------------------------------------------------
-class _Chunk:
-    """Lateral blocks of a few sets and everything stability() derives from them."""
+# -- the lateral blocks -------------------------------------------------------------------
+class _LateralBlocks:
+    """Lateral blocks L(v) of the sets and what stability() derives from them."""
 
     def __init__(self, L, charpoly, sus_max):
         self.L, self.charpoly, self.sus_max = L, charpoly, sus_max
@@ -150,14 +150,14 @@ class _Chunk:
         return max(m, float(self.sus_max[row]))
 
 
-def _grid_coefficients(ch, rows, grid):
+def _grid_coefficients(blocks, rows, grid):
     """a3, a2, a1, a0 (R, 4, N) of the sets ``rows`` at the grid speeds."""
-    c = ch.charpoly[rows]
+    c = blocks.charpoly[rows]
     powers = grid[None, :] ** np.arange(9)[:, None]
     return (c.reshape(-1, 9) @ powers).reshape(c.shape[:2] + grid.shape)  # one BLAS call
 
 
-def _stable_ranges(ch, rows, grid, stable_grid, changes, v_min, v_max):
+def _stable_ranges(blocks, rows, grid, stable_grid, changes, v_min, v_max):
     """
     boundaries.stability's sampled margin and refined sign changes, for each set of rows.
 
@@ -165,8 +165,8 @@ def _stable_ranges(ch, rows, grid, stable_grid, changes, v_min, v_max):
     ``changes`` (rows, steps) are the grid steps where that flag changes.
     """
     R = len(rows)
-    D = _real_roots(ch.det[rows], v_min, v_max)
-    C = np.concatenate([D, _real_roots(ch.hurwitz[rows], v_min, v_max)], axis=1)
+    D = _real_roots(blocks.det[rows], v_min, v_max)
+    C = np.concatenate([D, _real_roots(blocks.hurwitz[rows], v_min, v_max)], axis=1)
     by_value = np.argsort(C, axis=1, kind='stable')
     C = np.take_along_axis(C, by_value, axis=1)
     of_hurwitz = by_value >= D.shape[1]  # the candidate is a root of H3 (else of det L)
@@ -194,7 +194,7 @@ def _stable_ranges(ch, rows, grid, stable_grid, changes, v_min, v_max):
     em = np.full(extra.shape, np.inf)
     if np.any(has):
         r_idx, e_idx = np.nonzero(has)
-        em[r_idx, e_idx] = ch.margins(rows[r_idx], extra[r_idx, e_idx][:, None])[:, 0]
+        em[r_idx, e_idx] = blocks.margins(rows[r_idx], extra[r_idx, e_idx][:, None])[:, 0]
     # The samples are the grid with the extra speeds inserted; the margin's sign can
     # change only in grid steps whose flags differ or that hold extras, so only their
     # ends, the first speed and the extras are merged (same order as a stable sort).
@@ -224,15 +224,15 @@ def _stable_ranges(ch, rows, grid, stable_grid, changes, v_min, v_max):
     roots = np.full(len(r_b), np.nan)
     if len(r_b):
         rr = rows[r_b]
-        flo = ch.margins(rr, lo[:, None])[:, 0]
-        fhi = ch.margins(rr, hi[:, None])[:, 0]
+        flo = blocks.margins(rr, lo[:, None])[:, 0]
+        fhi = blocks.margins(rr, hi[:, None])[:, 0]
         fast = inside & ((flo < 0) != (fhi < 0)) & (np.minimum(np.abs(flo), np.abs(fhi)) > 1e-12)
         # The margin crosses zero where its hint's polynomial does, when that is the
         # only candidate near and changes sign in the bracket: refine that polynomial.
         alone = ((C[r_b, np.maximum(first - 1, 0)] < lo - d) | (first == 0)) & (
             np.concatenate([C, np.full((R, 1), np.inf)], axis=1)[r_b, first + 1] > hi + d)
-        poly = np.where(of_hurwitz[r_b, first][:, None], ch.hurwitz[rr],
-                        np.pad(ch.det[rr], ((0, 0), (0, ch.hurwitz.shape[1] - 9))))
+        poly = np.where(of_hurwitz[r_b, first][:, None], blocks.hurwitz[rr],
+                        np.pad(blocks.det[rr], ((0, 0), (0, blocks.hurwitz.shape[1] - 9))))
         plo, phi = _horner(poly, lo), _horner(poly, hi)
         by_poly = fast & alone & ((plo < 0) != (phi < 0)) & (plo != 0.0) & (phi != 0.0)
         if np.any(by_poly):
@@ -242,10 +242,10 @@ def _stable_ranges(ch, rows, grid, stable_grid, changes, v_min, v_max):
         if np.any(by_margin):
             sel = rr[by_margin]
             roots[by_margin] = _bracketed_roots(
-                lambda v, k: ch.margins(sel[k], v[:, None])[:, 0], lo[by_margin],
+                lambda v, k: blocks.margins(sel[k], v[:, None])[:, 0], lo[by_margin],
                 hi[by_margin], flo[by_margin], fhi[by_margin])
         for t in np.nonzero(~fast)[0].tolist():
-            roots[t] = _refine_margin(functools.partial(ch.margin, int(rr[t])), float(a[t]),
+            roots[t] = _refine_margin(functools.partial(blocks.margin, int(rr[t])), float(a[t]),
                                       float(c[t]), C[r_b[t]][np.isfinite(C[r_b[t]])].tolist())
     out = []
     bounds = np.searchsorted(r_b, np.arange(R + 1))
@@ -264,13 +264,13 @@ def _stable_ranges(ch, rows, grid, stable_grid, changes, v_min, v_max):
     return out
 
 
-def _crossing_speeds(ch, grid, n, brackets):
+def _crossing_speeds(blocks, grid, n, brackets):
     """Return (weave, capsize) speeds (n,) from all sets' brackets at once."""
     r, kind, k, real, both_complex, ends = brackets
     a, c = grid[k], grid[k + 1]
     roots = np.full(len(r), np.nan)
     done = np.zeros(len(r), dtype=bool)
-    for use, polys in ((real, ch.det), (both_complex, ch.hurwitz)):
+    for use, polys in ((real, blocks.det), (both_complex, blocks.hurwitz)):
         t = np.nonzero(use)[0]
         if not t.size:
             continue
@@ -289,13 +289,13 @@ def _crossing_speeds(ch, grid, n, brackets):
             done[tg] = True
     rest = np.nonzero(~done)[0]
     if rest.size:
-        roots[rest] = _branch_roots(ch, r[rest], a[rest], c[rest], ends[rest])
+        roots[rest] = _branch_roots(blocks, r[rest], a[rest], c[rest], ends[rest])
     speeds = np.full((2, n), np.nan)
     np.fmin.at(speeds, (kind, r), roots)
     return speeds[0], speeds[1]
 
 
-def _branch_roots(ch, rows, a, c, ends):
+def _branch_roots(blocks, rows, a, c, ends):
     """
     Zeros of each branch's own real part in [a, c] (boundaries._mode_crossings' fallback).
 
@@ -305,13 +305,13 @@ def _branch_roots(ch, rows, a, c, ends):
     eigenvalues come from LAPACK too for a few brackets, where it costs less than the
     stacked quartic formula's many small numpy operations.
     """
-    L0, L1, L2 = (A[rows] for A in ch.L)
+    L0, L1, L2 = (A[rows] for A in blocks.L)
 
     def f(v, sel=slice(None)):
         t = (v - a[sel]) / (c[sel] - a[sel])
         guess = (1 - t) * ends[sel, 0] + t * ends[sel, 1]
         if len(v) > _FEW:
-            lat = ch.lateral_values(rows[sel], v[:, None])[:, 0]
+            lat = blocks.lateral_values(rows[sel], v[:, None])[:, 0]
         else:
             w = v[:, None, None]
             lat = np.linalg.eigvals(L0[sel] + w * L1[sel] + (w * w) * L2[sel])
@@ -356,7 +356,22 @@ def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float 
     batches, errors = build_models(parameter_sets)
     for i, text in errors.items():
         reason[i] = text
-    # The lateral blocks of all sets that blocks._Blocks accepts, whatever their case.
+    idx, blocks = _lateral_blocks(batches, reason)
+    if len(idx):
+        valid[idx] = True
+        _analyse(parameter_sets, blocks, idx, grid, v_min, v_max, step, modes,
+                 ranges, weave, capsize)
+    return BatchedStability(stable_ranges=ranges, weave_speed=weave, capsize_speed=capsize,
+                            valid=valid, reason=reason, v_min=v_min, v_max=v_max)
+
+
+def _lateral_blocks(batches, reason):
+    """
+    Return (positions, _LateralBlocks) of the sets of ``batches`` that blocks._Blocks takes.
+
+    Whatever their case (rigid, suspended): the lateral block is 4 x 4 in both.  The
+    reasons of the others go into ``reason`` by position.
+    """
     indices, lateral, sus_max = [], [], []
     for batch in batches:
         reasons = _check_blocks(batch)
@@ -374,20 +389,15 @@ def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float 
                                   axis=1))
         else:
             sus_max.append(np.full(int(np.sum(ok)), -np.inf))
-    if indices:
-        idx = np.concatenate(indices)
-        L = tuple(np.concatenate(A) for A in zip(*lateral))
-        ch = _Chunk(L, _charpoly(*L), np.concatenate(sus_max))
-        valid[idx] = True
-        _analyse(parameter_sets, ch, idx, grid, v_min, v_max, step, modes,
-                 ranges, weave, capsize)
-    return BatchedStability(stable_ranges=ranges, weave_speed=weave, capsize_speed=capsize,
-                            valid=valid, reason=reason, v_min=v_min, v_max=v_max)
+    if not indices:
+        return np.zeros(0, np.intp), None
+    L = tuple(np.concatenate(A) for A in zip(*lateral))
+    return np.concatenate(indices), _LateralBlocks(L, _charpoly(*L), np.concatenate(sus_max))
 
 
-def _analyse(parameter_sets, ch, idx, grid, v_min, v_max, step, modes, ranges, weave,
+def _analyse(parameter_sets, blocks, idx, grid, v_min, v_max, step, modes, ranges, weave,
              capsize):
-    """stability()'s figures of the sets ``idx`` (rows of ``ch``), into the outputs."""
+    """stability()'s figures of the sets ``idx`` (rows of ``blocks``), into the outputs."""
     if modes and not tracking._names_itself(grid):
         for i in idx.tolist():
             _serial_into(parameter_sets[i], i, v_min, v_max, step, ranges, weave, capsize)
@@ -397,20 +407,20 @@ def _analyse(parameter_sets, ch, idx, grid, v_min, v_max, step, modes, ranges, w
     flags, changes, brackets = [], [], []
     exotic = np.zeros(len(idx), dtype=bool)
     for part in (rows[s:s + _CHUNK] for s in range(0, len(idx), _CHUNK)):
-        coeffs = _grid_coefficients(ch, part, grid)
-        flags.append(stable_flags(coeffs, ch.sus_max[part] < 0.0))
+        coeffs = _grid_coefficients(blocks, part, grid)
+        flags.append(stable_flags(coeffs, blocks.sus_max[part] < 0.0))
         r, k = flag_changes(flags[-1])
         changes.append((part[r], k))
         if modes:
-            _, found, odd = track_and_cross(ch.charpoly[part], coeffs, grid)
+            _, found, odd = track_and_cross(blocks.charpoly[part], coeffs, grid)
             brackets.append((part[found[0]],) + found[1:])
             exotic[part[odd]] = True
     flags = np.concatenate(flags)
     if modes:
         brackets = tuple(np.concatenate(x) for x in zip(*brackets))
-        weave[idx], capsize[idx] = _crossing_speeds(ch, grid, len(idx), brackets)
+        weave[idx], capsize[idx] = _crossing_speeds(blocks, grid, len(idx), brackets)
     changes = tuple(np.concatenate(x) for x in zip(*changes))
-    for t, got in enumerate(_stable_ranges(ch, rows, grid, flags, changes, v_min, v_max)):
+    for t, got in enumerate(_stable_ranges(blocks, rows, grid, flags, changes, v_min, v_max)):
         ranges[int(idx[t])] = got
     for i in idx[exotic].tolist():
         _serial_into(parameter_sets[i], i, v_min, v_max, step, ranges, weave, capsize)
