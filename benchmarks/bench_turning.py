@@ -2,7 +2,8 @@
 Benchmark: the node judging steady turns, beside straight running, over DDS.
 
 Starts ``stability_node`` with ``speed.message_type:=Odometry`` (the ES2 preset with
-alpha = 0.1, the default turn table 2-10 m/s), waits for the turn table, then
+alpha = 0.1, the default turn table), sends one turn so that the node builds its turn
+table (it does at the first turn) and waits for it, then
 publishes Odometry messages at 100 Hz: first with no yaw rate (straight running, the
 baseline of the same run), then with a yaw rate (lateral acceleration 0.5-4.5 m/s^2,
 each one a steady turn from the table).  The latency is the time from publishing a
@@ -16,6 +17,7 @@ Target (issue 14): p99 < 10 ms at 100 Hz for turns.
 """
 
 import argparse
+import math
 import os
 import shutil
 import subprocess
@@ -78,13 +80,24 @@ def main(argv=None):
     spinner.start()
     try:
         start = time.monotonic()
+        while publisher.get_subscription_count() == 0:
+            if time.monotonic() - start > 60 or node.poll() is not None:
+                raise RuntimeError('the node did not subscribe (log: %s)' % log.name)
+            time.sleep(0.01)
+        # The node builds its turn table at the first turn: send one (5 m/s, 2 m/s^2),
+        # again while the table is not being built (it may miss the first ones).
+        first_turn = Odometry()
+        first_turn.twist.twist.linear.x, first_turn.twist.twist.angular.z = 5.0, 0.4
+        sent_at = -math.inf
         while diagnostics.get('turn_table') != 'ready':
             if time.monotonic() - start > 600 or node.poll() is not None:
                 raise RuntimeError('no turn table within 600 s (log: %s)' % log.name)
+            building = diagnostics.get('turn_table') == 'building the turn table'
+            if not building and time.monotonic() - sent_at > 1.0:
+                publisher.publish(first_turn)
+                sent_at = time.monotonic()
             time.sleep(0.1)
         table_wait = time.monotonic() - start
-        while publisher.get_subscription_count() == 0:
-            time.sleep(0.01)
         time.sleep(0.5)
         results = {}
         for label, turning in (('straight running (yaw rate 0)', False),
