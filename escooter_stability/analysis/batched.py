@@ -122,39 +122,34 @@ class _LateralBlocks:
         self.hurwitz = _hurwitz(charpoly)
 
     def lateral_values(self, rows, speeds):
-        """Eigenvalues (len(rows), N, 4) of the lateral blocks of ``rows`` at ``speeds``."""
-        if np.ndim(speeds) == 1:  # one grid for all rows: a matrix product
-            a = np.moveaxis(self.charpoly[rows] @ (speeds[None, :] ** np.arange(9)[:, None]),
-                            1, 0)
-            speeds = np.broadcast_to(speeds, (len(rows), len(speeds)))
-        else:
-            V = speeds[..., None] ** np.arange(9)  # (R, N, 9)
-            a = np.einsum('rnd,rkd->krn', V, self.charpoly[rows])
+        """Eigenvalues (R, 4) of the lateral blocks of ``rows``, each at its speed (R,)."""
+        a = np.einsum('rd,rkd->kr', speeds[:, None] ** np.arange(9), self.charpoly[rows])
         values, bad = _quartic_roots(a[0], a[1], a[2], a[3])
         if np.any(bad):
-            r, n = np.nonzero(bad)
-            v = speeds[r, n][:, None, None]
-            L0, L1, L2 = self.L[0][rows[r]], self.L[1][rows[r]], self.L[2][rows[r]]
-            values[r, n] = np.linalg.eigvals(L0 + v * L1 + (v * v) * L2)
+            values[bad] = self.lapack_values(rows[bad], speeds[bad])
         return values
 
+    def lapack_values(self, rows, speeds):
+        """Return them by LAPACK (eigenvalues of L(v)), as blocks._Blocks computes them."""
+        v = speeds[:, None, None]
+        L0, L1, L2 = (A[rows] for A in self.L)
+        return np.linalg.eigvals(L0 + v * L1 + (v * v) * L2)
+
     def margins(self, rows, speeds):
-        """Margins (R, N): largest real part of the lateral and suspension eigenvalues."""
+        """Margins (R,): largest real part of the lateral and suspension eigenvalues."""
         m = np.max(self.lateral_values(rows, speeds).real, axis=-1)
-        return np.maximum(m, self.sus_max[rows][:, None])
+        return np.maximum(m, self.sus_max[rows])
 
     def margin(self, row, v):
         """Return the LAPACK margin of blocks._Blocks.margin, for the exact fallback."""
-        L0, L1, L2 = (A[row] for A in self.L)
-        m = float(np.max(np.linalg.eigvals(L0 + v * L1 + (v * v) * L2).real))
+        m = float(np.max(self.lapack_values(np.array([row]), np.array([v])).real))
         return max(m, float(self.sus_max[row]))
 
 
-def _grid_coefficients(blocks, rows, grid):
-    """a3, a2, a1, a0 (R, 4, N) of the sets ``rows`` at the grid speeds."""
+def _grid_coefficients(blocks, rows, powers):
+    """a3, a2, a1, a0 (R, 4, N) of the sets ``rows`` at the grid speeds (powers (9, N))."""
     c = blocks.charpoly[rows]
-    powers = grid[None, :] ** np.arange(9)[:, None]
-    return (c.reshape(-1, 9) @ powers).reshape(c.shape[:2] + grid.shape)  # one BLAS call
+    return (c.reshape(-1, 9) @ powers).reshape(c.shape[:2] + powers.shape[1:])  # one BLAS
 
 
 def _stable_ranges(blocks, rows, grid, stable_grid, changes, v_min, v_max):
@@ -194,7 +189,7 @@ def _stable_ranges(blocks, rows, grid, stable_grid, changes, v_min, v_max):
     em = np.full(extra.shape, np.inf)
     if np.any(has):
         r_idx, e_idx = np.nonzero(has)
-        em[r_idx, e_idx] = blocks.margins(rows[r_idx], extra[r_idx, e_idx][:, None])[:, 0]
+        em[r_idx, e_idx] = blocks.margins(rows[r_idx], extra[r_idx, e_idx])
     # The samples are the grid with the extra speeds inserted; the margin's sign can
     # change only in grid steps whose flags differ or that hold extras, so only their
     # ends, the first speed and the extras are merged (same order as a stable sort).
@@ -224,8 +219,7 @@ def _stable_ranges(blocks, rows, grid, stable_grid, changes, v_min, v_max):
     roots = np.full(len(r_b), np.nan)
     if len(r_b):
         rr = rows[r_b]
-        flo = blocks.margins(rr, lo[:, None])[:, 0]
-        fhi = blocks.margins(rr, hi[:, None])[:, 0]
+        flo, fhi = blocks.margins(rr, lo), blocks.margins(rr, hi)
         fast = inside & ((flo < 0) != (fhi < 0)) & (np.minimum(np.abs(flo), np.abs(fhi)) > 1e-12)
         # The margin crosses zero where its hint's polynomial does, when that is the
         # only candidate near and changes sign in the bracket: refine that polynomial.
@@ -241,9 +235,9 @@ def _stable_ranges(blocks, rows, grid, stable_grid, changes, v_min, v_max):
         by_margin = fast & ~by_poly
         if np.any(by_margin):
             sel = rr[by_margin]
-            roots[by_margin] = _bracketed_roots(
-                lambda v, k: blocks.margins(sel[k], v[:, None])[:, 0], lo[by_margin],
-                hi[by_margin], flo[by_margin], fhi[by_margin])
+            roots[by_margin] = _bracketed_roots(lambda v, k: blocks.margins(sel[k], v),
+                                                lo[by_margin], hi[by_margin],
+                                                flo[by_margin], fhi[by_margin])
         for t in np.nonzero(~fast)[0].tolist():
             roots[t] = _refine_margin(functools.partial(blocks.margin, int(rr[t])), float(a[t]),
                                       float(c[t]), C[r_b[t]][np.isfinite(C[r_b[t]])].tolist())
@@ -305,16 +299,11 @@ def _branch_roots(blocks, rows, a, c, ends):
     eigenvalues come from LAPACK too for a few brackets, where it costs less than the
     stacked quartic formula's many small numpy operations.
     """
-    L0, L1, L2 = (A[rows] for A in blocks.L)
-
     def f(v, sel=slice(None)):
         t = (v - a[sel]) / (c[sel] - a[sel])
         guess = (1 - t) * ends[sel, 0] + t * ends[sel, 1]
-        if len(v) > _FEW:
-            lat = blocks.lateral_values(rows[sel], v[:, None])[:, 0]
-        else:
-            w = v[:, None, None]
-            lat = np.linalg.eigvals(L0[sel] + w * L1[sel] + (w * w) * L2[sel])
+        values = blocks.lateral_values if len(v) > _FEW else blocks.lapack_values
+        lat = values(rows[sel], v)
         j = np.argmin(np.abs(lat - guess[:, None]), axis=1)
         return lat[np.arange(len(v)), j].real
     fa, fc = f(a), f(c)
@@ -406,8 +395,9 @@ def _analyse(parameter_sets, blocks, idx, grid, v_min, v_max, step, modes, range
     rows = np.arange(len(idx))
     flags, changes, brackets = [], [], []
     exotic = np.zeros(len(idx), dtype=bool)
+    powers = grid[None, :] ** np.arange(9)[:, None]
     for part in (rows[s:s + _CHUNK] for s in range(0, len(idx), _CHUNK)):
-        coeffs = _grid_coefficients(blocks, part, grid)
+        coeffs = _grid_coefficients(blocks, part, powers)
         flags.append(stable_flags(coeffs, blocks.sus_max[part] < 0.0))
         r, k = flag_changes(flags[-1])
         changes.append((part[r], k))
