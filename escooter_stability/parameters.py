@@ -15,6 +15,7 @@ so Ī_H is given in that tilted frame.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -267,9 +268,19 @@ class ScooterParameters:
         Return a validated copy with ``changes`` ({dotted name: value}) applied.
 
         All changes are applied at once: either the new set is valid or
-        :class:`ParameterError` is raised and nothing changes.
+        :class:`ParameterError` is raised and nothing changes.  The changed fields are
+        checked by their specs (in field order, as a new set would check them) and the
+        whole set by its rules; the other fields are this valid set's.
         """
-        return dataclasses.replace(self, **{_attribute(k): v for k, v in changes.items()})
+        attributes = {_attribute(k): v for k, v in changes.items()}
+        new = copy.copy(self)
+        for name in _CACHED_PROPERTIES:  # derived from the old values
+            new.__dict__.pop(name, None)
+        for f in _FIELDS:
+            if f.name in attributes:
+                object.__setattr__(new, f.name, f.metadata['spec'].check(attributes[f.name]))
+        _validate(new)
+        return new
 
     def as_dict(self) -> Dict[str, Any]:
         """Return {dotted name: value} for every parameter, lists for arrays."""
@@ -548,8 +559,10 @@ def _attribute(name: str) -> str:
                              f"{', '.join(sorted(_NAME_TO_ATTRIBUTE))}") from None
 
 
-_NAME_TO_ATTRIBUTE = {f.metadata['spec'].name: f.name
-                      for f in dataclasses.fields(ScooterParameters)}
+_FIELDS = dataclasses.fields(ScooterParameters)
+_NAME_TO_ATTRIBUTE = {f.metadata['spec'].name: f.name for f in _FIELDS}
+_CACHED_PROPERTIES = tuple(name for name, attr in vars(ScooterParameters).items()
+                           if isinstance(attr, cached_property))
 
 #: The specs of the model parameters, in the model's order (Table 1 and Appendix A).
 MODEL_SPECS = tuple(f.metadata['spec'] for f in dataclasses.fields(ScooterParameters))

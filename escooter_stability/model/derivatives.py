@@ -19,10 +19,8 @@ theta_SR0, s_0) of Eqs. (44)-(45).  So dJ/dp = dJ/dx dx/dp with
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 from dataclasses import dataclass
-import functools
 import types
 from typing import Tuple
 
@@ -30,7 +28,7 @@ import numpy as np
 
 from . import _generated as gen
 from .linearization import _case, LinearizedModel, numeric_parameters, Partition
-from ..parameters import _validate, ParameterError, ScooterParameters
+from ..parameters import ParameterError, ScooterParameters
 
 __all__ = ['JacobianDerivatives', 'jacobian_derivatives', 'parameter_names', 'parameter_value',
            'with_value']
@@ -63,11 +61,6 @@ def parameter_value(p: ScooterParameters, name: str) -> float:
     return float(value[int(index[:-1])]) if index else float(value)
 
 
-_CACHED = tuple(name for name, attr in vars(ScooterParameters).items()
-                if isinstance(attr, functools.cached_property))
-_FIELDS = {f.metadata['spec'].name: f for f in dataclasses.fields(ScooterParameters)}
-
-
 def _assignment(p, name, value):
     """Return (parameter, value) that sets the parameter or array component ``name``."""
     base, _, index = name.partition('[')
@@ -80,25 +73,8 @@ def _assignment(p, name, value):
 
 def with_value(p: ScooterParameters, name: str, value: float) -> ScooterParameters:
     """Return ``p`` with the parameter or array component ``name`` set (all checks)."""
-    return p.updated(dict([_assignment(p, name, value)]))
-
-
-def _with(p, name, value):
-    """
-    Return ``p`` with the parameter or component ``name`` set to ``value``.
-
-    The checks of :meth:`ScooterParameters.updated` for one change: the changed field's
-    spec and the whole-set rules (the other fields are unchanged, so already valid),
-    without re-checking every field, which would dominate the cost here.
-    """
     base, value = _assignment(p, name, value)
-    f = _FIELDS[base]
-    new = copy.copy(p)
-    for cached in _CACHED:
-        new.__dict__.pop(cached, None)
-    object.__setattr__(new, f.name, f.metadata['spec'].check(value))
-    _validate(new)
-    return new
+    return p.updated({base: value})
 
 
 def _value_derivative(p, name, x0):
@@ -108,7 +84,7 @@ def _value_derivative(p, name, x0):
 
     def x(offset):
         try:
-            return np.array(numeric_parameters(_with(p, name, q + offset)))
+            return np.array(numeric_parameters(with_value(p, name, q + offset)))
         except ParameterError:
             return None
 
