@@ -66,7 +66,6 @@ from escooter_stability import speed_subscription as ss
 from escooter_stability.callback_guards import guarded
 from escooter_stability.callback_guards import guarded_service
 from escooter_stability.diagnostics import diagnostic_array
-from escooter_stability.model import ModelError
 from escooter_stability.node_parameters import NodeParameters
 from escooter_stability.parameters import ParameterError
 from escooter_stability.result_publishers import MessageAnalysis
@@ -76,7 +75,6 @@ from escooter_stability.ros_process import StartupError
 from escooter_stability.speed_input import SpeedInput
 from escooter_stability.turning.monitor import TurnMonitor
 from escooter_stability.worker_thread import in_thread
-import numpy as np
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
 from std_srvs.srv import Trigger
@@ -89,7 +87,6 @@ DIAGNOSTICS_PERIOD = 1.0
 #: Minimum time between two warnings about dropped speed messages (s).
 WARN_THROTTLE = 5.0
 
-_SPEED_TYPES = ss.SPEED_TYPES
 format_ranges = ns.format_ranges
 
 
@@ -168,8 +165,7 @@ class StabilityNode(Node):
         """Build the candidate model of ``changes`` without side effects, or refuse."""
         try:
             return self._build_candidate(changes), None
-        except (ParameterError, ModelError, ValueError, ArithmeticError,
-                np.linalg.LinAlgError) as e:
+        except nc.BUILD_ERRORS as e:
             return None, self._refuse(str(e))
         except Exception as e:  # a bug must refuse the update, not crash the service
             self.get_logger().error('validation failed: %r' % (e,))
@@ -289,7 +285,7 @@ class StabilityNode(Node):
             held = self._input.release()
             if held is not None:
                 self._answer(*held)
-        if config.max_rate > 0.0:
+        else:
             # A tenth of the minimum gap: a held speed waits at most 10 % longer.
             self._rate_timer = self.create_timer(0.1 / config.max_rate, self._on_rate_timer,
                                                  callback_group=self._speed_group)
@@ -328,7 +324,7 @@ class StabilityNode(Node):
         answer = node_answer.answer(state.model, v, turn)
         self._out.publish_answer(state, answer)
         self._result = answer.result
-        self._margin = answer.result.margin
+        self._margin = answer.margin
 
     def _drop(self, counter, text):
         self._counts[counter] += 1
@@ -364,12 +360,8 @@ class StabilityNode(Node):
 
     def _sweep_worker(self, state, config):
         """Compute and publish one sweep (in the worker thread); return (success, message)."""
-        try:
-            with self._sweep_lock:
-                return self._sweep(state, config)
-        except Exception as e:
-            self._internal_error('_sweep', e)
-            return False, 'internal error: %s' % (e,)
+        with self._sweep_lock:  # an exception reaches _on_sweep through the future
+            return self._sweep(state, config)
 
     def _sweep(self, state, config):
         """Return (success, one-line summary) of a sweep, after publishing it."""
@@ -389,8 +381,7 @@ class StabilityNode(Node):
             self._model_error, self._analysis is not None, self._subscription_error,
             self._subscription is not None, self._speed_topic(), self._speed,
             None if self._speed_stamp is None else time.monotonic() - self._speed_stamp,
-            self._config.timeout, self._margin,
-            self._result.dominant_mode if self._result is not None else None)
+            self._config.timeout, self._margin, self._result)
 
     def _publish_diagnostics(self, force=False):
         """Publish the diagnostics if forced or if the level or message changed."""

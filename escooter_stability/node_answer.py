@@ -19,14 +19,15 @@ ANSWER_ERRORS = (ArithmeticError, ValueError, np.linalg.LinAlgError)
 
 
 class Answer:
-    """The results at one speed: the result, its eigenvalues and the Jacobian."""
+    """The results at one speed: the result, its eigenvalues, margin and the Jacobian."""
 
-    __slots__ = ('result', 'eigenvalues', 'jacobian')
+    __slots__ = ('result', 'eigenvalues', 'margin', 'jacobian')
 
     def __init__(self, result, eigenvalues, jacobian):
-        """Keep the parts."""
+        """Keep the parts; the margin (max real part, 1/s) is the result's, taken once."""
         self.result = result
         self.eigenvalues = eigenvalues
+        self.margin = result.margin
         self.jacobian = jacobian
 
 

@@ -41,7 +41,7 @@ def format_speed(value):
 
 
 def stability_status(model_error, has_model, subscription_error, subscribed, topic,
-                     speed, speed_age, timeout, margin, dominant_mode):
+                     speed, speed_age, timeout, margin, result):
     """
     Return (level, message) of the node's diagnostics, the first problem first.
 
@@ -53,7 +53,8 @@ def stability_status(model_error, has_model, subscription_error, subscribed, top
     :param speed_age: its age (s).
     :param timeout: ``speed.timeout`` (s); 0 disables the staleness check.
     :param margin: the stability margin at that speed (max real part, 1/s).
-    :param dominant_mode: the name of the least stable mode at that speed.
+    :param result: the result at that speed (its ``dominant_mode``, the name of the least
+        stable mode, is read only when it is not self-stable).
     """
     if not has_model:
         return 'ERROR', 'no valid model: %s' % model_error
@@ -65,7 +66,8 @@ def stability_status(model_error, has_model, subscription_error, subscribed, top
         return 'ERROR', 'speed is stale (older than %g s)' % timeout
     if margin < 0.0:
         return 'OK', 'self-stable at the measured speed'
-    return 'WARN', 'not self-stable at the measured speed (%s mode unstable)' % dominant_mode
+    return 'WARN', ('not self-stable at the measured speed (%s mode unstable)'
+                    % result.dominant_mode)
 
 
 def stability_values(speed, preset, analysis, result, turn_values, model_error, counts):

@@ -90,10 +90,9 @@ class ResultPublishers:
         msg.layout = state.eigen_layout(tuple(answer.result.modes))
         msg.data = am.as_doubles(answer.eigenvalues.view('float64'))
         self._eigenvalues.publish(msg)
-        margin = answer.result.margin
-        self._msg_is_stable.data = margin < 0.0
+        self._msg_is_stable.data = answer.margin < 0.0
         self._is_stable.publish(self._msg_is_stable)
-        self._msg_margin.data = margin
+        self._msg_margin.data = answer.margin
         self._margin.publish(self._msg_margin)
         jmsg = self._msg_jacobian
         jmsg.layout = state.jacobian_layout

@@ -588,8 +588,8 @@ def test_sigterm_exits_0_after_all_of_the_above(node_process, client):
 
 def test_speed_message_types_are_the_specs_choices():
     """The node reads exactly the message types its speed.message_type spec allows."""
-    from escooter_stability import node as stability_node
     from escooter_stability.node_config import SPEED_MESSAGE_TYPES
-    assert list(stability_node._SPEED_TYPES) == list(SPEED_MESSAGE_TYPES)
-    for name, (msg_type, _) in stability_node._SPEED_TYPES.items():
+    from escooter_stability.speed_subscription import SPEED_TYPES
+    assert list(SPEED_TYPES) == list(SPEED_MESSAGE_TYPES)
+    for name, (msg_type, _) in SPEED_TYPES.items():
         assert SPEED_MESSAGE_TYPES[name].startswith(msg_type.__module__.split('.')[0]), name

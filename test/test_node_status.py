@@ -39,14 +39,14 @@ def status(**changes):
     """Return stability_status of a healthy node at a stable speed, with ``changes``."""
     kw = {'model_error': None, 'has_model': True, 'subscription_error': None,
           'subscribed': True, 'topic': '/speed', 'speed': 5.0, 'speed_age': 0.5,
-          'timeout': 0.0, 'margin': -0.3, 'dominant_mode': 'capsize'}
+          'timeout': 0.0, 'margin': -0.3, 'result': SimpleNamespace(dominant_mode='capsize')}
     kw.update(changes)
     return ns.stability_status(**kw)
 
 
 def test_status_reports_the_first_problem_first():
     assert status() == ('OK', 'self-stable at the measured speed')
-    assert status(margin=0.2, dominant_mode='weave') == (
+    assert status(margin=0.2, result=SimpleNamespace(dominant_mode='weave')) == (
         'WARN', 'not self-stable at the measured speed (weave mode unstable)')
     # margin 0 is not self-stable (the eigenvalue is on the imaginary axis)
     assert status(margin=0.0)[0] == 'WARN'
