@@ -23,6 +23,7 @@ import threading
 import time
 
 from .. import cli
+from ..node_status import format_ranges
 
 __all__ = ['Snapshot', 'modes_rows', 'register', 'render']
 
@@ -81,12 +82,6 @@ def modes_rows(eigenvalues, include_trivial=False):
     return rows
 
 
-def _ranges_text(ranges):
-    if not ranges:
-        return 'none'
-    return ', '.join('%.4f-%.4f m/s' % pair for pair in ranges)
-
-
 def render(snapshot, node):
     """Return the monitor's text for ``snapshot`` of ``node``."""
     lines = ['escooter_stability monitor: %s' % node]
@@ -104,7 +99,7 @@ def render(snapshot, node):
     lines.append('margin         %s' % ('unknown' if snapshot.margin is None else
                                         '%.6g 1/s' % snapshot.margin))
     lines.append('stable ranges  %s' % ('unknown' if snapshot.ranges is None else
-                                        _ranges_text(snapshot.ranges)))
+                                        format_ranges(snapshot.ranges)))
     if status:
         level = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}.get(status[0], str(status[0]))
         lines.append('diagnostics    %s: %s' % (level, status[1]))

@@ -20,10 +20,7 @@ from ..simulation import _generated as _real
 
 
 class _ComplexNumpy:
-    """numpy, with complex arrays from ``zeros`` (the only array the code makes)."""
-
-    def __getattr__(self, name):
-        return getattr(_np, name)
+    """The ``np`` of the generated code: ``zeros``, complex (the only numpy it calls)."""
 
     @staticmethod
     def zeros(shape, dtype=complex):
