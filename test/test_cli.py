@@ -13,6 +13,7 @@ import subprocess
 import sys
 
 from escooter_stability.cli import main
+from fresh_interpreter import loaded_modules
 import meijaard2007 as mj
 import numpy as np
 import pytest
@@ -181,13 +182,10 @@ def test_console_script_runs_as_a_process():
 
 
 def test_the_core_and_the_cli_do_not_import_matplotlib():
-    code = ('import sys; import escooter_stability.analysis, escooter_stability.cli; '
+    code = ('import escooter_stability.analysis, escooter_stability.cli; '
             'from escooter_stability.cli import main; '
-            "main(['boundaries', '--format', 'json']); "
-            "sys.exit(1 if 'matplotlib' in sys.modules else 0)")
-    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                          timeout=120)
-    assert done.returncode == 0, done.stderr
+            "main(['boundaries', '--format', 'json'])")
+    assert 'matplotlib' not in loaded_modules(code)
 
 
 def test_study_csv_and_set_apply_to_every_scenario(capsys, tmp_path):

@@ -5,6 +5,7 @@ import re
 import subprocess
 import sys
 
+from fresh_interpreter import loaded_modules
 import pytest
 
 
@@ -32,10 +33,7 @@ def test_check_ignores_only_the_sympy_version():
 
 
 def test_runtime_path_does_not_import_sympy():
-    code = ('import sys; from escooter_stability.parameters import preset; '
+    code = ('from escooter_stability.parameters import preset; '
             'from escooter_stability.model import LinearizedModel; '
-            "LinearizedModel(preset('seat-exs-es2-full')).jacobian(3.0); "
-            "print('sympy' in sys.modules)")
-    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                         check=True).stdout.strip()
-    assert out == 'False'
+            "LinearizedModel(preset('seat-exs-es2-full')).jacobian(3.0)")
+    assert 'sympy' not in loaded_modules(code)

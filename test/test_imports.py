@@ -1,8 +1,6 @@
 """The layering holds at import time: runtime without sympy or matplotlib, science without ROS."""
 
-import subprocess
-import sys
-
+from fresh_interpreter import loaded_modules
 import pytest
 
 RUNTIME = ('escooter_stability.model', 'escooter_stability.analysis',
@@ -14,11 +12,7 @@ SCIENCE = ('escooter_stability.specs', 'escooter_stability.parameters',
 
 def imported(modules):
     """Return the top-level names of every module loaded by importing ``modules``."""
-    code = ('import sys\n' + ''.join('import %s\n' % m for m in modules)
-            + "print(' '.join(sorted({m.split('.')[0] for m in sys.modules})))")
-    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                         check=True, timeout=120).stdout
-    return set(out.split())
+    return loaded_modules(''.join('import %s\n' % m for m in modules))
 
 
 def test_runtime_imports_neither_sympy_nor_matplotlib():

@@ -4,6 +4,8 @@ import os
 import subprocess
 import sys
 
+from fresh_interpreter import loaded_modules
+
 
 def test_regenerating_reproduces_the_committed_simulation_code():
     env = dict(os.environ, PYTHONHASHSEED='4321')
@@ -15,10 +17,7 @@ def test_regenerating_reproduces_the_committed_simulation_code():
 
 
 def test_simulation_does_not_import_sympy():
-    code = ('import sys; from escooter_stability.parameters import preset; '
+    code = ('from escooter_stability.parameters import preset; '
             'from escooter_stability.simulation import simulate_nonlinear; '
-            "simulate_nonlinear(preset('seat-exs-es2-full'), 5.0, 0.05); "
-            "print('sympy' in sys.modules)")
-    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                         check=True).stdout.strip()
-    assert out == 'False'
+            "simulate_nonlinear(preset('seat-exs-es2-full'), 5.0, 0.05)")
+    assert 'sympy' not in loaded_modules(code)

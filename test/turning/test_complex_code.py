@@ -1,12 +1,10 @@
 """turning/complex_code.py: the simulator's generated code, complex-safe."""
 
-import subprocess
-import sys
-
 from escooter_stability.parameters import preset
 from escooter_stability.simulation import _generated as real
 from escooter_stability.turning import complex_code as cplx
 from escooter_stability.turning.equations import TurnEquations
+from fresh_interpreter import loaded_modules
 import numpy as np
 import pytest
 
@@ -33,10 +31,7 @@ def test_complex_code_equals_the_real_code_and_differentiates_exactly(name):
 
 
 def test_turns_do_not_import_sympy():
-    code = ('import sys; from escooter_stability.parameters import preset; '
+    code = ('from escooter_stability.parameters import preset; '
             'from escooter_stability.turning import steady_turn; '
-            "steady_turn(preset('seat-exs-es2-full'), 5.0, 10.0); "
-            "print('sympy' in sys.modules)")
-    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                         check=True).stdout.strip()
-    assert out == 'False'
+            "steady_turn(preset('seat-exs-es2-full'), 5.0, 10.0)")
+    assert 'sympy' not in loaded_modules(code)
