@@ -78,8 +78,8 @@ bench: install
 	done
 
 generate: install
-	$(VPY) -m escooter_stability.model.codegen
-	$(VPY) -m escooter_stability.simulation.codegen
+	$(VPY) -m escooter_stability.symbolic.model_codegen
+	$(VPY) -m escooter_stability.symbolic.simulation_codegen
 	$(VPY) -m escooter_stability.generate_params
 
 params: install

@@ -46,8 +46,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'stability_node = escooter_stability.node:main',
-            'simulator_node = escooter_stability.simulator_node:main',
+            'stability_node = escooter_stability.ros.stability_node:main',
+            'simulator_node = escooter_stability.ros.simulator_node:main',
             'escooter-stability = escooter_stability.cli:main',
         ],
     },

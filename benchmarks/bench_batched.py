@@ -25,7 +25,7 @@ for _name in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'):
     os.environ.setdefault(_name, '1')
 
 from escooter_stability.analysis import stability  # noqa: E402
-from escooter_stability.analysis.batched import batched_stability  # noqa: E402
+from escooter_stability.analysis.batched.stability import batched_stability  # noqa: E402
 from escooter_stability.model import LinearizedModel, ModelError  # noqa: E402
 from escooter_stability.parameters import preset  # noqa: E402
 import numpy as np  # noqa: E402

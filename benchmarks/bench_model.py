@@ -3,7 +3,7 @@ Benchmark the model: build from parameters, J(v), and the symbolic generation.
 
 Prints each figure beside the machine's numpy eig of one 14 x 14 matrix measured in
 the same run, so the ratios survive a noisy machine.  Run: ``make bench`` or
-``.venv/bin/python benchmarks/bench_model.py [--skip-codegen]``.
+``.venv/bin/python benchmarks/bench_model.py [--skip-model_codegen]``.
 """
 
 import argparse
@@ -28,7 +28,7 @@ def per_call(fn, number, repeat=7):
 def main():
     """Print the model benchmark."""
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
-    parser.add_argument('--skip-codegen', action='store_true',
+    parser.add_argument('--skip-model_codegen', action='store_true',
                         help='do not time the symbolic generation (about 15 s)')
     args = parser.parse_args()
 
@@ -60,9 +60,9 @@ def main():
           f'{"met" if target < 1e-3 else "NOT met"} ({target * 1e3:.3f} ms)')
 
     if not args.skip_codegen:
-        from escooter_stability.model import codegen
+        from escooter_stability.symbolic import model_codegen
         start = time.perf_counter()
-        codegen.generate()
+        model_codegen.generate()
         elapsed = time.perf_counter() - start
         print(f'symbolic derivation + code generation (once)      {elapsed:9.1f} s   '
               f'= {elapsed / eig:9.3g} x eig')

@@ -6,7 +6,7 @@ A :class:`Spec` holds a parameter's dotted name, kind (type), unit, default, bou
 meaning, and checks a value against them (:meth:`Spec.check`). Everything
 else is derived from the specs: the model's per-parameter validation
 (:mod:`escooter_stability.parameters`), the ROS descriptors
-(:mod:`escooter_stability.ros_parameters`), the shipped parameter files and
+(:mod:`escooter_stability.ros.parameter_declarations`), the shipped parameter files and
 the README's tables (:mod:`escooter_stability.generate_params`).
 
 To add parameters (a rider model, a simulator), write a sequence of specs

@@ -1,11 +1,10 @@
 """
 The escooter-stability command line: JSON formats, exports, exit codes and messages.
 
-Numbers are checked against the published benchmark (test/meijaard2007.py) and the
+Numbers are checked against the published benchmark (test/support/meijaard2007.py) and the
 paper's ranges; formats against the documented ones.
 """
 
-from commands.common import run, run_json  # (the linter files 'commands' as stdlib)
 import csv
 import json
 import os
@@ -13,10 +12,11 @@ import subprocess
 import sys
 
 from escooter_stability.cli import main
-from fresh_interpreter import loaded_modules
-import meijaard2007 as mj
 import numpy as np
 import pytest
+from support import meijaard2007 as mj
+from support.cli_runner import run, run_json  # (the linter files 'commands' as stdlib)
+from support.fresh_interpreter import loaded_modules
 
 V_W, V_C = mj.PUBLISHED['v_w'], mj.PUBLISHED['v_c']
 STATES = ['x_b', 'phi_b', 'delta', 's', 'theta_SR', 'v_xb', 'omega_phi', 'omega_delta',

@@ -15,8 +15,8 @@ import signal
 import subprocess
 import sys
 
-from launch_stubs import evaluate
 import pytest
+from support.launch_stubs import evaluate
 
 PACKAGE = 'escooter_stability'
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -5,10 +5,10 @@ import subprocess
 import sys
 
 from escooter_stability import generate_params
-from escooter_stability.node_config import DEFAULT_PRESET
-from escooter_stability.node_config import node_specs
 from escooter_stability.parameters import MODEL_SPECS
 from escooter_stability.parameters import PRESETS
+from escooter_stability.ros.core.stability_config import DEFAULT_PRESET
+from escooter_stability.ros.core.stability_config import node_specs
 import pytest
 import yaml
 

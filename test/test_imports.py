@@ -1,18 +1,13 @@
 """The layering holds at import time: runtime without sympy or matplotlib, science without ROS."""
 
-from fresh_interpreter import loaded_modules
 import pytest
+from support.fresh_interpreter import imported
 
 RUNTIME = ('escooter_stability.model', 'escooter_stability.analysis',
-           'escooter_stability.node')
+           'escooter_stability.ros.stability_node')
 SCIENCE = ('escooter_stability.specs', 'escooter_stability.parameters',
            'escooter_stability.model', 'escooter_stability.analysis',
-           'escooter_stability.node_config', 'escooter_stability.generate_params')
-
-
-def imported(modules):
-    """Return the top-level names of every module loaded by importing ``modules``."""
-    return loaded_modules(''.join('import %s\n' % m for m in modules))
+           'escooter_stability.ros.core.stability_config', 'escooter_stability.generate_params')
 
 
 def test_runtime_imports_neither_sympy_nor_matplotlib():

@@ -18,7 +18,7 @@ from conftest import interfaces_up
 from conftest import PacketGuard
 from conftest import RosProbe
 import pytest
-from test_node_process import stability_node_executable
+from support.stability_client import stability_node_executable
 
 NODE = '/escooter_stability'
 

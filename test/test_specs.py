@@ -2,12 +2,12 @@
 
 import math
 
-from escooter_stability.node_config import ANALYSIS_SPECS
-from escooter_stability.node_config import Config
-from escooter_stability.node_config import node_specs
 from escooter_stability.parameters import MODEL_SPECS
 from escooter_stability.parameters import ParameterError
 from escooter_stability.parameters import ScooterParameters
+from escooter_stability.ros.core.stability_config import ANALYSIS_SPECS
+from escooter_stability.ros.core.stability_config import Config
+from escooter_stability.ros.core.stability_config import node_specs
 from escooter_stability.specs import format_value
 from escooter_stability.specs import Spec
 import numpy as np

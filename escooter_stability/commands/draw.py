@@ -2,23 +2,24 @@
 
 from __future__ import annotations
 
-from .. import cli
+from . import common
 
 __all__ = ['register']
 
 
 def cmd_draw(args) -> int:
     """Draw the parameter set of ``--preset`` and ``--set`` to ``--plot``."""
-    p = cli._parameters(args)
+    p = common.parameter_set(args)
     title = f'{args.preset} {" ".join(args.set or [])}'.strip()
-    cli._plot('draw_vehicle', p, args.plot, module='drawing', title=title)
+    from ..plotting.drawing import draw_vehicle
+    common.plot(draw_vehicle, p, args.plot, title=title)
     print(f'wrote {args.plot}')
     return 0
 
 
-def register(sub, common) -> None:
+def register(sub, shared) -> None:
     """Add the ``draw`` subcommand to the subparsers ``sub``."""
-    p = sub.add_parser('draw', parents=[common],
+    p = sub.add_parser('draw', parents=[shared],
                        help='side view to scale: wheels, steer axis, trail, centres of '
                        'mass and inertia ellipses')
     p.add_argument('--plot', metavar='PNG', required=True, help='write the drawing here')

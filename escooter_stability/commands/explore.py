@@ -20,7 +20,7 @@ import math
 import os
 import sys
 
-from .. import cli
+from . import common
 from ..exploration.sampling import Design, DesignError, METHODS, parse_vary
 
 __all__ = ['register']
@@ -30,9 +30,9 @@ _SCHEDULER_HELP = ("'serial' (this process), 'local' (default: a dask.distribute
                    'Dask scheduler, tcp://host:8786')
 
 
-def register(sub, common) -> None:
+def register(sub, shared) -> None:
     """Add the ``explore`` subcommand to the subparsers ``sub``."""
-    p = sub.add_parser('explore', parents=[common],
+    p = sub.add_parser('explore', parents=[shared],
                        help='N-D design exploration (batched, Dask) into Parquet')
     p.add_argument('--vary', action='append', required=True, metavar='NAME=LOW:HIGH[:N]',
                    help='a varied parameter or component (rear_body.inertia[3]) and its '
@@ -61,12 +61,12 @@ def register(sub, common) -> None:
 
 def cmd_explore(args) -> int:
     """Run the exploration; exit codes as in the module docstring."""
-    changes = cli.parse_assignments(args.set)
-    base = cli._parameters(args)
+    changes = common.parse_assignments(args.set)
+    base = common.parameter_set(args)
     axes = tuple(parse_vary(text, base) for text in args.vary)
     design = Design(axes=axes, method=args.method, samples=args.samples, seed=args.seed)
-    grid = cli.parse_speeds(args.speeds)
-    v_min, v_max, step = float(grid[0]), float(grid[-1]), cli._step(args.speeds)
+    grid = common.parse_speeds(args.speeds)
+    v_min, v_max, step = float(grid[0]), float(grid[-1]), common.speed_step(args.speeds)
     if args.chunk_size < 1:
         raise DesignError(f'--chunk-size must be at least 1, got {args.chunk_size}')
     if args.workers is not None and args.workers < 1:
@@ -90,20 +90,20 @@ def cmd_explore(args) -> int:
                           progress=lambda done, samples: progress(done, samples),
                           announce=announce)
     except DatasetError as exc:
-        raise cli._RunError(str(exc)) from None
+        raise common.RunError(str(exc)) from None
     except (OSError, TimeoutError) as exc:
-        raise cli._RunError(f'scheduler {scheduler}: {exc}') from None
+        raise common.RunError(f'scheduler {scheduler}: {exc}') from None
     except KeyboardInterrupt:
-        print(f'{cli.PROG}: interrupted; the finished partitions are in {args.out}: rerun '
+        print(f'{common.PROG}: interrupted; the finished partitions are in {args.out}: rerun '
               'with --resume to complete the run', file=sys.stderr)
         return 130
     frame, meta = read_dataset(args.out)
     valid = frame['valid'] if len(frame) else frame
     stable = int(frame['self_stable'].sum()) if len(frame) else 0
     if args.plot:
-        cli._plot('plot_exploration', frame, [a.name for a in axes], args.plot,
-                  title=f'{args.preset}, {design.method} x {design.size}',
-                  module='exploration.plots')
+        from ..plotting.exploration import plot_exploration
+        common.plot(plot_exploration, frame, [a.name for a in axes], args.plot,
+                    title=f'{args.preset}, {design.method} x {design.size}')
     report = {'out': os.fspath(args.out), 'samples': int(len(frame)),
               'valid': int(valid.sum()) if len(frame) else 0, 'self_stable': stable,
               'chunks': summary.chunks, 'computed': summary.computed,

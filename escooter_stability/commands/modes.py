@@ -14,7 +14,7 @@ import cmath
 import math
 import sys
 
-from .. import cli
+from . import common
 from ..analysis import mode_shapes
 
 __all__ = ['register']
@@ -26,13 +26,14 @@ def _number(x, unit=''):
 
 def cmd_modes(args) -> int:
     """Print (or write as JSON / plot) the mode shapes at ``--speed``."""
-    model = cli._model(args)
+    model = common.linearized_model(args)
     result = mode_shapes(model, args.speed)
     if args.plot:
-        cli._plot('plot_modes', result, args.plot, module='plotting_insight',
-                  title=f'{args.preset} {" ".join(args.set or [])}'.strip())
+        from ..plotting.insight import plot_modes
+        common.plot(plot_modes, result, args.plot,
+                    title=f'{args.preset} {" ".join(args.set or [])}'.strip())
     if args.format == 'json':
-        sys.stdout.write(cli._json(result.as_dict()))
+        sys.stdout.write(common.to_json(result.as_dict()))
         return 0
     print(f'v = {result.speed:g} m/s; shapes relative to the largest coordinate')
     for m in result.modes:
@@ -52,9 +53,9 @@ def _degrees(c):
     return math.degrees(cmath.phase(c)) if c != 0 else 0.0
 
 
-def register(sub, common) -> None:
+def register(sub, shared) -> None:
     """Add the ``modes`` subcommand to the subparsers ``sub``."""
-    p = sub.add_parser('modes', parents=[common],
+    p = sub.add_parser('modes', parents=[shared],
                        help='mode shapes at one speed: eigenvalue, frequency, damping, '
                        'eigenvector')
     p.add_argument('--speed', type=float, required=True, help='forward speed in m/s')

@@ -22,8 +22,8 @@ import sys
 import threading
 import time
 
-from .. import cli
-from ..node_status import format_ranges
+from . import common
+from ..ros.core.status import format_ranges
 
 __all__ = ['Snapshot', 'modes_rows', 'register', 'render']
 
@@ -187,8 +187,8 @@ def cmd_monitor(args) -> int:
                 complete = snapshot.complete()
             sys.stdout.write(text)
             if not complete:
-                raise cli._RunError('no complete results from %s within %g s (is the node '
-                                    'running and receiving speeds?)' % (node_name, args.timeout))
+                raise common.RunError('no complete results from %s within %g s (is the node '
+                                      'running and receiving speeds?)' % (node_name, args.timeout))
             return 0
         shown = -1
         while True:
@@ -222,7 +222,7 @@ def _spin(executor):
         pass
 
 
-def register(sub, common) -> None:
+def register(sub, shared) -> None:
     """Add the ``monitor`` subcommand to the subparsers ``sub`` (``common`` unused)."""
     p = sub.add_parser('monitor', help='live terminal view of a running stability node '
                        '(rclpy): speed, verdict, margin, stable ranges, modes')

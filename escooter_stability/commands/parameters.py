@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import sys
 
-from .. import cli
+from . import common
 from ..parameters import MODEL_SPECS
 
 __all__ = ['register']
@@ -47,9 +47,9 @@ def effective(p, preset_name):
 
 def cmd_parameters(args) -> int:
     """Print the effective parameters and B's derived mass, centre of mass and inertia."""
-    doc = effective(cli._parameters(args), args.preset)
+    doc = effective(common.parameter_set(args), args.preset)
     if args.format == 'json':
-        sys.stdout.write(cli._json(doc))
+        sys.stdout.write(common.to_json(doc))
         return 0
     width = max(len(name) for name in doc['parameters'])
     for name, value in doc['parameters'].items():
@@ -79,9 +79,9 @@ def _text(value):
     return str(value) if value != '' else "''"
 
 
-def register(sub, common) -> None:
+def register(sub, shared) -> None:
     """Add the ``parameters`` subcommand to the subparsers ``sub``."""
-    p = sub.add_parser('parameters', parents=[common],
+    p = sub.add_parser('parameters', parents=[shared],
                        help="the effective parameter set and body B's derived mass, "
                        'centre of mass and inertia')
     p.add_argument('--format', choices=('text', 'json'), default='text')

@@ -14,7 +14,8 @@ import sys
 
 import numpy as np
 
-from .. import cli
+from . import common
+from .design_map import map_csv
 from ..analysis.rider_population import (BASE_CHANGES, HEIGHTS, MASSES, NAME,
                                          rider_population)
 
@@ -30,7 +31,7 @@ def _grid(text):
     except ValueError:
         n_m = n_h = 0
     if not sep or n_m < 1 or n_h < 1:
-        raise cli._InputError(f'--grid expects MxH with two positive integers, got {text!r}')
+        raise common.InputError(f'--grid expects MxH with two positive integers, got {text!r}')
     return (np.linspace(MASSES[0], MASSES[-1], n_m).tolist(),
             np.linspace(HEIGHTS[0], HEIGHTS[-1], n_h).tolist())
 
@@ -38,23 +39,24 @@ def _grid(text):
 def cmd_study(args) -> int:
     """Run the rider-population study and write its outputs."""
     masses, heights = _grid(args.grid)
-    speeds = cli.parse_speeds(args.speeds)
-    changes = cli.parse_assignments(args.set)
-    progress = cli._Progress(f'study {NAME}', args.quiet)
-    dmap = rider_population(masses, heights, speeds[0], speeds[-1], cli._step(args.speeds),
+    speeds = common.parse_speeds(args.speeds)
+    changes = common.parse_assignments(args.set)
+    progress = common.Progress(f'study {NAME}', args.quiet)
+    dmap = rider_population(masses, heights, speeds[0], speeds[-1], common.speed_step(args.speeds),
                             base_preset=args.preset, base_changes=changes,
                             progress=progress)
     if args.plot:
-        cli._plot('plot_design_map', dmap, args.plot)
+        from ..plotting.sweeps import plot_design_map
+        common.plot(plot_design_map, dmap, args.plot)
     doc = dmap.as_dict()
     doc.update({'study': NAME, 'base_preset': args.preset,
                 'base_changes': {**BASE_CHANGES, **changes}})
     if args.json:
-        cli._write(args.json, cli._json(doc))
+        common.write(args.json, common.to_json(doc))
     if args.csv:
-        cli._write(args.csv, cli._map_csv(dmap))
+        common.write(args.csv, map_csv(dmap))
     if args.format == 'json':
-        sys.stdout.write(cli._json(doc))
+        sys.stdout.write(common.to_json(doc))
         return 0
     print(f'{NAME}: {len(heights)} statures x {len(masses)} masses; widest self-stable '
           f'interval in {dmap.v_min:g}-{dmap.v_max:g} m/s at the lightest and heaviest rider')
@@ -76,7 +78,7 @@ def _interval(dmap, i, j):
     return 'none'
 
 
-def register(sub, common) -> None:
+def register(sub, shared) -> None:
     """Add ``--grid`` to the ``study`` subcommand (which dispatches here for this study)."""
     sub.choices['study'].add_argument(
         '--grid', metavar='MxH', help=f'{NAME} only: numbers of rider masses (50-110 kg) '

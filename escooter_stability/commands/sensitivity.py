@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import sys
 
-from .. import cli
+from . import common
 from ..analysis import sensitivities
 
 __all__ = ['register']
@@ -20,14 +20,15 @@ __all__ = ['register']
 
 def cmd_sensitivity(args) -> int:
     """Compute, rank and print (or write as JSON / plot) the sensitivities."""
-    model = cli._model(args)
-    speeds = cli.parse_speeds(args.speeds)
-    result = sensitivities(model, speeds[0], speeds[-1], cli._step(args.speeds))
+    model = common.linearized_model(args)
+    speeds = common.parse_speeds(args.speeds)
+    result = sensitivities(model, speeds[0], speeds[-1], common.speed_step(args.speeds))
     if args.plot:
-        cli._plot('plot_sensitivities', result, args.plot, module='plotting_insight',
-                  top=args.top, title=f'{args.preset} {" ".join(args.set or [])}'.strip())
+        from ..plotting.insight import plot_sensitivities
+        common.plot(plot_sensitivities, result, args.plot,
+                    top=args.top, title=f'{args.preset} {" ".join(args.set or [])}'.strip())
     if args.format == 'json':
-        sys.stdout.write(cli._json(result.as_dict()))
+        sys.stdout.write(common.to_json(result.as_dict()))
         return 0
     for b in result.boundaries:
         print(f'{b.label}: {b.speed:.9f} m/s')
@@ -51,9 +52,9 @@ def cmd_sensitivity(args) -> int:
     return 0
 
 
-def register(sub, common) -> None:
+def register(sub, shared) -> None:
     """Add the ``sensitivity`` subcommand to the subparsers ``sub``."""
-    p = sub.add_parser('sensitivity', parents=[common],
+    p = sub.add_parser('sensitivity', parents=[shared],
                        help='derivatives and elasticities of the boundaries for every '
                        'parameter, ranked')
     p.add_argument('--speeds', default='0:10:0.01',

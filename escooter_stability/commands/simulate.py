@@ -39,7 +39,7 @@ from typing import Callable, Dict
 
 import numpy as np
 
-from .. import cli
+from . import common
 from ..analysis import Impulse, MAX_TIMES, simulate_linear, Step
 from ..simulation import ConstraintError, simulate_nonlinear, SpeedController
 
@@ -49,14 +49,14 @@ __all__ = ['SIMULATORS', 'parse_initial', 'parse_input', 'register', 'time_grid'
 def time_grid(duration: float, dt: float) -> np.ndarray:
     """Return 0, dt, 2 dt, ..., duration (duration always included), s."""
     if not (math.isfinite(duration) and math.isfinite(dt)):
-        raise cli._InputError('--duration and --dt must be finite')
+        raise common.InputError('--duration and --dt must be finite')
     if not duration > 0 or not dt > 0:
-        raise cli._InputError(f'--duration and --dt must be positive, got {duration:g} '
-                              f'and {dt:g}')
+        raise common.InputError(f'--duration and --dt must be positive, got {duration:g} '
+                                f'and {dt:g}')
     n = int(math.floor(duration / dt + 1e-9))
     if n + 2 > MAX_TIMES:
-        raise cli._InputError(f'too many time steps ({n + 1}, at most {MAX_TIMES - 1}); '
-                              'use a larger --dt')
+        raise common.InputError(f'too many time steps ({n + 1}, at most {MAX_TIMES - 1}); '
+                                'use a larger --dt')
     times = dt * np.arange(n + 1)
     if duration - times[-1] > 1e-9 * dt:
         times = np.append(times, duration)
@@ -71,12 +71,12 @@ def parse_initial(items) -> Dict[str, float]:
     for item in items or ():
         name, sep, value = item.partition('=')
         if not sep or not name.strip():
-            raise cli._InputError(f'--initial expects NAME=VALUE, got {item!r}')
+            raise common.InputError(f'--initial expects NAME=VALUE, got {item!r}')
         try:
             out[name.strip()] = float(value)
         except ValueError:
-            raise cli._InputError(f'--initial {name.strip()}: expected a number, got '
-                                  f'{value!r}') from None
+            raise common.InputError(f'--initial {name.strip()}: expected a number, got '
+                                    f'{value!r}') from None
     return out
 
 
@@ -87,38 +87,38 @@ def parse_input(item: str, times: np.ndarray):
     kind = kind.strip()
     if not sep or not name.strip() or not colon or \
             kind not in ('step', 'impulse', 'samples'):
-        raise cli._InputError(f'--input expects NAME=step:A[@T0], NAME=impulse:A[@T0] or '
-                              f'NAME=samples:FILE, got {item!r}')
+        raise common.InputError(f'--input expects NAME=step:A[@T0], NAME=impulse:A[@T0] or '
+                                f'NAME=samples:FILE, got {item!r}')
     name = name.strip()
     if kind == 'samples':
         try:
             values = np.loadtxt(rest.strip(), dtype=float, ndmin=1, delimiter=',')
         except (OSError, ValueError) as exc:
-            raise cli._InputError(f'--input {name}: cannot read samples from '
-                                  f'{rest.strip()!r}: {exc}') from None
+            raise common.InputError(f'--input {name}: cannot read samples from '
+                                    f'{rest.strip()!r}: {exc}') from None
         if values.shape != times.shape:
-            raise cli._InputError(f'--input {name}: {values.size} samples for '
-                                  f'{times.size} times (one value per line per time)')
+            raise common.InputError(f'--input {name}: {values.size} samples for '
+                                    f'{times.size} times (one value per line per time)')
         return name, values
     amplitude, _, start = rest.partition('@')
     try:
         a = float(amplitude)
         t0 = float(start) if start.strip() else 0.0
     except ValueError:
-        raise cli._InputError(f'--input {name}: expected numbers in {spec!r}') from None
+        raise common.InputError(f'--input {name}: expected numbers in {spec!r}') from None
     return name, (Step(a, t0) if kind == 'step' else Impulse(a, t0))
 
 
 def _linear(args, times=None):
     """Simulate the linear model X' = J X + G u (exact)."""
-    model = cli._model(args)
+    model = common.linearized_model(args)
     if times is None:
         times = time_grid(args.duration, args.dt)
     inputs = {}
     for item in args.input or ():
         name, spec = parse_input(item, times)
         if name in inputs:
-            raise cli._InputError(f'--input {name} given twice')
+            raise common.InputError(f'--input {name} given twice')
         inputs[name] = spec
     return simulate_linear(model, args.speed, times, initial=parse_initial(args.initial),
                            inputs=inputs)
@@ -130,7 +130,7 @@ def _nonlinear_inputs(args, times):
     for item in args.input or ():
         name, spec = parse_input(item, times)
         if name in seen:
-            raise cli._InputError(f'--input {name} given twice')
+            raise common.InputError(f'--input {name} given twice')
         seen.add(name)
         if isinstance(spec, Step):
             functions[name] = (lambda a, t0: lambda t: a if t >= t0 else 0.0)(
@@ -145,7 +145,7 @@ def _nonlinear_inputs(args, times):
 def _controller(args):
     if args.speed_command is None:
         if args.gains:
-            raise cli._InputError('--gains needs --speed-command')
+            raise common.InputError('--gains needs --speed-command')
         return None
     gains = (SpeedController.k_p, SpeedController.k_i)
     if args.gains:
@@ -154,10 +154,10 @@ def _controller(args):
         except ValueError:
             gains = ()
         if len(gains) != 2 or not all(math.isfinite(g) and g >= 0 for g in gains):
-            raise cli._InputError(f'--gains takes KP,KI (two numbers >= 0), got '
-                                  f'{args.gains!r}')
+            raise common.InputError(f'--gains takes KP,KI (two numbers >= 0), got '
+                                    f'{args.gains!r}')
     if not math.isfinite(args.speed_command):
-        raise cli._InputError('--speed-command must be finite')
+        raise common.InputError('--speed-command must be finite')
     return SpeedController(args.speed_command, *gains)
 
 
@@ -206,7 +206,7 @@ class NonlinearCliResponse:
 
 def _nonlinear(args):
     """Integrate the nonlinear equations (27)-(29) (:mod:`..simulation`)."""
-    params = cli._parameters(args)
+    params = common.parameter_set(args)
     times = time_grid(args.duration, args.dt)
     functions, impulses = _nonlinear_inputs(args, times)
     initial = parse_initial(args.initial)
@@ -216,7 +216,7 @@ def _nonlinear(args):
             inputs=functions, impulses=impulses, controller=_controller(args),
             drive=args.drive, fall_lean=args.fall_lean)
     except (ValueError, ConstraintError) as exc:
-        raise cli._InputError(str(exc)) from None
+        raise common.InputError(str(exc)) from None
     linear = None
     if args.compare_linear:
         linear = _linear(args, times=response.time)
@@ -250,27 +250,28 @@ def _check_options(args):
                                          ('--compare-linear', args.compare_linear or None))
                 if value is not None]
         if used:
-            raise cli._InputError(f'{", ".join(used)}: only with --model nonlinear')
+            raise common.InputError(f'{", ".join(used)}: only with --model nonlinear')
     if not (math.isfinite(args.fall_lean) and 0 < args.fall_lean <= math.pi / 2):
-        raise cli._InputError(f'--fall-lean must be in (0, pi/2], got {args.fall_lean:g}')
+        raise common.InputError(f'--fall-lean must be in (0, pi/2], got {args.fall_lean:g}')
 
 
 def cmd_simulate(args) -> int:
     """Run the simulator of ``--model`` and write its result."""
     if not math.isfinite(args.speed):
-        raise cli._InputError(f'speed must be finite, got {args.speed}')
+        raise common.InputError(f'speed must be finite, got {args.speed}')
     _check_options(args)
     response = SIMULATORS[args.model](args)
     if args.plot:
         title = f'{args.preset} {" ".join(args.set or [])}'.strip()
         if args.model == 'nonlinear':
-            cli._plot('plot_simulation', response.as_dict(), args.plot,
-                      module='plotting_simulation', title=title)
+            from ..plotting.simulation import plot_simulation
+            common.plot(plot_simulation, response.as_dict(), args.plot, title=title)
         else:
-            cli._plot('plot_response', response, args.plot, module='plotting_insight',
-                      title=title)
+            from ..plotting.insight import plot_response
+            common.plot(plot_response, response, args.plot,
+                        title=title)
     if args.format == 'json':
-        sys.stdout.write(cli._json(response.as_dict()))
+        sys.stdout.write(common.to_json(response.as_dict()))
     elif args.format == 'csv':
         sys.stdout.write(_csv(response))
     else:
@@ -284,9 +285,9 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-def register(sub, common) -> None:
+def register(sub, shared) -> None:
     """Add the ``simulate`` subcommand to the subparsers ``sub``."""
-    p = sub.add_parser('simulate', parents=[common],
+    p = sub.add_parser('simulate', parents=[shared],
                        help='time response to initial conditions and torques, nonlinear '
                        '(default) or linear')
     p.add_argument('--model', choices=sorted(SIMULATORS), default='nonlinear',

@@ -22,7 +22,7 @@ import sys
 
 import numpy as np
 
-from .. import cli
+from . import common
 from ..turning import hands_free_branch, TurnError, TurnSolver
 from ..turning.maps import turn_map
 
@@ -35,9 +35,9 @@ _UNITS = {'speed': 'm/s', 'radius': 'm', 'lean': 'rad', 'steer': 'rad', 'pitch':
 
 def _solver(args):
     try:
-        return TurnSolver(cli._parameters(args))
+        return TurnSolver(common.parameter_set(args))
     except TurnError as err:
-        raise cli._InputError(str(err)) from None
+        raise common.InputError(str(err)) from None
 
 
 def turn_dict(turn):
@@ -45,8 +45,8 @@ def turn_dict(turn):
     return {'speed': turn.speed, 'radius': turn.radius, 'lean': turn.lean,
             'steer': turn.steer, 'pitch': turn.pitch, 'steer_torque': turn.steer_torque,
             'yaw_rate': turn.yaw_rate,
-            'eigenvalues': [cli._pair(z) for z in turn.eigenvalues],
-            'modes': list(turn.modes), 'trivial': [cli._pair(z) for z in turn.trivial],
+            'eigenvalues': [common.pair(z) for z in turn.eigenvalues],
+            'modes': list(turn.modes), 'trivial': [common.pair(z) for z in turn.trivial],
             'margin': turn.margin, 'is_stable': turn.is_stable, 'units': dict(_UNITS)}
 
 
@@ -56,9 +56,9 @@ def cmd_turn(args) -> int:
     try:
         turn = solver.turn(args.speed, radius=args.radius)
     except TurnError as err:
-        raise cli._InputError(str(err)) from None
+        raise common.InputError(str(err)) from None
     if args.format == 'json':
-        sys.stdout.write(cli._json(turn_dict(turn)))
+        sys.stdout.write(common.to_json(turn_dict(turn)))
         return 0
     side = 'left' if turn.curvature > 0 else 'right'
     print(f'v = {turn.speed:g} m/s, R = {turn.radius:g} m ({side} turn), yaw rate '
@@ -83,10 +83,10 @@ def parse_radii(text: str) -> np.ndarray:
         else:
             values = np.array([float(x) for x in text.split(',')])
     except ValueError:
-        raise cli._InputError(f'--radii: expected R1,R2,... or START:STOP:COUNT, got '
-                              f'{text!r}') from None
+        raise common.InputError(f'--radii: expected R1,R2,... or START:STOP:COUNT, got '
+                                f'{text!r}') from None
     if not values.size or not np.all(np.isfinite(values)) or np.any(values == 0):
-        raise cli._InputError('--radii: radii must be finite and nonzero')
+        raise common.InputError('--radii: radii must be finite and nonzero')
     return values
 
 
@@ -100,11 +100,11 @@ def _csv(header, rows) -> str:
 
 def cmd_turn_map(args) -> int:
     """Compute the (v, R) map of steady turns; plot and CSV."""
-    speeds = cli.parse_speeds(args.speeds)
+    speeds = common.parse_speeds(args.speeds)
     radii = parse_radii(args.radii)
     solver = _solver(args)
     m = turn_map(None, speeds, radii, solver=solver,
-                 progress=cli._Progress('turn-map', args.quiet))
+                 progress=common.Progress('turn-map', args.quiet))
     rows = []
     for i, v in enumerate(m.speeds):
         for j, r in enumerate(m.radii):
@@ -112,12 +112,13 @@ def cmd_turn_map(args) -> int:
                 repr(float(a[i, j])) for a in (m.lean, m.steer, m.steer_torque, m.margin)]
                 + [str(bool(m.is_stable[i, j])).lower(), m.errors[i][j]])
     if args.csv:
-        cli._write(args.csv, _csv(['speed [m/s]', 'radius [m]', 'lean [rad]', 'steer [rad]',
-                                   'steer_torque [N m]', 'margin [1/s]', 'is_stable',
-                                   'error'], rows))
+        common.write(args.csv, _csv(['speed [m/s]', 'radius [m]', 'lean [rad]', 'steer [rad]',
+                                     'steer_torque [N m]', 'margin [1/s]', 'is_stable',
+                                     'error'], rows))
     if args.plot:
-        cli._plot('plot_turn_map', m, args.plot, module='plotting_turning',
-                  title=f'{args.preset} {" ".join(args.set or [])}'.strip())
+        from ..plotting.turning import plot_turn_map
+        common.plot(plot_turn_map, m, args.plot,
+                    title=f'{args.preset} {" ".join(args.set or [])}'.strip())
     stable = int(np.count_nonzero(m.is_stable))
     missing = int(np.count_nonzero(np.isnan(m.margin)))
     print(f'{m.margin.size} turns: {stable} stable, {m.margin.size - stable - missing} '
@@ -132,17 +133,18 @@ def cmd_hands_free(args) -> int:
         b = hands_free_branch(None, v_max=args.v_max, step=args.step,
                               max_points=args.max_points, solver=solver)
     except TurnError as err:
-        raise cli._InputError(str(err)) from None
+        raise common.InputError(str(err)) from None
     if args.csv:
         rows = [[repr(float(x)) for x in (v, k, r, lean, steer, mg)] + [
             str(bool(s)).lower()] for v, k, r, lean, steer, mg, s in zip(
             b.speed, b.curvature, b.radius, b.lean, b.steer, b.margin, b.is_stable)]
-        cli._write(args.csv, _csv(['speed [m/s]', 'curvature [1/m]', 'radius [m]',
-                                   'lean [rad]', 'steer [rad]', 'margin [1/s]',
-                                   'is_stable'], rows))
+        common.write(args.csv, _csv(['speed [m/s]', 'curvature [1/m]', 'radius [m]',
+                                     'lean [rad]', 'steer [rad]', 'margin [1/s]',
+                                     'is_stable'], rows))
     if args.plot:
-        cli._plot('plot_hands_free', b, args.plot, module='plotting_turning',
-                  title=f'{args.preset} {" ".join(args.set or [])}'.strip())
+        from ..plotting.turning import plot_hands_free
+        common.plot(plot_hands_free, b, args.plot,
+                    title=f'{args.preset} {" ".join(args.set or [])}'.strip())
     ranges = ', '.join(f'{a:.4f}-{c:.4f} m/s' for a, c in b.stable_speed_ranges())
     print(f'leaves straight running at the capsize speed {b.capsize_speed:.6f} m/s; '
           f'{len(b.speed)} points, speeds {b.speed.min():.4f}-{b.speed.max():.4f} m/s; '
@@ -150,9 +152,9 @@ def cmd_hands_free(args) -> int:
     return 0
 
 
-def register(sub, common) -> None:
+def register(sub, shared) -> None:
     """Add the ``turn``, ``turn-map`` and ``hands-free`` subcommands."""
-    p = sub.add_parser('turn', parents=[common],
+    p = sub.add_parser('turn', parents=[shared],
                        help='steady turn at one speed and radius: lean, steer, torque, '
                        'stability')
     p.add_argument('--speed', type=float, required=True,
@@ -162,7 +164,7 @@ def register(sub, common) -> None:
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_turn)
 
-    p = sub.add_parser('turn-map', parents=[common],
+    p = sub.add_parser('turn-map', parents=[shared],
                        help='stability of steady turns over speeds x radii (plot, CSV)')
     p.add_argument('--speeds', default='1:10:0.5', help='v_min:v_max[:step] in m/s')
     p.add_argument('--radii', default='2:50:25',
@@ -171,7 +173,7 @@ def register(sub, common) -> None:
     p.add_argument('--csv', metavar='FILE', help='write every turn as CSV')
     p.set_defaults(func=cmd_turn_map)
 
-    p = sub.add_parser('hands-free', parents=[common],
+    p = sub.add_parser('hands-free', parents=[shared],
                        help='hands-free turns (T_delta = 0) from the capsize speed '
                        '(plot, CSV)')
     p.add_argument('--v-max', type=float, default=12.0, help='highest speed in m/s')

@@ -17,7 +17,7 @@ import numpy as np
 
 from .sampling import Axis, parameter_sets
 from .. import __version__
-from ..analysis.batched import batched_stability
+from ..analysis.batched.stability import batched_stability
 from ..parameters import preset
 
 __all__ = ['COLUMNS', 'RunSpec', 'evaluate_chunk', 'model_version']

@@ -19,7 +19,7 @@ import numpy as np
 
 from . import _generated_batched as gen
 from .linearization import _AD, _AI, _SPEED_NAMES, numeric_parameters, Partition
-from ..parameter_columns import ParameterColumns
+from .parameter_columns import ParameterColumns
 from ..parameters import ScooterParameters
 
 __all__ = ['ModelBatch', 'build_models']

@@ -65,7 +65,7 @@ def numeric_parameters(p: ScooterParameters) -> Tuple[float, ...]:
     """
     Return the inputs of the generated code, in ``_generated.PARAMETERS`` order.
 
-    Given :class:`~escooter_stability.parameter_columns.ParameterColumns` instead of one
+    Given :class:`~escooter_stability.model.parameter_columns.ParameterColumns` instead of one
     set, each input is an array over those sets (or a float that all of them share).
     """
     g, rw, fw = p.geometry, p.rear_wheel, p.front_wheel

@@ -2,7 +2,7 @@
 The simulator's generated nonlinear equations, complex-safe, for the complex step.
 
 The functions of ``simulation/_generated.py`` (one derivation,
-:mod:`escooter_stability.model.derivation`) with their code unchanged and their
+:mod:`escooter_stability.symbolic.derivation`) with their code unchanged and their
 globals changed: ``cmath``'s cos, sin and sqrt and complex zeros, so that the
 steady-turn equations can be differentiated by the complex step, which is exact to
 rounding.  Built once at import from the real module; no sympy, no second copy of the

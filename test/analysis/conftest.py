@@ -2,7 +2,7 @@
 
 import pytest
 
-from .common import model_of
+from support.analysis_models import model_of
 
 
 @pytest.fixture(scope='module')

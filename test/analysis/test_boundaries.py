@@ -1,7 +1,7 @@
 """
 Exact self-stability boundaries (analysis/boundaries.py) against independent references.
 
-References: the published benchmark of Meijaard et al. (2007) (test/meijaard2007.py
+References: the published benchmark of Meijaard et al. (2007) (test/support/meijaard2007.py
 PUBLISHED), the closed form of the same oracle for the e-scooter (converted from the
 paper's definitions, test/escooter_meijaard.py) and the ranges the paper reports.
 """
@@ -11,7 +11,7 @@ from escooter_stability.parameters import ALTERNATIVE_RIDER_INERTIA
 import numpy as np
 import pytest
 
-from .common import model_of, oracle_speeds, TORUS, V_C, V_W
+from support.analysis_models import model_of, oracle_speeds, TORUS, V_C, V_W
 
 
 def test_bicycle_boundaries_from_a_coarse_grid(bicycle):

@@ -7,7 +7,7 @@ from escooter_stability.parameters import preset
 import numpy as np
 import pytest
 
-from .common import model_of, oracle_speeds
+from support.analysis_models import model_of, oracle_speeds
 
 
 def test_design_map_cells_match_the_closed_form():

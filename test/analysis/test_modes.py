@@ -2,7 +2,7 @@
 Mode shapes (analysis/modes.py) against independent references.
 
 References: the eigen-equation J w = lambda w itself, the steer/lean ratio of the
-benchmark bicycle's modes from Meijaard's M, C1, K0, K2 (test/meijaard2007.py, the
+benchmark bicycle's modes from Meijaard's M, C1, K0, K2 (test/support/meijaard2007.py, the
 null vector of lambda^2 M + lambda v C1 + g K0 + v^2 K2), the published eigenvalues
 of Table 2 and scipy's matrix exponential for the free motion.
 """
@@ -10,12 +10,11 @@ of Table 2 and scipy's matrix exponential for the free motion.
 import math
 
 from escooter_stability.analysis import AnalysisError, eigenvalues, mode_shapes
-import meijaard2007 as mj
 import numpy as np
 import pytest
 from scipy.linalg import expm
-
-from .common import model_of, TORUS
+from support import meijaard2007 as mj
+from support.analysis_models import model_of, TORUS
 
 CASES = [('seat-exs-es2', {'handlebar.inertia_scale': 0.1}), ('seat-exs-es2-full', {}),
          ('meijaard2007-bicycle', {}), ('seat-exs-es2', TORUS)]

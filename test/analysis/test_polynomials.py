@@ -4,7 +4,7 @@ from escooter_stability.analysis.blocks import _blocks
 from escooter_stability.analysis.polynomials import _quartic_roots
 import numpy as np
 
-from .common import model_of
+from support.analysis_models import model_of
 
 
 def test_characteristic_polynomial_and_quartic_against_numpy():

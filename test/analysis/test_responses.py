@@ -3,18 +3,17 @@ Linear time responses (analysis/responses.py) against independent references.
 
 References: the modal solution of the lateral block (eigen-decomposition, closed-form
 integrals of e^{lambda t} for free motion, steps, ramps and impulses) and the static
-solution (g K0 + v^2 K2) q = f of Meijaard's equations (test/meijaard2007.py), which a
+solution (g K0 + v^2 K2) q = f of Meijaard's equations (test/support/meijaard2007.py), which a
 steer-torque step must settle to at a self-stable speed.
 """
 
-from escooter_meijaard import to_meijaard
 from escooter_stability.analysis import AnalysisError, Impulse, simulate_linear, Step
 from escooter_stability.parameters import preset
-import meijaard2007 as mj
 import numpy as np
 import pytest
-
-from .common import model_of
+from support import meijaard2007 as mj
+from support.analysis_models import model_of
+from support.escooter_meijaard import to_meijaard
 
 LATERAL = ('phi_b', 'delta', 'omega_phi', 'omega_delta')
 

@@ -13,7 +13,7 @@ from escooter_stability.parameters import ParameterError, preset
 import numpy as np
 import pytest
 
-from .common import model_of
+from support.analysis_models import model_of
 
 REL = 1e-6
 

@@ -2,14 +2,13 @@
 Eigenvalues at one speed and sweeps (analysis/sweeps.py).
 
 References: numpy's eigenvalues of the full Jacobian and the closed-form benchmark
-bicycle of test/meijaard2007.py.
+bicycle of test/support/meijaard2007.py.
 """
 
 from escooter_stability.analysis import eigenvalues, stability_margin, sweep, TRIVIAL
-import meijaard2007 as mj
 import numpy as np
-
-from .common import model_of
+from support import meijaard2007 as mj
+from support.analysis_models import model_of
 
 
 def test_eigenvalues_are_those_of_the_full_jacobian(bicycle):

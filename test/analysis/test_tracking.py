@@ -10,11 +10,10 @@ import math
 from escooter_stability.analysis import (CAPSIZE, CASTERING, eigenvalues, FRONT_SUSPENSION,
                                          REAR_SUSPENSION, sweep, WEAVE)
 from escooter_stability.parameters import ALTERNATIVE_RIDER_INERTIA, preset
-import meijaard2007 as mj
 import numpy as np
 import pytest
-
-from .common import model_of, TORUS
+from support import meijaard2007 as mj
+from support.analysis_models import model_of, TORUS
 
 
 @pytest.mark.parametrize('v', range(1, 11))

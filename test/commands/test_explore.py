@@ -18,7 +18,7 @@ from escooter_stability.exploration.dataset import read_dataset
 import pyarrow.parquet as pq
 import pytest
 
-from .common import default_sigint
+from support.cli_runner import default_sigint
 
 ARGS = ['explore', '--vary', 'geometry.steer_axis_tilt=0.2:0.6',
         '--vary', 'handlebar.inertia_scale=0.05:1.5', '--method', 'lhs', '--seed', '5',

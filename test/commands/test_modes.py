@@ -2,10 +2,9 @@
 
 import math
 
-import meijaard2007 as mj
 import pytest
-
-from .common import run, run_json
+from support import meijaard2007 as mj
+from support.cli_runner import run, run_json
 
 
 def test_modes_json_of_the_benchmark_bicycle(capsys):

@@ -20,12 +20,11 @@ from escooter_stability.commands.monitor import Snapshot
 from escooter_stability.model import LinearizedModel
 from escooter_stability.parameters import ScooterParameters
 import pytest
-from stability_client import eigen_pairs
-from stability_client import same_eigenvalues
-from stability_client import stability_node_executable
-from stability_client import StabilityClient
-
-from .common import default_sigint
+from support.cli_runner import default_sigint
+from support.stability_client import eigen_pairs
+from support.stability_client import same_eigenvalues
+from support.stability_client import stability_node_executable
+from support.stability_client import StabilityClient
 
 MONITOR = os.path.join(os.path.dirname(sys.executable), 'escooter-stability')
 

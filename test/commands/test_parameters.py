@@ -3,7 +3,7 @@
 from escooter_stability.parameters import MODEL_SPECS
 import pytest
 
-from .common import run, run_json
+from support.cli_runner import run, run_json
 
 
 def test_json_lists_every_parameter_and_table_1_b(capsys):

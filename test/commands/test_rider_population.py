@@ -6,7 +6,7 @@ import json
 from escooter_stability.analysis.rider_population import rider_population
 import pytest
 
-from .common import run, run_json
+from support.cli_runner import run, run_json
 
 
 def test_json_csv_and_plot_of_a_small_grid(capsys, tmp_path):

@@ -5,7 +5,7 @@ from escooter_stability.model import LinearizedModel
 from escooter_stability.parameters import preset
 import pytest
 
-from .common import run, run_json
+from support.cli_runner import run, run_json
 
 
 def test_json_is_the_analysis(capsys):

@@ -9,7 +9,7 @@ from escooter_stability.parameters import preset
 import numpy as np
 import pytest
 
-from .common import run, run_json
+from support.cli_runner import run, run_json
 
 
 def test_json_equals_simulate_linear(capsys):

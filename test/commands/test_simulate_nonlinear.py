@@ -9,7 +9,7 @@ from escooter_stability.parameters import preset
 import numpy as np
 import pytest
 
-from .common import run, run_json
+from support.cli_runner import run, run_json
 
 COORDINATES = ('x_b', 'y_b', 'z_b', 'psi_b', 'phi_b', 'theta_b', 'delta', 's',
                'theta_SR', 'theta_R', 'theta_F', 'xi_R', 'xi_F', 'eta_R', 'eta_F')

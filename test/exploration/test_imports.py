@@ -1,6 +1,6 @@
 """The one-set analysis, the node and the CLI start without Dask, pandas, pyarrow, numba."""
 
-from fresh_interpreter import loaded_modules
+from support.fresh_interpreter import loaded_modules
 
 HEAVY = ('dask', 'distributed', 'pandas', 'pyarrow')
 
@@ -9,8 +9,8 @@ def test_core_node_and_cli_import_no_exploration_dependency():
     code = ('from escooter_stability.parameters import preset\n'
             'from escooter_stability.model import LinearizedModel\n'
             'from escooter_stability.analysis import stability\n'
-            'import escooter_stability.analysis.batched\n'
-            'import escooter_stability.node\n'
+            'import escooter_stability.analysis.batched.stability\n'
+            'import escooter_stability.ros.stability_node\n'
             'import escooter_stability.cli\n'
             "stability(LinearizedModel(preset('seat-exs-es2-full')))\n")
     assert not loaded_modules(code) & set(HEAVY)
@@ -27,8 +27,9 @@ def test_only_the_batched_analysis_compiles_with_numba():
     code = ('from escooter_stability.parameters import preset\n'
             'from escooter_stability.model import LinearizedModel\n'
             'from escooter_stability.analysis import stability\n'
-            'import escooter_stability.node\n'
+            'import escooter_stability.ros.stability_node\n'
             'import escooter_stability.cli\n'
             "stability(LinearizedModel(preset('seat-exs-es2')))\n")
     assert 'numba' not in loaded_modules(code)
-    assert 'numba' in loaded_modules(code + 'import escooter_stability.analysis.batched\n')
+    batched = 'import escooter_stability.analysis.batched.stability\n'
+    assert 'numba' in loaded_modules(code + batched)

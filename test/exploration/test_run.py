@@ -82,7 +82,7 @@ cluster.close()
 def test_local_cluster_listens_on_loopback_only():
     out = subprocess.run([sys.executable, '-c', PROBE], capture_output=True, text=True,
                          timeout=120, env=dict(os.environ), check=True,
-                         cwd=Path(__file__).parent)
+                         cwd=Path(__file__).parents[1])
     report = json.loads(out.stdout.strip().splitlines()[-1])
     assert report['processes'] >= 3  # this process, 2 nannies (and their workers)
     listening = [b for b in report['bound'] if b[3] == 'LISTEN']

@@ -8,7 +8,8 @@ import pytest
 CHECK = """
 import sys
 import escooter_stability.analysis, escooter_stability.cli, escooter_stability.model
-import escooter_stability.node, escooter_stability.parameters, escooter_stability.rider
+import escooter_stability.parameters, escooter_stability.rider
+import escooter_stability.ros.stability_node
 from escooter_stability.cli import main
 assert main(['boundaries', '--speeds', '0:10:1', '--format', 'json']) == 0
 loaded = sorted(m for m in sys.modules if m.split('.')[0] == 'yeadon')

@@ -8,12 +8,12 @@ approximated profile) and its ``input_matrix()`` for the lean and steer torques.
 hub-motor torque only changes the forward speed at first order.
 """
 
-from cases import ALPHA, es2, SUSPENDED, TORUS
 from escooter_stability.model import LinearizedModel
 from escooter_stability.parameters import preset
 from escooter_stability.simulation import Simulator
 import numpy as np
 import pytest
+from support.simulation_cases import ALPHA, es2, SUSPENDED, TORUS
 
 CASES = {
     'rigid-hoop': lambda: preset('seat-exs-es2'),

@@ -9,12 +9,12 @@ the heading, the commanded speed of the PI controller, and the fall limit.
 
 import math
 
-from cases import ALPHA, es2, SUSPENDED, TORUS, UNDAMPED
 from escooter_stability.parameters import preset
 from escooter_stability.simulation import (FallError, simulate_nonlinear, Simulator,
                                            SpeedController)
 import numpy as np
 import pytest
+from support.simulation_cases import ALPHA, es2, SUSPENDED, TORUS, UNDAMPED
 
 RESIDUAL = 1e-9
 

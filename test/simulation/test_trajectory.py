@@ -14,14 +14,14 @@ Nonlinear responses against the linearization and against a second nonlinear mod
 
 import functools
 
-from cases import ALPHA, es2, SUSPENDED, TORUS
 from escooter_stability.model import LinearizedModel
 from escooter_stability.parameters import preset
 from escooter_stability.simulation import simulate_nonlinear
-import mechanics_oracle as mo
 import numpy as np
 import pytest
 from scipy.linalg import expm
+from support import mechanics_oracle as mo
+from support.simulation_cases import ALPHA, es2, SUSPENDED, TORUS
 
 DT = 0.01
 

@@ -3,9 +3,9 @@ The CLI invocations whose JSON output is recorded (``test/commands/data/cli_outp
 
 ``test/commands/test_recorded_outputs.py`` runs each case and compares its JSON with the
 recording, so a refactoring that changes any subcommand's output on the presets fails.
-Recorded before the layout move of issue 19; rerun ``python -m test.support.cli_cases``
-(``cd test; ../.venv/bin/python -m support.cli_cases``) only when an output is meant to change, and say
-why in the commit.
+Recorded before the layout move of issue 19; rerun
+``cd test; ../.venv/bin/python -m support.cli_cases`` only when an output is meant to
+change, and say why in the commit.
 """
 
 import contextlib

@@ -4,9 +4,9 @@ from escooter_stability.parameters import preset
 from escooter_stability.simulation import _generated as real
 from escooter_stability.turning import complex_code as cplx
 from escooter_stability.turning.equations import TurnEquations
-from fresh_interpreter import loaded_modules
 import numpy as np
 import pytest
+from support.fresh_interpreter import loaded_modules
 
 
 @pytest.mark.parametrize('name', ['seat-exs-es2-full', 'meijaard2007-bicycle'])

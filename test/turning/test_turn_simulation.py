@@ -10,7 +10,7 @@ nothing of the model), are the turn's eigenvalues to 1 %.
 from escooter_stability.simulation import simulate_nonlinear
 import numpy as np
 import pytest
-from turn_cases import solver
+from support.turn_cases import solver
 
 DT = 0.01
 

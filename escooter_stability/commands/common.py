@@ -1,0 +1,239 @@
+"""
+What the subcommands of ``escooter-stability`` share: input parsing, errors, progress, output.
+
+Errors: :class:`InputError` is bad input (exit code 2, a one-line reason on stderr),
+:class:`RunError` work that could not be done (exit code 1); :func:`..cli.main` turns
+them, and the science layers' own errors, into exit codes.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import sys
+import time
+from typing import Any, Callable, Dict, List, Optional, Sequence
+
+import numpy as np
+
+from ..analysis import speed_grid
+from ..model import LinearizedModel
+from ..parameters import MODEL_SPECS, preset
+
+__all__ = ['InputError', 'PROG', 'Progress', 'RunError', 'UNITS', 'branch_labels',
+           'linearized_model', 'pair', 'parameter_set', 'parse_assignments', 'parse_axis',
+           'parse_speeds', 'parse_value', 'plot', 'ranges_text', 'SPEEDS_HELP', 'speed_step',
+           'sweep_csv', 'sweep_json', 'title', 'to_json', 'write']
+
+PROG = 'escooter-stability'
+UNITS = {'speed': 'm/s', 'eigenvalues': '1/s', 'margin': '1/s'}
+SPEEDS_HELP = 'speed range v_min:v_max[:step] in m/s (default 0:10:0.01)'
+
+
+class InputError(Exception):
+    """Bad input: exit code 2."""
+
+
+class RunError(Exception):
+    """The work could not be done: exit code 1."""
+
+
+# -- parsing helpers ----------------------------------------------------------------------
+def parse_value(text: str) -> Any:
+    """Parse a --set value: JSON numbers, true/false and [lists] (also True/False)."""
+    text = text.strip()
+    aliases = {'True': True, 'False': False, 'inf': math.inf, '-inf': -math.inf,
+               'nan': math.nan}
+    if text in aliases:
+        return aliases[text]
+    try:
+        return json.loads(text)
+    except ValueError:
+        raise InputError(f'invalid value {text!r}: expected a number, true/false or a '
+                         'JSON list such as [1.0, 2.0]') from None
+
+
+def parse_assignments(items: Optional[Sequence[str]]) -> Dict[str, Any]:
+    """Turn ['name=value', ...] into {name: value}; string parameters take the text as is."""
+    strings = {spec.name for spec in MODEL_SPECS if spec.kind == 'string'}
+    out: Dict[str, Any] = {}
+    for item in items or ():
+        name, sep, value = item.partition('=')
+        if not sep or not name.strip():
+            raise InputError(f'--set expects name=value, got {item!r}')
+        name = name.strip()
+        text = value.strip()
+        out[name] = text if name in strings and not text.startswith('"') else parse_value(value)
+    return out
+
+
+def parse_speeds(text: str) -> np.ndarray:
+    """Parse 'v_min:v_max[:step]' (step 0.01 by default) into a speed grid."""
+    parts = text.split(':')
+    if len(parts) not in (2, 3):
+        raise InputError(f'--speeds expects v_min:v_max[:step], got {text!r}')
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise InputError(f'--speeds expects numbers, got {text!r}') from None
+    if len(values) == 2:
+        values.append(0.01)
+    return speed_grid(*values)
+
+
+def parse_axis(text: str):
+    """Parse a map axis 'name=start:stop:count' or 'name=v1,v2,...'."""
+    name, sep, spec = text.partition('=')
+    if not sep or not name.strip() or not spec.strip():
+        raise InputError(f'expected name=start:stop:count or name=v1,v2,..., got {text!r}')
+    spec = spec.strip()
+    if ':' in spec and not spec.startswith('['):
+        parts = spec.split(':')
+        if len(parts) != 3:
+            raise InputError(f'expected start:stop:count, got {spec!r}')
+        try:
+            start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
+        except ValueError:
+            raise InputError(f'expected start:stop:count with an integer count, got '
+                             f'{spec!r}') from None
+        if count < 1 or count > 1000:
+            raise InputError(f'count must be between 1 and 1000, got {count}')
+        if not (math.isfinite(start) and math.isfinite(stop)):
+            raise InputError(f'start and stop must be finite, got {spec!r}')
+        return name.strip(), np.linspace(start, stop, count).tolist()
+    value = parse_value(spec if spec.startswith('[') else f'[{spec}]')
+    if not isinstance(value, list) or not value:
+        raise InputError(f'expected a list of values, got {spec!r}')
+    return name.strip(), value
+
+
+def parameter_set(args):
+    """Return the parameter set of ``--preset`` and ``--set``."""
+    changes = parse_assignments(args.set)
+    return preset(args.preset, **changes)
+
+
+def linearized_model(args):
+    """Return the linearized model of ``--preset`` and ``--set``."""
+    return LinearizedModel(parameter_set(args))
+
+
+# -- progress -----------------------------------------------------------------------------
+class Progress:
+    """Progress on stderr: a live counter on a terminal, a few lines otherwise."""
+
+    def __init__(self, label: str, quiet: bool):
+        self.label, self.quiet = label, quiet
+        self.tty = sys.stderr.isatty()
+        self.start = self.last = time.monotonic()
+        self.reported = 0
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.quiet:
+            return
+        now = time.monotonic()
+        if self.tty:
+            if now - self.last >= 0.1 or done == total:
+                self.last = now
+                end = '\n' if done == total else ''
+                print(f'\r{self.label}: {done}/{total} ({now - self.start:.1f} s)', end=end,
+                      file=sys.stderr, flush=True)
+        else:
+            quarter = (4 * done) // total
+            if quarter > self.reported or done == total:
+                self.reported = quarter
+                print(f'{self.label}: {done}/{total} ({now - self.start:.1f} s)',
+                      file=sys.stderr, flush=True)
+
+
+# -- output helpers -----------------------------------------------------------------------
+def write(path: str, text: str) -> None:
+    """Write ``text`` to ``path``; a failure is a :class:`RunError`."""
+    try:
+        with open(path, 'w', encoding='utf-8', newline='') as f:
+            f.write(text)
+    except OSError as exc:
+        raise RunError(f'cannot write {path}: {exc.strerror or exc}') from None
+
+
+def to_json(obj) -> str:
+    """Return ``obj`` as indented JSON (no NaN), with a final newline."""
+    return json.dumps(obj, indent=2, allow_nan=False) + '\n'
+
+
+def pair(z) -> List[float]:
+    """Return a complex number as [re, im]."""
+    return [float(z.real), float(z.imag)]
+
+
+def branch_labels(modes, trivial):
+    """Return a label per column: the mode name, numbered when it repeats."""
+    counts = {m: modes.count(m) for m in modes}
+    seen: Dict[str, int] = {}
+    labels = []
+    for m, t in zip(modes, trivial):
+        seen[m] = seen.get(m, 0) + 1
+        labels.append(m if counts[m] == 1 else f'{m}_{seen[m]}')
+    return labels
+
+
+def sweep_csv(sw) -> str:
+    """Return a tracked sweep as CSV: speed, Re and Im of each physical branch, margin."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator='\n')
+    labels = branch_labels(list(sw.modes), list(sw.trivial))
+    phys = [j for j in range(len(sw.modes)) if not sw.trivial[j]]
+    header = ['speed [m/s]']
+    for j in phys:
+        header += [f'{labels[j]} Re [1/s]', f'{labels[j]} Im [1/s]']
+    w.writerow(header + ['margin [1/s]'])
+    for k, v in enumerate(sw.speeds):
+        row = [repr(float(v))]
+        for j in phys:
+            z = sw.eigenvalues[k, j]
+            row += [repr(float(z.real)), repr(float(z.imag))]
+        w.writerow(row + [repr(float(sw.margin[k]))])
+    return buf.getvalue()
+
+
+def sweep_json(sw) -> Dict[str, Any]:
+    """Return a tracked sweep as the JSON document of ``sweep --format json``."""
+    return {'speeds': sw.speeds.tolist(), 'modes': list(sw.modes),
+            'trivial': sw.trivial.tolist(),
+            'eigenvalues': np.stack([sw.eigenvalues.real, sw.eigenvalues.imag],
+                                    axis=-1).tolist(),
+            'margin': sw.margin.tolist(), 'units': dict(UNITS)}
+
+
+def ranges_text(ranges) -> str:
+    """Return stable ranges as text ('none' when there are none)."""
+    return ', '.join(f'{a:.6f} < v < {b:.6f}' for a, b in ranges) or 'none'
+
+
+def speed_step(text: str) -> float:
+    """Return the step of a ``v_min:v_max[:step]`` text (0.01 when not given)."""
+    parts = text.split(':')
+    return float(parts[2]) if len(parts) == 3 else 0.01
+
+
+def title(args) -> str:
+    """Return a plot title from ``--preset`` and ``--set``."""
+    return f'{args.preset} {" ".join(args.set or [])}'.strip()
+
+
+def plot(function: Callable, *args, **kwargs):
+    """
+    Call the plotting ``function``; its failures become a :class:`RunError`.
+
+    The caller imports ``function`` from :mod:`..plotting` when a plot is asked for,
+    so that matplotlib is imported only then.
+    """
+    from ..plotting.figures import PlottingError
+    try:
+        return function(*args, **kwargs)
+    except PlottingError as exc:
+        raise RunError(str(exc)) from None
+    except OSError as exc:
+        raise RunError(f'cannot write the plot: {exc.strerror or exc}') from None

@@ -1,0 +1,47 @@
+"""``escooter-stability jacobian``: the Jacobian J(v) and the input matrix."""
+
+from __future__ import annotations
+
+import csv
+import math
+import sys
+
+import numpy as np
+
+from .common import InputError, linearized_model, to_json
+
+__all__ = ['register']
+
+
+def cmd_jacobian(args) -> int:
+    model = linearized_model(args)
+    v = float(args.speed)
+    if not math.isfinite(v):
+        raise InputError(f'speed must be finite, got {v}')
+    J = model.jacobian(v)
+    if args.format == 'json':
+        sys.stdout.write(to_json({'speed': v, 'states': list(model.states),
+                                  'matrix': J.tolist(), 'inputs': list(model.inputs),
+                                  'input_matrix': model.input_matrix().tolist(),
+                                  'units': {'speed': 'm/s', 'matrix': 'SI, d/dt of each '
+                                            'state per unit of each state',
+                                            'input_matrix': 'SI, d/dt of each state per '
+                                            'N m of each input'}}))
+    elif args.format == 'csv':
+        w = csv.writer(sys.stdout, lineterminator='\n')
+        w.writerow(['state'] + list(model.states))
+        for name, row in zip(model.states, J):
+            w.writerow([name] + [repr(float(x)) for x in row])
+    else:
+        print(f'J(v = {v:g} m/s), rows and columns: {", ".join(model.states)}')
+        with np.printoptions(linewidth=200, precision=5, suppress=True):
+            print(J)
+    return 0
+
+
+def register(sub, shared) -> None:
+    """Add the ``jacobian`` subcommand to the subparsers ``sub``."""
+    p = sub.add_parser('jacobian', parents=[shared], help='the Jacobian J(v)')
+    p.add_argument('--speed', type=float, required=True, help='forward speed in m/s')
+    p.add_argument('--format', choices=('text', 'json', 'csv'), default='text')
+    p.set_defaults(func=cmd_jacobian)

@@ -1,0 +1,114 @@
+"""
+The stability node's speed input, without ROS: reading, counting, coalescing, rate limit.
+
+Every speed message is counted (``speed_messages``); one without a usable or
+finite speed is dropped and counted (``dropped_unusable``, ``dropped_non_finite``).
+Of the messages read in one callback (the one it was called for and those
+queued behind it) only the newest usable speed is answered; the others count as
+``speeds_superseded``. With ``publish.max_rate`` a speed that comes sooner than
+``1 / max_rate`` after the last answer is held, and answered when the rate
+allows unless a newer one supersedes it. :class:`SpeedInput` holds that state;
+the node (:mod:`escooter_stability.ros.stability_node`) takes the messages from rclpy and
+answers. It imports no rclpy, so it is tested without a ROS graph.
+"""
+
+import math
+
+__all__ = ['SPEED_DRAIN', 'SpeedInput']
+
+#: Most queued speed messages read in one callback.
+SPEED_DRAIN = 1000
+
+
+class SpeedInput:
+    """
+    The speeds to answer, from the messages read (ROS-free).
+
+    A speed is a pair (v, yaw rate); the yaw rate is None but for Odometry.
+
+    :param counts: the node's counters ({name: count}, see
+        :data:`escooter_stability.ros.core.status.COUNTERS`), updated in place.
+    :param drop: ``drop(counter, text)`` counts a dropped message and warns.
+    """
+
+    def __init__(self, counts, drop):
+        """Hold no speed; nothing answered yet."""
+        self.counts = counts
+        self._drop = drop
+        self.held = None
+        self.answered_at = -math.inf
+
+    def read(self, extract, msg):
+        """
+        Return (v, yaw rate) of ``msg``, or None (counted as dropped).
+
+        :param extract: ``extract(msg)`` returns (speed, yaw rate or None) as the
+            message holds them.
+        """
+        self.counts['speed_messages'] += 1
+        try:
+            v, yaw = extract(msg)
+            v = float(v)
+            yaw = None if yaw is None else float(yaw)
+        except (AttributeError, TypeError, ValueError):
+            self._drop('dropped_unusable', 'speed message without a usable speed')
+            return None
+        if not math.isfinite(v):
+            self._drop('dropped_non_finite', 'non-finite speed %r dropped' % v)
+            return None
+        return v, yaw
+
+    def newest(self, extract, msg, take, drain=SPEED_DRAIN):
+        """
+        Return the newest usable speed of ``msg`` and those ``take()`` still has, or None.
+
+        Reads ``msg``, then calls ``take()`` (the next queued message, None when
+        there is none) at most ``drain`` times; every usable speed but the newest
+        counts as superseded.
+        """
+        newest = self.read(extract, msg)
+        usable = 0 if newest is None else 1
+        for _ in range(drain):
+            taken = take()
+            if taken is None:
+                break
+            speed = self.read(extract, taken)
+            if speed is not None:
+                newest, usable = speed, usable + 1
+        if usable > 1:
+            self.counts['speeds_superseded'] += usable - 1
+        return newest
+
+    def offer(self, speed, now, max_rate):
+        """
+        Return ``speed`` if it is to be answered now, else hold it and return None.
+
+        A speed still held is superseded by this one. With ``max_rate`` > 0 (Hz)
+        a speed less than ``1 / max_rate`` after the last answer is held.
+        """
+        if self.held is not None:
+            self.counts['speeds_superseded'] += 1
+            self.held = None
+        if now - self.answered_at < _min_gap(max_rate):
+            self.held = speed
+            return None
+        return speed
+
+    def due(self, now, max_rate):
+        """Return the held speed (no longer held) if the rate allows it at ``now``, else None."""
+        if self.held is not None and now - self.answered_at >= _min_gap(max_rate):
+            return self.release()
+        return None
+
+    def release(self):
+        """Return the held speed (None if none), no longer held."""
+        held, self.held = self.held, None
+        return held
+
+    def answered(self, now):
+        """Note that a speed was answered at ``now`` (s)."""
+        self.answered_at = now
+
+
+def _min_gap(max_rate):
+    return 1.0 / max_rate if max_rate > 0.0 else 0.0

@@ -1,0 +1,73 @@
+"""``escooter-stability turn``, ``turn-map`` and ``hands-free`` (commands/turning.py)."""
+
+import csv
+
+from escooter_stability.parameters import preset
+from escooter_stability.turning import TurnSolver
+import pytest
+
+from support.cli_runner import run, run_json
+
+KEYS = {'speed', 'radius', 'lean', 'steer', 'pitch', 'steer_torque', 'yaw_rate',
+        'eigenvalues', 'modes', 'trivial', 'margin', 'is_stable', 'units'}
+
+
+def test_turn_json_is_the_steady_turn(capsys):
+    out = run_json(capsys, 'turn', '--preset', 'meijaard2007-bicycle', '--speed', '6',
+                   '--radius', '-10', '--format', 'json')
+    assert set(out) == KEYS
+    turn = TurnSolver(preset('meijaard2007-bicycle')).turn(6.0, radius=-10.0)
+    assert out['radius'] == -10.0 and out['speed'] == 6.0
+    assert out['lean'] == turn.lean > 0          # a right turn leans right
+    assert out['steer'] == turn.steer < 0
+    assert out['steer_torque'] == turn.steer_torque
+    assert out['eigenvalues'] == [[z.real, z.imag] for z in turn.eigenvalues]
+    assert out['modes'] == list(turn.modes)
+    assert out['margin'] == turn.margin and out['is_stable'] == turn.is_stable
+    assert out['yaw_rate'] == pytest.approx(-0.6, rel=1e-12)
+    assert out['units']['steer_torque'] == 'N m'
+
+
+@pytest.mark.parametrize('argv,reason', [
+    (['--preset', 'meijaard2007-bicycle', '--speed', '8', '--radius', '1'], 'lifts off'),
+    (['--speed', '5', '--radius', '0'], 'radius must be nonzero'),
+    (['--speed', 'nan', '--radius', '5'], 'speed must be finite'),
+])
+def test_no_turn_or_bad_input_exits_2_with_a_reason(capsys, argv, reason):
+    code, out, err = run(capsys, 'turn', *argv)
+    assert code == 2 and out == ''
+    assert reason in err and 'Traceback' not in err
+
+
+def test_turn_map_writes_csv_and_plot(capsys, tmp_path):
+    path, png = tmp_path / 'map.csv', tmp_path / 'map.png'
+    code, out, err = run(capsys, 'turn-map', '--preset', 'meijaard2007-bicycle',
+                         '--speeds', '3:5:1', '--radii=-5,5,20', '--csv', str(path),
+                         '--plot', str(png), '--quiet')
+    assert code == 0, err
+    rows = list(csv.DictReader(path.open()))
+    assert len(rows) == 9
+    solver = TurnSolver(preset('meijaard2007-bicycle'))
+    for row in rows[::4]:
+        turn = solver.turn(float(row['speed [m/s]']), radius=float(row['radius [m]']))
+        assert float(row['margin [1/s]']) == pytest.approx(turn.margin, abs=1e-9)
+        assert row['is_stable'] == str(turn.is_stable).lower()
+    assert png.stat().st_size > 1000
+    assert '9 turns' in out
+
+
+def test_turn_map_refuses_bad_radii(capsys):
+    code, _, err = run(capsys, 'turn-map', '--radii', '0,5')
+    assert code == 2 and 'nonzero' in err
+
+
+def test_hands_free_writes_csv_and_plot(capsys, tmp_path):
+    path, png = tmp_path / 'hf.csv', tmp_path / 'hf.png'
+    code, out, err = run(capsys, 'hands-free', '--preset', 'meijaard2007-bicycle',
+                         '--max-points', '5', '--step', '0.1', '--csv', str(path),
+                         '--plot', str(png))
+    assert code == 0, err
+    rows = list(csv.DictReader(path.open()))
+    assert len(rows) == 5
+    assert 'capsize speed 6.024262' in out
+    assert png.stat().st_size > 1000

@@ -1,0 +1,129 @@
+"""
+Steady turns (turning/steady.py) against the full nonlinear equations and J(v).
+
+* Residuals: the solved turn, put into the simulator's equations (Eqs. 27-29 as
+  ``NonlinearEquations`` evaluates them, not the turn's reduced form), is a steady
+  circular motion: every coordinate's acceleration is that of uniform rotation at the
+  yaw rate, the constraints hold, the rear contact moves at v on radius R (1e-10).
+* Mirror symmetry: the right turn is the left turn mirrored (1e-10).
+* Straight limit: the eigenvalues tend to those of J(v), the gap shrinking like 1/R^2,
+  and lean, steer and torque tend to the linear static solution of J(v) and G.
+"""
+
+import math
+
+from escooter_stability.analysis import eigenvalues
+from escooter_stability.turning import TurnError
+import numpy as np
+import pytest
+from support.turn_cases import solver
+
+TURNS = [('bicycle', 6.0, 10.0), ('bicycle', 3.0, -5.0), ('es2-hoop', 5.0, 8.0),
+         ('es2-torus', 5.0, -8.0), ('es2-elliptic-suspended', 6.0, 12.0),
+         ('es2-full', 4.0, -6.0)]
+
+
+@pytest.mark.parametrize('name,speed,radius', TURNS)
+def test_the_turn_is_a_steady_circular_motion_of_the_nonlinear_equations(
+        name, speed, radius):
+    s = solver(name)
+    turn = s.turn(speed, radius=radius)
+    eq = s.equations.eq
+    k = eq.index
+    q = np.array([turn.coordinates[n] for n in eq.coordinates])
+    ind = [k[n] for n in ('x_b', 'phi_b', 'delta', 's', 'theta_SR') if n in k]
+    u_i = np.zeros(len(ind))
+    u_i[0] = turn.state[s.k]
+    D = eq.constraint_matrix(q)
+    T, dep, D_dep = eq.velocity_basis(D, ind)
+    u = T @ u_i
+    _, a, *_ = eq.evaluate(q, u, T, dep, D_dep, (0.0, turn.steer_torque, 0.0))
+    yaw = u[k['psi_b']]
+    steady = np.zeros(eq.n)
+    steady[k['x_b']], steady[k['y_b']] = -yaw * u[k['y_b']], yaw * u[k['x_b']]
+    assert np.max(np.abs(a - steady)) < 1e-10
+    assert np.max(np.abs(eq.holonomic(q)[0])) < 1e-12
+    assert np.max(np.abs(D @ u)) < 1e-12
+    # Wheels roll with the contact fixed in the frame: xi' = -theta'.
+    for wheel in ('R', 'F'):
+        assert u[k[f'xi_{wheel}']] == pytest.approx(-u[k[f'theta_{wheel}']], abs=1e-12)
+    assert eq.forward_speed(q, u) == pytest.approx(speed, abs=1e-10)
+    assert yaw == pytest.approx(turn.yaw_rate, abs=1e-12)
+    assert speed / yaw == pytest.approx(radius, rel=1e-10)
+    assert turn.residual < 1e-10
+    assert min(turn.normal_forces) > 0
+
+
+def test_left_turns_lean_and_steer_left():
+    turn = solver('bicycle').turn(5.0, radius=10.0)
+    # phi_b > 0 leans right (R_x(phi) e_z has -y), delta > 0 steers left.
+    assert turn.lean < 0 and turn.steer > 0 and turn.yaw_rate > 0
+
+
+@pytest.mark.parametrize('name,speed,radius', TURNS[::2] + TURNS[3:4])
+def test_right_turns_mirror_left_turns(name, speed, radius):
+    s = solver(name)
+    left, right = s.turn(speed, radius=radius), s.turn(speed, radius=-radius)
+    odd = ('phi_b', 'delta', 'y_b', 'psi_b', 'eta_R', 'eta_F')
+    for n, value in left.coordinates.items():
+        sign = -1.0 if n in odd else 1.0
+        assert right.coordinates[n] == pytest.approx(sign * value, abs=1e-10), n
+    assert right.steer_torque == pytest.approx(-left.steer_torque, abs=1e-10)
+    np.testing.assert_allclose(right.eigenvalues, left.eigenvalues, rtol=0, atol=1e-10)
+    assert right.modes == left.modes
+
+
+def _physical(s, speed):
+    e = eigenvalues(s.model, speed)
+    return e.eigenvalues[~e.trivial], [m for m, t in zip(e.modes, e.trivial) if not t]
+
+
+@pytest.mark.parametrize('name,speed', [('bicycle', 5.0), ('es2-full', 6.0)])
+def test_eigenvalues_tend_to_those_of_J_like_one_over_R_squared(name, speed):
+    s = solver(name)
+    straight, names = _physical(s, speed)
+    gaps = []
+    for radius in (40.0, 80.0):
+        turn = s.turn(speed, radius=radius)
+        assert list(turn.modes) == names
+        gaps.append(np.max(np.abs(turn.eigenvalues - straight)))
+    assert gaps[0] / gaps[1] == pytest.approx(4.0, rel=0.05)
+    far = s.turn(speed, radius=1e4)
+    assert np.max(np.abs(far.eigenvalues - straight)) < 1e-6 * np.max(np.abs(straight))
+    assert abs(far.trivial[0]) < 1e-10
+
+
+def _linear_static(model, speed, curvature):
+    """(phi, delta, T_delta) of X' = J X + G u = 0 in lean/steer and psi' = v kappa."""
+    states = list(model.states)
+    J, G = model.jacobian(speed), model.input_matrix()
+    rows = [states.index(n) for n in ('omega_phi', 'omega_delta', 'psi_b')]
+    cols = [states.index(n) for n in ('phi_b', 'delta')]
+    A = np.column_stack([J[np.ix_(rows, cols)], G[rows, 1]])
+    return np.linalg.solve(A, [0.0, 0.0, speed * curvature])
+
+
+@pytest.mark.parametrize('name,speed', [('bicycle', 4.0), ('es2-torus', 6.0),
+                                        ('es2-elliptic-suspended', 5.0)])
+def test_small_curvature_turns_are_the_linear_static_solution(name, speed):
+    s = solver(name)
+    errors = []
+    for kappa in (2e-3, 1e-3):
+        turn = s.turn(speed, curvature=kappa)
+        linear = _linear_static(s.model, speed, kappa)
+        got = np.array([turn.lean, turn.steer, turn.steer_torque])
+        errors.append(np.max(np.abs(got - linear) / np.abs(linear)))
+    # Lean, steer and torque are odd in kappa: the relative gap is O(kappa^2).
+    assert errors[1] < 1e-3
+    assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.1)
+
+
+def test_no_turn_gives_a_clear_error_and_bad_input_is_refused():
+    s = solver('bicycle')
+    with pytest.raises(TurnError, match='no steady turn'):
+        s.turn(8.0, radius=1.0)
+    for kwargs in ({'radius': 0.0}, {'radius': math.nan}, {'radius': 'x'}, {}):
+        with pytest.raises(TurnError):
+            s.turn(5.0, **kwargs)
+    with pytest.raises(TurnError):
+        s.turn(math.inf, radius=10.0)
