@@ -145,8 +145,8 @@ def violations(root):
                 pieces = target.split('.')
                 graph[name].update(p for p in ('.'.join(pieces[:k + 1])
                                                for k in range(len(pieces)))
-                                    if p in known and p != name
-                                    and not name.startswith(p + '.'))
+                                   if p in known and p != name
+                                   and not name.startswith(p + '.'))
     problems += [f'import cycle: {" -> ".join(c)}' for c in cycles(graph)]
     return problems
 

@@ -2,7 +2,8 @@
 PNG plots in the paper's style: Re(lambda) and Im(lambda) against the speed v.
 
 Modes keep one colour everywhere (:data:`.figures.MODE_COLOURS`), scenarios of a
-study are told apart by the line style, the self-stable speed band is shaded and its ends are annotated.
+study are told apart by the line style, the self-stable speed band is shaded and its
+ends are annotated.
 """
 
 from __future__ import annotations

@@ -3,9 +3,10 @@ The ``/diagnostics`` message of the package's nodes (``diagnostic_msgs/Diagnosti
 
 Both nodes (:mod:`~escooter_stability.ros.stability_node`,
 :mod:`~escooter_stability.ros.simulator_node`) report one ``DiagnosticStatus``
-each; they decide its level, message and key/values without ROS (:mod:`escooter_stability.ros.core.status`) and build the
-message here. A level is named as ``DiagnosticStatus`` names it: ``'OK'``,
-``'WARN'``, ``'ERROR'`` (or ``'STALE'``).
+each; they decide its level, message and key/values without ROS
+(:mod:`escooter_stability.ros.core.status`) and build the message here. A level is
+named as ``DiagnosticStatus`` names it: ``'OK'``, ``'WARN'``, ``'ERROR'`` (or
+``'STALE'``).
 """
 
 from diagnostic_msgs.msg import DiagnosticArray

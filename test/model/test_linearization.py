@@ -151,7 +151,7 @@ def test_coordinates_constraints_and_degrees_of_freedom(nonlinear, rigid):
 def test_suspension_forces_equal_eqs_16_24(nonlinear):
     """The springs and dampers enter as Eqs. (16)-(24) prescribe (G_H on the axis)."""
     fns = nonlinear[False]
-    from test_model_reference import on_axis_suspended
+    from .test_linearization_reference import on_axis_suspended
     params = on_axis_suspended()
     p, sig = numeric_parameters(params), [1.0, 1.0]
     rng = np.random.default_rng(7)

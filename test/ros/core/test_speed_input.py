@@ -1,6 +1,5 @@
 """
-Reading, counting, coalescing and rate-limiting speeds
-(:mod:`escooter_stability.ros.core.speed_input`).
+Reading, counting, coalescing and rate-limiting speeds (:mod:`~.ros.core.speed_input`).
 
 Plain stand-in messages and a hand-driven clock; no ROS.
 """
