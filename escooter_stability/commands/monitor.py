@@ -10,9 +10,10 @@ It redraws in place whenever something new arrives (at most
 table when the results are there and exits (1 if they do not come within
 ``--timeout`` seconds).
 
-The decoding and the table (:func:`modes_rows`, :func:`render`) need no ROS;
-rclpy is imported only when the command runs, so the other subcommands do
-not need it.
+The table (:func:`modes_rows`, :func:`render`) needs no ROS. The topics, QoS,
+status name and decoders are the node's contract
+(:mod:`escooter_stability.ros.contract`), imported with rclpy only when the
+command runs, so the other subcommands do not need it.
 """
 
 from __future__ import annotations
@@ -47,22 +48,6 @@ class Snapshot:
         return (self.eigenvalues is not None and self.margin is not None
                 and self.is_stable is not None and self.ranges is not None
                 and self.status is not None and self.status[2].get('speed', 'none') != 'none')
-
-
-def eigenvalues_of(msg):
-    """Return [(mode name, complex eigenvalue)] of an ``~/eigenvalues`` message."""
-    dims = msg.layout.dim
-    names = dims[0].label.split(':', 1)[1].split(',') if ':' in dims[0].label else []
-    data = list(msg.data)
-    values = [complex(data[2 * i], data[2 * i + 1]) for i in range(len(data) // 2)]
-    names += [''] * (len(values) - len(names))
-    return list(zip(names, values))
-
-
-def ranges_of(msg):
-    """Return [(low, high)] of a ``~/stable_speed_ranges`` message."""
-    data = list(msg.data)
-    return [(data[i], data[i + 1]) for i in range(0, len(data) - 1, 2)]
 
 
 def modes_rows(eigenvalues, include_trivial=False):
@@ -120,19 +105,10 @@ def render(snapshot, node):
 def _watch(node_name, snapshot, changed, context):
     """Create the monitor's rclpy node and its subscriptions in ``context``."""
     import rclpy
-    from diagnostic_msgs.msg import DiagnosticArray
-    from rclpy.qos import DurabilityPolicy
-    from rclpy.qos import QoSProfile
-    from rclpy.qos import ReliabilityPolicy
-    from std_msgs.msg import Bool
-    from std_msgs.msg import Float64
-    from std_msgs.msg import Float64MultiArray
+    from ..ros import contract
 
     node = rclpy.create_node('escooter_stability_monitor', context=context,
                              start_parameter_services=False)
-    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    status_name = node_name.rstrip('/').rsplit('/', 1)[-1] + ': self-stability'
 
     def setter(attribute, convert):
         def set_value(msg):
@@ -142,22 +118,24 @@ def _watch(node_name, snapshot, changed, context):
                 changed.notify_all()
         return set_value
 
-    def on_diagnostics(msg):
-        for status in msg.status:
-            if status.name == status_name:
-                level = status.level[0] if isinstance(status.level, bytes) else status.level
-                setter('status', lambda s: (int(level), s.message,
-                                            {kv.key: kv.value for kv in s.values}))(status)
+    set_status = setter('status', contract.status_of)
 
-    node.create_subscription(Float64MultiArray, node_name + '/eigenvalues',
-                             setter('eigenvalues', eigenvalues_of), latched)
-    node.create_subscription(Float64, node_name + '/stability_margin',
-                             setter('margin', lambda m: m.data), latched)
-    node.create_subscription(Bool, node_name + '/is_stable',
-                             setter('is_stable', lambda m: m.data), latched)
-    node.create_subscription(Float64MultiArray, node_name + '/stable_speed_ranges',
-                             setter('ranges', ranges_of), latched)
-    node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
+    def on_diagnostics(msg):
+        status = contract.find_status(msg, node_name)
+        if status is not None:
+            set_status(status)
+
+    def subscribe(topic, attribute, convert):
+        node.create_subscription(contract.RESULT_TOPICS[topic],
+                                 contract.node_topic(node_name, topic),
+                                 setter(attribute, convert), contract.LATCHED_QOS)
+
+    subscribe('eigenvalues', 'eigenvalues', contract.eigenvalues_of)
+    subscribe('stability_margin', 'margin', lambda m: m.data)
+    subscribe('is_stable', 'is_stable', lambda m: m.data)
+    subscribe('stable_speed_ranges', 'ranges', contract.ranges_of)
+    node.create_subscription(contract.DIAGNOSTICS_TYPE, contract.DIAGNOSTICS_TOPIC,
+                             on_diagnostics, contract.DIAGNOSTICS_DEPTH)
     return node
 
 

@@ -4,32 +4,23 @@ The stability node's result topics: their QoS, publishers and reusable messages.
 The results that describe the current model (``~/eigenvalues``,
 ``~/is_stable``, ``~/stability_margin``, ``~/jacobian``, ``~/turn``,
 ``~/stable_speed_ranges``, ``~/sweep/eigenvalues``, ``~/sweep/speeds``) are
-latched (:data:`LATCHED_QOS`). :class:`MessageAnalysis` adds to an analysis the
-message parts that do not depend on the speed, so an answer at sensor rates
-only fills in the data (:mod:`escooter_stability.ros.contract` has the layouts).
+latched (:data:`~escooter_stability.ros.contract.LATCHED_QOS`). The topics, their
+QoS and the layouts are stated in :mod:`escooter_stability.ros.contract`, the
+one statement of the node-client contract. :class:`MessageAnalysis` adds to an
+analysis the message parts that do not depend on the speed, so an answer at
+sensor rates only fills in the data.
 """
 
 from escooter_stability.ros import contract as am
+from escooter_stability.ros.contract import LATCHED_QOS
+from escooter_stability.ros.contract import RESULT_TOPICS
+from escooter_stability.ros.contract import TURN_QUANTITIES
 from escooter_stability.ros.core import stability_config as nc
-from rclpy.qos import DurabilityPolicy
-from rclpy.qos import HistoryPolicy
-from rclpy.qos import QoSProfile
-from rclpy.qos import ReliabilityPolicy
 from std_msgs.msg import Bool
 from std_msgs.msg import Float64
 from std_msgs.msg import Float64MultiArray
 
 __all__ = ['LATCHED_QOS', 'MessageAnalysis', 'ResultPublishers', 'TURN_QUANTITIES']
-
-#: QoS of the results that describe the current model: the latest one is kept
-#: for late subscribers.
-LATCHED_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-#: Layout of ``~/turn``: lean, steer (rad), steer torque (N m), curvature (1/m).
-TURN_QUANTITIES = ('lean', 'steer', 'steer_torque', 'curvature')
-_TURN_LAYOUT = am.vector_layout('quantity', TURN_QUANTITIES)
 
 
 class MessageAnalysis(nc.Analysis):
@@ -57,16 +48,16 @@ class ResultPublishers:
 
     def __init__(self, node):
         """Create the publishers (names relative to the node: ``~/...``)."""
-        def latched(msg_type, topic):
-            return node.create_publisher(msg_type, topic, LATCHED_QOS)
-        self._eigenvalues = latched(Float64MultiArray, '~/eigenvalues')
-        self._is_stable = latched(Bool, '~/is_stable')
-        self._margin = latched(Float64, '~/stability_margin')
-        self._jacobian = latched(Float64MultiArray, '~/jacobian')
-        self._ranges = latched(Float64MultiArray, '~/stable_speed_ranges')
-        self._sweep = latched(Float64MultiArray, '~/sweep/eigenvalues')
-        self._sweep_speeds = latched(Float64MultiArray, '~/sweep/speeds')
-        self._turn = latched(Float64MultiArray, '~/turn')
+        def latched(name):
+            return node.create_publisher(RESULT_TOPICS[name], '~/' + name, LATCHED_QOS)
+        self._eigenvalues = latched('eigenvalues')
+        self._is_stable = latched('is_stable')
+        self._margin = latched('stability_margin')
+        self._jacobian = latched('jacobian')
+        self._ranges = latched('stable_speed_ranges')
+        self._sweep = latched('sweep/eigenvalues')
+        self._sweep_speeds = latched('sweep/speeds')
+        self._turn = latched('turn')
         self._msg_eigenvalues = Float64MultiArray()
         self._msg_jacobian = Float64MultiArray()
         self._msg_is_stable = Bool()
@@ -79,10 +70,7 @@ class ResultPublishers:
 
     def publish_turn(self, turn):
         """Publish ``~/turn``: lean, steer, steer torque and curvature of ``turn``."""
-        msg = self._msg_turn
-        msg.layout = _TURN_LAYOUT
-        msg.data = [turn.lean, turn.steer, turn.steer_torque, turn.curvature]
-        self._turn.publish(msg)
+        self._turn.publish(am.turn_message(turn, self._msg_turn))
 
     def publish_answer(self, state, answer):
         """Publish the eigenvalues, verdict, margin and Jacobian of a node_answer.Answer."""

@@ -26,9 +26,9 @@ import math
 import sys
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray
 from escooter_stability.model import ModelError
 from escooter_stability.parameters import ParameterError
+from escooter_stability.ros import contract
 from escooter_stability.ros import parameter_declarations as rp
 from escooter_stability.ros.core import simulator_config as sc
 from escooter_stability.ros.core import stability_config as nc
@@ -79,7 +79,8 @@ class SimulatorNode(Node):
         self._lag = 0.0
         self._pub_odom = self.create_publisher(Odometry, 'odom', 10)
         self._pub_joints = self.create_publisher(JointState, 'joint_states', 10)
-        self._pub_diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._pub_diagnostics = self.create_publisher(
+            contract.DIAGNOSTICS_TYPE, contract.DIAGNOSTICS_TOPIC, contract.DIAGNOSTICS_DEPTH)
         self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, 10)
         self.create_service(Trigger, '~/perturb', self._on_perturb)
         self.create_service(Trigger, '~/reset', self._on_reset)
@@ -230,9 +231,9 @@ class SimulatorNode(Node):
         sim = self._sim
         values = ns.simulator_values(sim.t, self._lag, self._command, self._fall,
                                      sim.partitions[-1][1], self._counts)
+        name = contract.status_name(self.get_name(), contract.SIMULATION_STATUS)
         self._pub_diagnostics.publish(diagnostic_array(
-            self.get_clock().now().to_msg(), level, '%s: simulation' % self.get_name(),
-            message, 'escooter_sim', values))
+            self.get_clock().now().to_msg(), level, name, message, 'escooter_sim', values))
 
 
 def main(args=None):

@@ -54,9 +54,9 @@ import sys
 import threading
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray
 from escooter_stability import __version__
 from escooter_stability.parameters import ParameterError
+from escooter_stability.ros import contract
 from escooter_stability.ros import parameter_declarations as rp
 from escooter_stability.ros import rclpy_private
 from escooter_stability.ros import speed_subscription as ss
@@ -77,7 +77,6 @@ from escooter_stability.ros.worker_thread import in_thread
 from escooter_stability.turning.monitor import TurnMonitor
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.node import Node
-from std_srvs.srv import Trigger
 
 __all__ = ['NODE_NAME', 'StabilityNode', 'StartupError', 'format_ranges', 'main']
 
@@ -125,7 +124,8 @@ class StabilityNode(Node):
             self.get_logger().error('no valid model at start: %s' % self._model_error)
 
         self._out = ResultPublishers(self)
-        self._pub_diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._pub_diagnostics = self.create_publisher(
+            contract.DIAGNOSTICS_TYPE, contract.DIAGNOSTICS_TOPIC, contract.DIAGNOSTICS_DEPTH)
         self._yaw = None
 
         self._subscription = None
@@ -134,10 +134,10 @@ class StabilityNode(Node):
         self._subscribe(self._config)
         self._rate_timer = None
         self._rate_limit(self._config)
-        self.create_service(Trigger, '~/sweep', self._on_sweep,
+        self.create_service(contract.SERVICES['sweep'], '~/sweep', self._on_sweep,
                             callback_group=self._sweep_group)
-        self.create_service(Trigger, '~/reset_parameters', self._on_reset,
-                            callback_group=self._parameter_group)
+        self.create_service(contract.SERVICES['reset_parameters'], '~/reset_parameters',
+                            self._on_reset, callback_group=self._parameter_group)
         self.create_timer(DIAGNOSTICS_PERIOD, self._on_diagnostics_timer,
                           callback_group=self._speed_group)
 
@@ -394,7 +394,7 @@ class StabilityNode(Node):
             self._speed, self._values[nc.PRESET], self._analysis, self._result,
             self._turns.diagnostics(self._speed, self._yaw), self._model_error, self._counts)
         self._pub_diagnostics.publish(diagnostic_array(
-            self.get_clock().now().to_msg(), level, '%s: self-stability' % self.get_name(),
+            self.get_clock().now().to_msg(), level, contract.status_name(self.get_name()),
             message, 'e-scooter model (%s)' % self._values[nc.PRESET], values))
 
     @guarded

@@ -19,7 +19,7 @@ import sys
 import threading
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray
+from escooter_stability.ros import contract
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -36,32 +36,15 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
-from rclpy.qos import DurabilityPolicy
-from rclpy.qos import HistoryPolicy
-from rclpy.qos import QoSProfile
-from rclpy.qos import ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-from std_msgs.msg import Bool
 from std_msgs.msg import Float64
-from std_msgs.msg import Float64MultiArray
-from std_srvs.srv import Trigger
 import yaml
 
 NODE = '/escooter_stability'
-LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                     reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: Topics of the node read by the client, with their types.
-TOPICS = {
-    'eigenvalues': Float64MultiArray,
-    'is_stable': Bool,
-    'stability_margin': Float64,
-    'jacobian': Float64MultiArray,
-    'stable_speed_ranges': Float64MultiArray,
-    'turn': Float64MultiArray,
-    'sweep/eigenvalues': Float64MultiArray,
-    'sweep/speeds': Float64MultiArray,
-}
+#: The node's latched QoS with a history long enough to record every result of a test.
+LATCHED = contract.latched_qos(depth=1000)
+#: Topics of the node read by the client, with their types (the node's contract).
+TOPICS = contract.RESULT_TOPICS
 
 
 def stability_node_executable():
@@ -125,16 +108,10 @@ def from_parameter_value(value):
     return tuple(result) if field.endswith('array_value') else result
 
 
-def multiarray(msg):
-    """Return (numpy array shaped by the layout, [dimension labels])."""
-    shape = [d.size for d in msg.layout.dim]
-    data = np.asarray(msg.data, dtype=float)
-    return data.reshape(shape), [d.label for d in msg.layout.dim]
-
-
-def label_names(label):
-    """Return the names of a ``kind:name,name`` dimension label."""
-    return label.split(':', 1)[1].split(',') if ':' in label else []
+#: (numpy array shaped by the layout, [dimension labels]) of an array message.
+multiarray = contract.array_of
+#: The names of a ``kind:name,name`` dimension label.
+label_names = contract.label_names
 
 
 def diagnostic_values(status):
@@ -157,9 +134,10 @@ class StabilityClient:
         self._subscriptions = []
         for topic, msg_type in TOPICS.items():
             self._subscriptions.append(self.node.create_subscription(
-                msg_type, '%s/%s' % (node, topic), self._recorder(topic), LATCHED))
+                msg_type, contract.node_topic(node, topic), self._recorder(topic), LATCHED))
         self._subscriptions.append(self.node.create_subscription(
-            DiagnosticArray, '/diagnostics', self._recorder('diagnostics'), 100))
+            contract.DIAGNOSTICS_TYPE, contract.DIAGNOSTICS_TOPIC,
+            self._recorder('diagnostics'), 100))
         self._services = {
             'set_parameters': (SetParameters, 'set_parameters'),
             'set_parameters_atomically': (SetParametersAtomically,
@@ -167,10 +145,9 @@ class StabilityClient:
             'get_parameters': (GetParameters, 'get_parameters'),
             'describe_parameters': (DescribeParameters, 'describe_parameters'),
             'list_parameters': (ListParameters, 'list_parameters'),
-            'sweep': (Trigger, 'sweep'),
-            'reset_parameters': (Trigger, 'reset_parameters'),
         }
-        self.clients = {key: self.node.create_client(srv, '%s/%s' % (node, name))
+        self._services.update({name: (srv, name) for name, srv in contract.SERVICES.items()})
+        self.clients = {key: self.node.create_client(srv, contract.node_topic(node, name))
                         for key, (srv, name) in self._services.items()}
         self._publishers = {}
         self._parameter_client = None
@@ -240,7 +217,7 @@ class StabilityClient:
 
     def wait_for_diagnostics(self, predicate, timeout=10.0, after=0):
         """Return the first node DiagnosticStatus (index >= ``after``) meeting ``predicate``."""
-        name = self.target.lstrip('/') + ': self-stability'
+        name = contract.status_name(self.target)
 
         def find():
             for _, msg in self.messages['diagnostics'][after:]:
