@@ -34,8 +34,10 @@ __all__ = [
     'RearBody',
     'ScooterParameters',
     'WheelGeometry',
+    'derive_geometry',
     'parameter_specs',
     'preset',
+    'wheel_geometry',
 ]
 
 
@@ -306,21 +308,21 @@ class ScooterParameters:
     @cached_property
     def geometry(self) -> 'DerivedGeometry':
         """Geometry derived from w, nu, R_F, G_B, G_H as in Appendix A."""
-        return _derive_geometry(self)
+        return derive_geometry(self)
 
     @cached_property
     def rear_wheel(self) -> 'WheelGeometry':
         """Torus geometry and inertia of the rear wheel (Eqs. 6-10)."""
-        return _wheel(self.rear_wheel_radius, self.rear_wheel_mass,
-                      self.rear_wheel_torus_aspect_ratio,
-                      self.rear_wheel_ellipse_aspect_ratio, self.rear_wheel_inertia)
+        return wheel_geometry(self.rear_wheel_radius, self.rear_wheel_mass,
+                              self.rear_wheel_torus_aspect_ratio,
+                              self.rear_wheel_ellipse_aspect_ratio, self.rear_wheel_inertia)
 
     @cached_property
     def front_wheel(self) -> 'WheelGeometry':
         """Torus geometry and inertia of the front wheel (Eqs. 6-10)."""
-        return _wheel(self.front_wheel_radius, self.front_wheel_mass,
-                      self.front_wheel_torus_aspect_ratio,
-                      self.front_wheel_ellipse_aspect_ratio, self.front_wheel_inertia)
+        return wheel_geometry(self.front_wheel_radius, self.front_wheel_mass,
+                              self.front_wheel_torus_aspect_ratio,
+                              self.front_wheel_ellipse_aspect_ratio, self.front_wheel_inertia)
 
     @property
     def total_mass(self) -> float:
@@ -442,7 +444,7 @@ def _axis_distances(p: ScooterParameters, nu: float, xp=math):
     return l, x_I
 
 
-def _derive_geometry(p: ScooterParameters, xp=math) -> DerivedGeometry:
+def derive_geometry(p: ScooterParameters, xp=math) -> DerivedGeometry:
     """Eqs. (74)-(79) for ``p``; with ``xp`` numpy, for columns of many sets at once."""
     x_B, z_B = p.rear_body.com
     nu, nu_ref = p.steer_axis_tilt, p.reference_steer_axis_tilt
@@ -464,7 +466,7 @@ def _derive_geometry(p: ScooterParameters, xp=math) -> DerivedGeometry:
                            fork_offset=f_o)
 
 
-def _wheel(radius, mass, mu, sigma, explicit, xp=math) -> WheelGeometry:
+def wheel_geometry(radius, mass, mu, sigma, explicit, xp=math) -> WheelGeometry:
     """Eqs. (6)-(10); ``xp`` numpy derives columns of many wheels at once."""
     rho = radius / (1.0 + mu)
     a = radius - rho
@@ -537,7 +539,7 @@ def _validate(p: ScooterParameters) -> None:
                 raise ParameterError(
                     f'{name} = {p.get(name)!r} is refused with suspension.enabled true: it '
                     f'must be > 0; set {name} > 0 or suspension.enabled to false')
-    g = _derive_geometry(p)
+    g = derive_geometry(p)
     if g.l <= 0.0:
         raise ParameterError('no contact: the steer axis meets the front wheel centre above '
                              f'G_B (l = {g.l:.4g} m); check rear_body.com and '

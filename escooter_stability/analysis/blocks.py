@@ -21,19 +21,21 @@ import weakref
 
 import numpy as np
 
-from .polynomials import _charpoly, _quartic_roots, _real_roots, _sub, _trim
+from .polynomials import charpoly, hurwitz, quartic_roots, real_roots, trim
 from .results import AnalysisError, WEAVE
-from .tracking import (_greedy_match, _interp_columns, _MAX_TRACK_POINTS, _name_suspension,
-                       _names_itself, _NAMING_RANGE, _PERMS, _REFERENCE_STEP, _track,
-                       _vote_names)
+from .tracking import (greedy_match, interp_columns, MAX_TRACK_POINTS, name_suspension,
+                       names_itself, NAMING_RANGE, PERMS, REFERENCE_STEP, track,
+                       vote_names)
+
+__all__ = ['Blocks', 'blocks_of', 'check_model']
 
 
-def _check_model(model):
+def check_model(model):
     if not hasattr(model, 'J0') or not hasattr(model, 'lateral_indices'):
         raise AnalysisError(f'expected a LinearizedModel, got {type(model).__name__}')
 
 
-class _Blocks:
+class Blocks:
     """Blocks of J(v) for one model, their characteristic polynomials and names."""
 
     def __init__(self, model):
@@ -70,15 +72,12 @@ class _Blocks:
         self.trivial.setflags(write=False)
         if sus:
             front_rows = [sus.index(model.states.index(n)) for n in ('s', 'v_s')]
-            self.sus_values, self.sus_names = _name_suspension(J[0][np.ix_(sus, sus)],
-                                                               front_rows)
+            self.sus_values, self.sus_names = name_suspension(J[0][np.ix_(sus, sus)],
+                                                              front_rows)
             self.sus_max = float(np.max(self.sus_values.real))
-        self.charpoly = _charpoly(self.L)  # (4, D): a3, a2, a1, a0, lowest degree first
-        a3, a2, a1, a0 = self.charpoly
-        conv = np.convolve
-        self.hurwitz = _trim(_sub(_sub(conv(conv(a3, a2), a1), conv(a1, a1)),
-                                  conv(conv(a3, a3), a0)))
-        self.det = _trim(a0)
+        self.charpoly = charpoly(self.L)  # (4, D): a3, a2, a1, a0, lowest degree first
+        self.hurwitz = trim(hurwitz(self.charpoly))
+        self.det = trim(self.charpoly[3])
         self.reference = None
 
     # -- lateral block ---------------------------------------------------------------------
@@ -101,7 +100,7 @@ class _Blocks:
         """
         V = speeds[:, None] ** np.arange(self.charpoly.shape[1])
         a3, a2, a1, a0 = (V @ self.charpoly.T).T
-        values, bad = _quartic_roots(a3, a2, a1, a0)
+        values, bad = quartic_roots(a3, a2, a1, a0)
         if np.any(bad):
             values[bad] = np.linalg.eigvals(self.lateral_stack(speeds[bad]))
         return values
@@ -132,8 +131,8 @@ class _Blocks:
         The margin of the lateral block can change sign only at these speeds (a real
         eigenvalue through zero, or a pair through the imaginary axis).
         """
-        return np.array(sorted(_real_roots(self.det, lo, hi)
-                               + _real_roots(self.hurwitz, lo, hi)))
+        return np.array(sorted(real_roots(self.det, lo, hi)
+                               + real_roots(self.hurwitz, lo, hi)))
 
     # -- names -----------------------------------------------------------------------------
     def reference_for(self, lo, hi):
@@ -144,15 +143,15 @@ class _Blocks:
         whole, so threads that share a model always see a consistent reference.
         """
         ref = self.reference
-        lo, hi = min(lo, _NAMING_RANGE[0]), max(hi, _NAMING_RANGE[1])
+        lo, hi = min(lo, NAMING_RANGE[0]), max(hi, NAMING_RANGE[1])
         if ref is not None and ref[3] <= lo and ref[4] >= hi:
             return ref
         if ref is not None:
             lo, hi = min(lo, ref[3]), max(hi, ref[4])
-        count = int(math.ceil((hi - lo) / _REFERENCE_STEP)) + 1
-        speeds = np.linspace(lo, hi, min(max(count, 2), _MAX_TRACK_POINTS))
-        tracked = _track(self.lateral_values(speeds))
-        return self._set_reference(speeds, tracked, _vote_names(speeds, tracked))
+        count = int(math.ceil((hi - lo) / REFERENCE_STEP)) + 1
+        speeds = np.linspace(lo, hi, min(max(count, 2), MAX_TRACK_POINTS))
+        tracked = track(self.lateral_values(speeds))
+        return self._set_reference(speeds, tracked, vote_names(speeds, tracked))
 
     def _set_reference(self, speeds, tracked, names):
         uniform = len(speeds) > 1 and bool(
@@ -165,15 +164,15 @@ class _Blocks:
 
     def names_for_columns(self, speeds, tracked):
         """Name tracked lateral columns: by votes if they cover 0-10 m/s, else by ref."""
-        if _names_itself(speeds):
-            names = _vote_names(speeds, tracked)
+        if names_itself(speeds):
+            names = vote_names(speeds, tracked)
             if self.reference is None:
                 self._set_reference(speeds, tracked, names)
             return names
         ref_speeds, ref_tracked, ref_names = self.reference_for(speeds[0], speeds[-1])[:3]
-        R = _interp_columns(ref_speeds, ref_tracked, speeds)
+        R = interp_columns(ref_speeds, ref_tracked, speeds)
         cost = (np.abs(tracked[:, :, None] - R[:, None, :]) ** 2).sum(axis=0)  # col x ref
-        best = _PERMS[np.argmin(cost[np.arange(4)[None, :], _PERMS].sum(axis=1))]
+        best = PERMS[np.argmin(cost[np.arange(4)[None, :], PERMS].sum(axis=1))]
         return tuple(ref_names[best[j]] for j in range(4))
 
     def reference_row(self, v):
@@ -212,16 +211,16 @@ class _Blocks:
         else:
             if names.count(WEAVE) == 2:
                 return out
-        match = _greedy_match(vals, row)
+        match = greedy_match(vals, row)
         return [names[match[i]] for i in range(4)]
 
 
 _BLOCKS: 'weakref.WeakKeyDictionary' = weakref.WeakKeyDictionary()
 
 
-def _blocks(model) -> _Blocks:
+def blocks_of(model) -> Blocks:
     try:
         return _BLOCKS[model]
     except KeyError:
-        blocks = _BLOCKS[model] = _Blocks(model)
+        blocks = _BLOCKS[model] = Blocks(model)
         return blocks

@@ -2,19 +2,20 @@
 
 from __future__ import annotations
 
+import functools
 from typing import Callable
 
 import numpy as np
 from scipy.optimize import brentq
 
-from .blocks import _blocks, _check_model
-from .polynomials import _horner
+from .blocks import blocks_of, check_model
+from .polynomials import horner
 from .results import Boundary, CAPSIZE, StabilityResult, WEAVE
 from .speeds import speed_grid
 from .sweeps import sweep
-from .tracking import _crossing_name, _greedy_match, _interp_columns
+from .tracking import crossing_name, greedy_match, interp_columns
 
-__all__ = ['stability']
+__all__ = ['mode_crossings', 'refine_margin', 'stability']
 
 _ROOT_XTOL = 1e-13
 
@@ -30,7 +31,7 @@ def _brent(f: Callable[[float], float], a: float, b: float, fa: float, fb: float
                         maxiter=200))
 
 
-def _refine_margin(f, a, c, hints):
+def refine_margin(f, a, c, hints):
     """
     Return the root of the margin ``f(v)`` in [a, c].
 
@@ -53,12 +54,12 @@ def _mode_on_unstable_side(b, sw, v, unstable_above):
     u = v + delta if unstable_above else v - delta
     lat = np.linalg.eigvals(b.lateral(u))
     if len(sw.speeds) > 1:
-        row = _interp_columns(sw.speeds, sw.eigenvalues[:, :4], np.array([u]))[0].tolist()
+        row = interp_columns(sw.speeds, sw.eigenvalues[:, :4], np.array([u]))[0].tolist()
     else:
         row = sw.eigenvalues[0, :4].tolist()
-    match = _greedy_match(lat.tolist(), row)
+    match = greedy_match(lat.tolist(), row)
     j = int(np.argmax(lat.real))
-    name, re = _crossing_name(sw.modes[match[j]], lat[j].imag == 0.0), lat.real[j]
+    name, re = crossing_name(sw.modes[match[j]], lat[j].imag == 0.0), lat.real[j]
     if b.sus:
         k = int(np.argmax(b.sus_values.real))
         if b.sus_values.real[k] > re:
@@ -91,10 +92,10 @@ def stability(model, v_min: float = 0.0, v_max: float = 10.0,
         crossings of the physical modes, the weave and capsize speeds and the sweep.
 
     """
-    _check_model(model)
+    check_model(model)
     grid = speed_grid(v_min, v_max, step)
     v_min, v_max = float(grid[0]), float(grid[-1])
-    b = _blocks(model)
+    b = blocks_of(model)
     sw = sweep(model, grid)
     cand = b.candidate_roots(v_min, v_max)
     if cand.size:
@@ -113,7 +114,7 @@ def stability(model, v_min: float = 0.0, v_max: float = 10.0,
     stable = sm < 0.0
     boundaries = []
     for k in np.nonzero(stable[1:] != stable[:-1])[0].tolist():
-        root = _refine_margin(b.margin, float(sv[k]), float(sv[k + 1]), cand.tolist())
+        root = refine_margin(b.margin, float(sv[k]), float(sv[k + 1]), cand.tolist())
         becomes_stable = bool(stable[k + 1])
         mode = _mode_on_unstable_side(b, sw, root, unstable_above=not becomes_stable)
         boundaries.append(Boundary(speed=root, mode=mode,
@@ -129,7 +130,7 @@ def stability(model, v_min: float = 0.0, v_max: float = 10.0,
             start = None
     if start is not None:
         ranges.append((start, v_max))
-    crossings = _mode_crossings(b, sw)
+    crossings = mode_crossings(b, sw)
     weave = [c.speed for c in crossings if c.mode == WEAVE and c.direction == 'stabilizing']
     capsize = [c.speed for c in crossings
                if c.mode == CAPSIZE and c.direction == 'destabilizing']
@@ -139,7 +140,7 @@ def stability(model, v_min: float = 0.0, v_max: float = 10.0,
                            sweep=sw, v_min=v_min, v_max=v_max)
 
 
-def _mode_crossings(b, sw):
+def mode_crossings(b, sw):
     """
     Zero crossings of each tracked lateral column's real part, refined.
 
@@ -149,7 +150,7 @@ def _mode_crossings(b, sw):
     """
     out = []
     speeds = sw.speeds
-    det, hurwitz = _horner(b.det), _horner(b.hurwitz)
+    det, hurwitz = functools.partial(horner, b.det), functools.partial(horner, b.hurwitz)
     for j in range(4):
         if j == 1 and sw.modes[0] == sw.modes[1]:
             col0, col1 = sw.eigenvalues[:, 0], sw.eigenvalues[:, 1]
@@ -182,7 +183,7 @@ def _mode_crossings(b, sw):
             root = _brent(f, a, c, fa, fc)
             direction = 'stabilizing' if neg[k + 1] else 'destabilizing'
             real = bool(ends[0].imag == 0 and ends[1].imag == 0)
-            out.append(Boundary(speed=root, mode=_crossing_name(sw.modes[j], real),
+            out.append(Boundary(speed=root, mode=crossing_name(sw.modes[j], real),
                                 direction=direction))
     out.sort(key=lambda c: c.speed)
     return out

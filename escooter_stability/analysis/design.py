@@ -18,7 +18,7 @@ from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .blocks import _Blocks
+from .blocks import Blocks
 from .results import AnalysisError
 from .speeds import speed_grid
 from ..model import LinearizedModel, ModelError
@@ -119,7 +119,7 @@ def design_map(base_params: ScooterParameters, name_x: str, values_x: Sequence[A
         for j, x in enumerate(xs):
             try:
                 params = base_params.updated({name_x: x, name_y: y})
-                blocks = _Blocks(LinearizedModel(params))
+                blocks = Blocks(LinearizedModel(params))
             except (ParameterError, ModelError, AnalysisError) as exc:
                 errors[(i, j)] = str(exc)
             else:

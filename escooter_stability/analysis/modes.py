@@ -20,9 +20,9 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from .blocks import _blocks, _check_model
+from .blocks import blocks_of, check_model
 from .results import MODES
-from .speeds import _check_speed
+from .speeds import check_speed
 
 __all__ = ['Mode', 'ModeShapes', 'mode_shapes']
 
@@ -135,9 +135,9 @@ def mode_shapes(model, v: float) -> ModeShapes:
         imaginary then real part).
 
     """
-    _check_model(model)
-    v = _check_speed(v)
-    b = _blocks(model)
+    check_model(model)
+    v = check_speed(v)
+    b = blocks_of(model)
     J = model.jacobian(v)
     found = []
     values, vectors = np.linalg.eig(b.lateral(v))

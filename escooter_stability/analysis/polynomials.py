@@ -6,12 +6,19 @@ lambda^4 + a3 lambda^3 + a2 lambda^2 + a1 lambda + a0 whose coefficients are
 polynomials in v (Eq. 69 generalized); its determinant a0(v) and the Hurwitz
 determinant H3(v) = a3 a2 a1 - a1^2 - a3^2 a0 are where the stability can change.
 Coefficient arrays hold the lowest degree first.
+
+This is the one-set polynomial toolbox; :mod:`.batched.polynomials` is its many-set twin,
+with the same public names and signatures on stacked rows (``charpoly``, ``hurwitz``,
+``real_roots``, ``horner``, ``quartic_roots``), tied to this module by
+``test/analysis/batched/test_polynomials.py``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.polynomial import polynomial as npoly
+
+__all__ = ['charpoly', 'horner', 'hurwitz', 'quartic_roots', 'real_roots', 'trim']
 
 
 def _sub(a, b):
@@ -26,7 +33,8 @@ def _add(a, b):
     return _sub(a, -np.asarray(b))
 
 
-def _trim(c):
+def trim(c):
+    """Drop the trailing (highest-degree) zero coefficients of c, keeping at least one."""
     c = np.asarray(c, float)
     nz = np.nonzero(c)[0]
     return c[:nz[-1] + 1] if nz.size else c[:1]
@@ -41,7 +49,7 @@ def _poly_trace_product(A, B):
     return out
 
 
-def _charpoly(L):
+def charpoly(L):
     """
     Return (4, 9) coefficients of det(lambda I - L(v)) = lambda^4 + a3 lambda^3 + ... + a0.
 
@@ -69,7 +77,18 @@ def _charpoly(L):
     return out
 
 
-def _quartic_roots(a, b, c, d):
+def hurwitz(coefficients):
+    """
+    H3 = a3 a2 a1 - a1^2 - a3^2 a0 of the rows a3, a2, a1, a0 of ``coefficients`` (4, 9).
+
+    Coefficients lowest degree first, untrimmed (25 of them; degree 12 at most).
+    """
+    a3, a2, a1, a0 = coefficients
+    conv = np.convolve
+    return _sub(_sub(conv(conv(a3, a2), a1), conv(a1, a1)), conv(conv(a3, a3), a0))
+
+
+def quartic_roots(a, b, c, d):
     """
     Roots (N, 4) of x^4 + a x^3 + b x^2 + c x + d, and a flag per degenerate row.
 
@@ -121,7 +140,8 @@ def _quartic_roots(a, b, c, d):
     return out, bad
 
 
-def _real_roots(c, lo, hi):
+def real_roots(c, lo, hi):
+    """Real roots in (lo, hi) of the polynomial c (lowest degree first), as a list."""
     c = np.array(c, dtype=float)
     scale_v = max(abs(lo), abs(hi), 1.0)
     weights = np.abs(c) * scale_v ** np.arange(len(c))
@@ -136,12 +156,9 @@ def _real_roots(c, lo, hi):
     return [float(x) for x in real if lo < x < hi]
 
 
-def _horner(c):
-    coeffs = [float(x) for x in c[::-1]]
-
-    def f(v):
-        acc = 0.0
-        for x in coeffs:
-            acc = acc * v + x
-        return acc
-    return f
+def horner(c, v):
+    """Evaluate the polynomial c (lowest degree first) at v by Horner's rule, in floats."""
+    acc = 0.0
+    for x in c[::-1]:
+        acc = acc * v + float(x)
+    return acc

@@ -22,9 +22,9 @@ from typing import Dict, Mapping, Optional, Tuple, Union
 import numpy as np
 from scipy.linalg import expm
 
-from .blocks import _check_model
+from .blocks import check_model
 from .results import AnalysisError
-from .speeds import _check_speed, _finite_number
+from .speeds import check_speed, finite_number
 
 __all__ = ['Impulse', 'LinearResponse', 'MAX_TIMES', 'simulate_linear', 'Step']
 
@@ -104,7 +104,7 @@ def _initial_state(model, initial):
         if name not in model.states:
             raise AnalysisError(f'unknown state {name!r} in the initial conditions; the '
                                 f'states are: {", ".join(model.states)}')
-        x0[model.states.index(name)] = _finite_number(f'initial {name}', value)
+        x0[model.states.index(name)] = finite_number(f'initial {name}', value)
     return x0
 
 
@@ -117,11 +117,11 @@ def _input_specs(model, inputs, times):
                                 f'{", ".join(model.inputs)}')
         j = model.inputs.index(name)
         if isinstance(spec, Step):
-            steps.append((j, _finite_number(f'{name} step', spec.amplitude),
-                          _finite_number(f'{name} step start', spec.start)))
+            steps.append((j, finite_number(f'{name} step', spec.amplitude),
+                          finite_number(f'{name} step start', spec.start)))
         elif isinstance(spec, Impulse):
-            impulses.append((j, _finite_number(f'{name} impulse', spec.amplitude),
-                             _finite_number(f'{name} impulse time', spec.at)))
+            impulses.append((j, finite_number(f'{name} impulse', spec.amplitude),
+                             finite_number(f'{name} impulse time', spec.at)))
         else:
             try:
                 values = np.array(spec, dtype=float)
@@ -186,8 +186,8 @@ def simulate_linear(model, speed: float, times, initial: Optional[Mapping[str, f
         The states at every output time and the inputs there.
 
     """
-    _check_model(model)
-    v = _check_speed(speed)
+    check_model(model)
+    v = check_speed(speed)
     t = _check_times(times)
     x = _initial_state(model, initial)
     steps, impulses, samples = _input_specs(model, inputs, t)

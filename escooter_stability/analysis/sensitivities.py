@@ -25,7 +25,7 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 from scipy.linalg import eig
 
-from .blocks import _blocks, _check_model
+from .blocks import blocks_of, check_model
 from .boundaries import stability
 from .results import AnalysisError, StabilityResult, WEAVE
 from ..model.derivatives import jacobian_derivatives
@@ -134,11 +134,11 @@ def sensitivities(model, v_min: float = 0.0, v_max: float = 10.0,
         the parameters by how much a 1 % increase widens the widest stable range.
 
     """
-    _check_model(model)
+    check_model(model)
     result = stability(model, v_min, v_max, step)
     rows = _boundary_list(result)
     derivs = jacobian_derivatives(model)
-    lat = _blocks(model).lat
+    lat = blocks_of(model).lat
     sel = np.ix_(range(len(derivs.names)), lat, lat)
     out = []
     speed_derivative = {}

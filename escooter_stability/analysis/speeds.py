@@ -8,13 +8,14 @@ import numpy as np
 
 from .results import AnalysisError
 
-__all__ = ['MAX_SPEEDS', 'speed_grid', 'speed_grid_size']
+__all__ = ['MAX_SPEEDS', 'check_speed', 'check_speeds', 'finite_number', 'speed_grid',
+           'speed_grid_size']
 
 #: Largest number of speeds :func:`speed_grid` makes.
 MAX_SPEEDS = 1_000_001
 
 
-def _finite_number(name, x):
+def finite_number(name, x):
     if isinstance(x, bool):
         raise AnalysisError(f'{name} must be a number, got {x!r}')
     try:
@@ -26,11 +27,11 @@ def _finite_number(name, x):
     return x
 
 
-def _check_speed(v):
-    return _finite_number('speed', v)
+def check_speed(v):
+    return finite_number('speed', v)
 
 
-def _check_speeds(speeds):
+def check_speeds(speeds):
     try:
         s = np.array(speeds, dtype=float)
     except (TypeError, ValueError):
@@ -48,7 +49,7 @@ def _check_speeds(speeds):
 
 def _grid_steps(v_min, v_max, step):
     """Return (v_min, v_max, step, n, tail) with n whole steps and a short last one."""
-    v_min, v_max, step = (_finite_number(name, x) for name, x in
+    v_min, v_max, step = (finite_number(name, x) for name, x in
                           (('v_min', v_min), ('v_max', v_max), ('step', step)))
     if not v_max > v_min:
         raise AnalysisError(f'empty speed range: v_max ({v_max:g}) must be greater than '

@@ -6,10 +6,10 @@ from typing import Sequence
 
 import numpy as np
 
-from .blocks import _blocks, _check_model
+from .blocks import blocks_of, check_model
 from .results import EigenResult, MODES, Sweep, TRIVIAL
-from .speeds import _check_speed, _check_speeds
-from .tracking import _MAX_TRACK_POINTS, _RANK, _track, _TRACK_STEP
+from .speeds import check_speed, check_speeds
+from .tracking import MAX_TRACK_POINTS, RANK, track, TRACK_STEP
 
 __all__ = ['eigenvalues', 'stability_margin', 'sweep']
 
@@ -34,13 +34,13 @@ def eigenvalues(model, v: float) -> EigenResult:
         The eigenvalues (1/s), their mode names and the flags of the trivial zeros.
 
     """
-    _check_model(model)
-    v = _check_speed(v)
-    b = _blocks(model)
+    check_model(model)
+    v = check_speed(v)
+    b = blocks_of(model)
     lat = np.linalg.eigvals(b.lateral(v))
     names = b.names_at(v, lat)
     imag = lat.imag.tolist()
-    order = sorted(range(4), key=lambda j: (_RANK[names[j]], -imag[j]))
+    order = sorted(range(4), key=lambda j: (RANK[names[j]], -imag[j]))
     values = np.zeros(b.n, complex)
     values[:4] = lat[order]
     modes = [names[j] for j in order]
@@ -53,23 +53,23 @@ def eigenvalues(model, v: float) -> EigenResult:
 
 def stability_margin(model, v: float) -> float:
     """Return the largest real part of the physical eigenvalues of J(v), 1/s."""
-    _check_model(model)
-    return _blocks(model).margin(_check_speed(v))
+    check_model(model)
+    return blocks_of(model).margin(check_speed(v))
 
 
 def _tracked_lateral(b, speeds):
     """Return tracked lateral eigenvalues (N, 4) on ``speeds`` and the column names."""
     gaps = np.diff(speeds)
-    if gaps.size and gaps.max() > _TRACK_STEP * (1 + 1e-9):
-        pieces = np.maximum(np.ceil(gaps / _TRACK_STEP - 1e-9).astype(int), 1)
-        if pieces.sum() + 1 <= _MAX_TRACK_POINTS:
+    if gaps.size and gaps.max() > TRACK_STEP * (1 + 1e-9):
+        pieces = np.maximum(np.ceil(gaps / TRACK_STEP - 1e-9).astype(int), 1)
+        if pieces.sum() + 1 <= MAX_TRACK_POINTS:
             at = np.concatenate([[0], np.cumsum(pieces)])
             fine = np.concatenate([speeds[:1]] + [
                 speeds[k] + gaps[k] * np.arange(1, p + 1) / p for k, p in enumerate(pieces)])
             fine[at] = speeds
-            tracked = _track(b.lateral_values(fine))
+            tracked = track(b.lateral_values(fine))
             return tracked[at], b.names_for_columns(fine, tracked)
-    tracked = _track(b.lateral_values(speeds))
+    tracked = track(b.lateral_values(speeds))
     return tracked, b.names_for_columns(speeds, tracked)
 
 
@@ -91,9 +91,9 @@ def sweep(model, speeds: Sequence[float]) -> Sweep:
         the margin (largest real part of the physical ones) per speed.
 
     """
-    _check_model(model)
-    s = _check_speeds(speeds)
-    b = _blocks(model)
+    check_model(model)
+    s = check_speeds(speeds)
+    b = blocks_of(model)
     lat, lat_names = _tracked_lateral(b, s)
     values = np.zeros((len(s), b.n), complex)
     mean_imag = lat.imag.mean(axis=0)

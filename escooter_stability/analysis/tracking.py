@@ -40,23 +40,28 @@ import numpy as np
 
 from .results import CAPSIZE, CASTERING, FRONT_SUSPENSION, MODES, REAR_SUSPENSION, WEAVE
 
+__all__ = ['CODE_TO_PERM', 'COMPOSE', 'LATERAL_ASSIGNMENTS', 'MAX_TRACK_POINTS', 'NAMING_RANGE',
+           'PERMS', 'RANK', 'REFERENCE_STEP', 'TRACK_STEP', 'crossing_name', 'greedy_match',
+           'in_naming_range', 'interp_columns', 'name_suspension', 'names_itself', 'track',
+           'vote_names']
+
 _LATERAL_NAMES = (WEAVE, WEAVE, CAPSIZE, CASTERING)
-_RANK = {name: k for k, name in enumerate(MODES)}
-_NAMING_RANGE = (0.0, 10.0)
-_TRACK_STEP = 0.02
-_REFERENCE_STEP = 0.01
-_MAX_TRACK_POINTS = 20001
+RANK = {name: k for k, name in enumerate(MODES)}
+NAMING_RANGE = (0.0, 10.0)
+TRACK_STEP = 0.02
+REFERENCE_STEP = 0.01
+MAX_TRACK_POINTS = 20001
 
-_PERMS = np.array(list(itertools.permutations(range(4))))
-_PERM_INDEX = {tuple(p): i for i, p in enumerate(_PERMS.tolist())}
-_COMPOSE = [[_PERM_INDEX[tuple(_PERMS[a][_PERMS[b]])] for b in range(24)] for a in range(24)]
-_CODE_TO_PERM = np.full(256, -1, dtype=np.intp)
-for _i, _p in enumerate(_PERMS.tolist()):
-    _CODE_TO_PERM[64 * _p[0] + 16 * _p[1] + 4 * _p[2] + _p[3]] = _i
-_LATERAL_ASSIGNMENTS = sorted(set(itertools.permutations((0, 0, 1, 2))))
+PERMS = np.array(list(itertools.permutations(range(4))))
+_PERM_INDEX = {tuple(p): i for i, p in enumerate(PERMS.tolist())}
+COMPOSE = [[_PERM_INDEX[tuple(PERMS[a][PERMS[b]])] for b in range(24)] for a in range(24)]
+CODE_TO_PERM = np.full(256, -1, dtype=np.intp)
+for _i, _p in enumerate(PERMS.tolist()):
+    CODE_TO_PERM[64 * _p[0] + 16 * _p[1] + 4 * _p[2] + _p[3]] = _i
+LATERAL_ASSIGNMENTS = sorted(set(itertools.permutations((0, 0, 1, 2))))
 
 
-def _track(raw):
+def track(raw):
     """
     Reorder the columns of raw eigenvalues (N, 4) so that each is continuous.
 
@@ -71,13 +76,13 @@ def _track(raw):
     D = diff.real ** 2 + diff.imag ** 2
     nn = np.argmin(D, axis=1)  # for each old j, the nearest new i
     code = 64 * nn[:, 0] + 16 * nn[:, 1] + 4 * nn[:, 2] + nn[:, 3]
-    rel = _CODE_TO_PERM[code]
+    rel = CODE_TO_PERM[code]
     bad = np.nonzero(rel < 0)[0]
     if bad.size:
         Db = D[bad]
-        cost = Db[:, _PERMS, np.arange(4)].sum(axis=2)  # perms[p][j] = new for old j
+        cost = Db[:, PERMS, np.arange(4)].sum(axis=2)  # perms[p][j] = new for old j
         rel[bad] = np.argmin(cost, axis=1)
-    compose = _COMPOSE
+    compose = COMPOSE
     idx = [0] * N
     current = 0
     k = 1
@@ -85,24 +90,24 @@ def _track(raw):
         current = compose[b][current]
         idx[k] = current
         k += 1
-    order = _PERMS[np.array(idx)]
+    order = PERMS[np.array(idx)]
     return np.take_along_axis(raw, order, axis=1)
 
 
-def _in_naming_range(speeds):
+def in_naming_range(speeds):
     """Return the flags of the speeds inside the naming range, 0-10 m/s (to rounding)."""
-    return (speeds >= _NAMING_RANGE[0] - 1e-12) & (speeds <= _NAMING_RANGE[1] + 1e-12)
+    return (speeds >= NAMING_RANGE[0] - 1e-12) & (speeds <= NAMING_RANGE[1] + 1e-12)
 
 
-def _names_itself(speeds):
+def names_itself(speeds):
     """Tell whether a sweep on ``speeds`` names its branches by its own votes."""
-    return (speeds[0] <= _NAMING_RANGE[0] + 1e-12 and speeds[-1] >= _NAMING_RANGE[1] - 1e-12
-            and (len(speeds) < 2 or np.max(np.diff(speeds)) <= _TRACK_STEP * (1 + 1e-9)))
+    return (speeds[0] <= NAMING_RANGE[0] + 1e-12 and speeds[-1] >= NAMING_RANGE[1] - 1e-12
+            and (len(speeds) < 2 or np.max(np.diff(speeds)) <= TRACK_STEP * (1 + 1e-9)))
 
 
-def _vote_names(speeds, tracked):
+def vote_names(speeds, tracked):
     """Name the four tracked lateral columns by the rule of the module docstring."""
-    inside = _in_naming_range(speeds)
+    inside = in_naming_range(speeds)
     T = tracked[inside] if np.any(inside) else tracked
     complex_ = T.imag != 0.0
     rows = complex_.sum(axis=1) == 2
@@ -120,14 +125,14 @@ def _vote_names(speeds, tracked):
             names[col] = _LATERAL_NAMES[rank]
         return tuple(names)
     best, best_score = None, -1.0
-    for assign in _LATERAL_ASSIGNMENTS:  # column j gets label assign[j]
+    for assign in LATERAL_ASSIGNMENTS:  # column j gets label assign[j]
         score = sum(votes[j, assign[j]] for j in range(4))
         if score > best_score + 1e-9:
             best, best_score = assign, score
     return tuple((WEAVE, CAPSIZE, CASTERING)[best[j]] for j in range(4))
 
 
-def _interp_columns(speeds, tracked, at):
+def interp_columns(speeds, tracked, at):
     out = np.empty((len(at), tracked.shape[1]), complex)
     for j in range(tracked.shape[1]):
         out[:, j].real = np.interp(at, speeds, tracked[:, j].real)
@@ -135,7 +140,7 @@ def _interp_columns(speeds, tracked, at):
     return out
 
 
-def _greedy_match(values, targets):
+def greedy_match(values, targets):
     """Match values[i] to distinct targets: pairs taken by increasing distance."""
     dist = sorted([(abs(x - y), i, j) for i, x in enumerate(values)
                    for j, y in enumerate(targets)])
@@ -149,7 +154,7 @@ def _greedy_match(values, targets):
     return match
 
 
-def _name_suspension(S, front_rows):
+def name_suspension(S, front_rows):
     """Eigenvalues of the suspension block and names by participation factors."""
     values, V = np.linalg.eig(S)
     W = np.linalg.inv(V)
@@ -161,6 +166,6 @@ def _name_suspension(S, front_rows):
     return values[order], tuple(names[i] for i in order)
 
 
-def _crossing_name(branch, real):
+def crossing_name(branch, real):
     """Name of a zero crossing: the branch's, but a real weave crossing is a capsize."""
     return CAPSIZE if branch == WEAVE and real else branch

@@ -8,6 +8,7 @@ pandas DataFrame with one row per sample, invalid samples included with their re
 
 from __future__ import annotations
 
+import ast
 from dataclasses import dataclass
 import hashlib
 from pathlib import Path
@@ -20,7 +21,7 @@ from .. import __version__
 from ..analysis.batched.stability import batched_stability
 from ..parameters import preset
 
-__all__ = ['COLUMNS', 'RunSpec', 'evaluate_chunk', 'model_version']
+__all__ = ['COLUMNS', 'RunSpec', 'evaluate_chunk', 'model_sources', 'model_version']
 
 #: Result columns after the sample number and the varied quantities.
 COLUMNS = ('valid', 'reason', 'n_ranges', 'range_low', 'range_high', 'widest_low',
@@ -28,11 +29,80 @@ COLUMNS = ('valid', 'reason', 'n_ranges', 'range_low', 'range_high', 'widest_low
            'capsize_speed')
 
 
-def model_version() -> str:
-    """Return the package version and a hash of the generated model code."""
-    code = Path(__file__).resolve().parent.parent / 'model' / '_generated.py'
-    digest = hashlib.sha256(code.read_bytes()).hexdigest()[:12]
-    return f'{__version__}+model.{digest}'
+_PACKAGE = Path(__file__).resolve().parents[1]
+
+
+def _module_file(package: Path, parts) -> Path:
+    """Return the file of the package module ``parts`` (relative to ``package``), or None."""
+    base = package.joinpath(*parts)
+    for candidate in (base / '__init__.py', base.with_name(base.name + '.py')):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def _imported_modules(package: Path, path: Path):
+    """Return the files of the package modules that the module at ``path`` imports."""
+    rel = path.relative_to(package).with_suffix('').parts
+    here = rel[:-1]  # the package the module is in (itself for an __init__)
+    found = set()
+
+    def add(parts):
+        for k in range(len(parts) + 1):  # importing a.b.c runs a/ and a/b/ first
+            f = _module_file(package, parts[:k])
+            if f is not None:
+                found.add(f)
+
+    for node in ast.walk(ast.parse(path.read_bytes())):
+        if isinstance(node, ast.Import):
+            targets = [tuple(a.name.split('.')) for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = tuple((node.module or '').split('.')) if node.module else ()
+            if node.level:
+                anchor = here[:len(here) - (node.level - 1)]
+                base = ('escooter_stability',) + anchor + base
+            targets = [base] + [base + (a.name,) for a in node.names]
+        else:
+            continue
+        for t in targets:
+            if t[:1] == ('escooter_stability',):
+                add(t[1:])
+    return found
+
+
+def model_sources(package: Path = _PACKAGE):
+    """
+    Return the files whose contents decide a chunk's numbers, sorted.
+
+    The static closure of the package imports from this module (imports inside functions
+    included): the generated model code (``model/_generated.py`` and
+    ``model/_generated_batched.py``), the batched and one-set analysis they run, the
+    parameters, and the data files (``data/``) of the packages among them.
+    """
+    todo = [package / 'exploration' / 'chunks.py']
+    seen = set(todo)
+    while todo:
+        for f in _imported_modules(package, todo.pop()):
+            if f not in seen:
+                seen.add(f)
+                todo.append(f)
+    data = {d for f in seen for d in (f.parent / 'data').glob('*') if d.is_file()}
+    return sorted(seen | data)
+
+
+def model_version(package: Path = _PACKAGE) -> str:
+    """
+    Return the package version and a hash of every file in :func:`model_sources`.
+
+    A resumed run refuses partitions written under another version, so a change to any
+    code a chunk runs (the generated batched model as much as the one-set model) keeps
+    results of the old and the new code from mixing.
+    """
+    digest = hashlib.sha256()
+    for f in model_sources(package):
+        digest.update(f.relative_to(package).as_posix().encode() + b'\0')
+        digest.update(hashlib.sha256(f.read_bytes()).digest())
+    return f'{__version__}+model.{digest.hexdigest()[:12]}'
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,8 @@ from typing import Dict, Sequence, Tuple
 import numpy as np
 
 from . import _generated_batched as gen
-from .linearization import _AD, _AI, _SPEED_NAMES, numeric_parameters, Partition
+from .linearization import (AD_COORDINATES, AI_COORDINATES, numeric_parameters, Partition,
+                            SPEED_NAMES)
 from .parameter_columns import ParameterColumns
 from ..parameters import ScooterParameters
 
@@ -163,8 +164,8 @@ def _build_case(params, indices, suspended):
     terms = [[np.broadcast_to(t, shape + t.shape[-2:])
               for t in dynamic_terms(values, theta + (v,), lam6)] for v in (0.0, 1.0, -1.0)]
     J0, Jp, Jm = (r[0] for r in partition.reduce_speeds(terms[0][0], [t[1:] for t in terms]))
-    ai = [name for name in _AI if name in coords]
-    states = tuple(ai) + tuple(_SPEED_NAMES[name] for name in ai) + _AD
+    ai = [name for name in AI_COORDINATES if name in coords]
+    states = tuple(ai) + tuple(SPEED_NAMES[name] for name in ai) + AD_COORDINATES
     lateral = tuple(states.index(name) for name in (
         'phi_b', 'delta', 'omega_phi', 'omega_delta'))
     suspension = tuple(states.index(name) for name in (

@@ -27,7 +27,7 @@ from typing import Tuple
 import numpy as np
 
 from . import _generated as gen
-from .linearization import _case, LinearizedModel, numeric_parameters, Partition
+from .linearization import generated_case, LinearizedModel, numeric_parameters, Partition
 from ..parameters import ParameterError, ScooterParameters
 
 __all__ = ['JacobianDerivatives', 'jacobian_derivatives', 'parameter_names', 'parameter_value',
@@ -178,7 +178,7 @@ def jacobian_derivatives(model: LinearizedModel) -> JacobianDerivatives:
     X = x0[:, None] + 0j
     X = np.repeat(X, k, axis=1)
     X[used, np.arange(k)] += 1j * h
-    coords, constraint_terms, dynamic_terms, _ = _case(p)
+    coords, constraint_terms, dynamic_terms, _ = generated_case(p)
     ref = model.reference
     if p.suspension_enabled:
         th = np.array([ref.theta_0, ref.theta_SR0])

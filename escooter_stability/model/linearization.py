@@ -30,26 +30,26 @@ import numpy as np
 from . import _generated as gen
 from ..parameters import ScooterParameters
 
-__all__ = ['INPUTS', 'LinearizedModel', 'ModelError', 'RIGID_STATES', 'ReferenceMotion',
-           'SUSPENDED_STATES', 'numeric_parameters', 'reduce_linearized',
-           'reference_motion']
+__all__ = ['AD_COORDINATES', 'AI_COORDINATES', 'INPUTS', 'LinearizedModel', 'ModelError',
+           'RIGID_STATES', 'ReferenceMotion', 'SPEED_NAMES', 'SUSPENDED_STATES',
+           'generated_case', 'numeric_parameters', 'reduce_linearized', 'reference_motion']
 
-_AI = ('x_b', 'phi_b', 'delta', 's', 'theta_SR')
-_AD = ('y_b', 'psi_b', 'theta_R', 'theta_F')
+AI_COORDINATES = ('x_b', 'phi_b', 'delta', 's', 'theta_SR')
+AD_COORDINATES = ('y_b', 'psi_b', 'theta_R', 'theta_F')
 _D = ('z_b', 'theta_b', 'xi_R', 'xi_F', 'eta_R', 'eta_F')
-_SPEED_NAMES = {'x_b': 'v_xb', 'phi_b': 'omega_phi', 'delta': 'omega_delta', 's': 'v_s',
-                'theta_SR': 'omega_theta_SR'}
+SPEED_NAMES = {'x_b': 'v_xb', 'phi_b': 'omega_phi', 'delta': 'omega_delta', 's': 'v_s',
+               'theta_SR': 'omega_theta_SR'}
 
 
 def _states(ai):
     ai = tuple(ai)
-    return ai + tuple(_SPEED_NAMES[n] for n in ai) + _AD
+    return ai + tuple(SPEED_NAMES[n] for n in ai) + AD_COORDINATES
 
 
 #: State names X = (x_ai, x_ai', x_ad) of Eqs. (53)-(55), in order, with suspensions.
-SUSPENDED_STATES = _states(_AI)
+SUSPENDED_STATES = _states(AI_COORDINATES)
 #: State names of the rigid model (no s, theta_SR and their rates).
-RIGID_STATES = _states(n for n in _AI if n not in ('s', 'theta_SR'))
+RIGID_STATES = _states(n for n in AI_COORDINATES if n not in ('s', 'theta_SR'))
 #: Input names u = (T_phi, T_delta), the columns of ``LinearizedModel.input_matrix()``.
 INPUTS = gen.INPUTS
 
@@ -113,7 +113,7 @@ class ReferenceMotion:
     residual: float
 
 
-def _case(p: ScooterParameters):
+def generated_case(p: ScooterParameters):
     if p.suspension_enabled:
         return gen.SUSPENDED_COORDINATES, gen.constraint_terms_suspended, \
             gen.dynamic_terms_suspended, gen.input_terms_suspended
@@ -152,7 +152,7 @@ def reference_motion(p: ScooterParameters) -> ReferenceMotion:
 
 def _build(p: ScooterParameters):
     values = numeric_parameters(p)
-    coords, constraint_terms, dynamic_terms, input_terms = _case(p)
+    coords, constraint_terms, dynamic_terms, input_terms = generated_case(p)
     x_B, z_B = p.rear_body.com
     if p.suspension_enabled:
         (theta_0, theta_SR0), (z_0, s_0) = _equilibrium(p, values)
@@ -194,9 +194,9 @@ class Partition:
 
     def __init__(self, coords, Cx, B):
         index = {name: i for i, name in enumerate(coords)}
-        ai = [n for n in _AI if n in index]
-        self.n_ai, self.n_ad = len(ai), len(_AD)
-        a_idx = [index[n] for n in ai + list(_AD)]
+        ai = [n for n in AI_COORDINATES if n in index]
+        self.n_ai, self.n_ad = len(ai), len(AD_COORDINATES)
+        a_idx = [index[n] for n in ai + list(AD_COORDINATES)]
         d_idx = [index[n] for n in _D]
         batch = np.broadcast_shapes(Cx.shape[:-2], B.shape[:-2])
         P = np.zeros(batch + (len(coords), len(a_idx)), dtype=np.result_type(Cx, B))
@@ -293,7 +293,7 @@ class LinearizedModel:
         self.parameters = parameters
         (self.reference, values, coords, Cx, B,
          dynamic_terms, E) = _build(parameters)
-        ai = [n for n in _AI if n in coords]
+        ai = [n for n in AI_COORDINATES if n in coords]
         self.coordinates = coords
         self.independent = tuple(ai)
         self.states = _states(ai)

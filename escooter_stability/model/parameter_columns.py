@@ -15,7 +15,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ..parameters import _derive_geometry, _wheel, RearBody, ScooterParameters
+from ..parameters import derive_geometry, RearBody, ScooterParameters, wheel_geometry
 
 __all__ = ['ParameterColumns']
 
@@ -63,7 +63,7 @@ class ParameterColumns:
     @cached_property
     def geometry(self):
         """Geometry of Eqs. (74)-(79) derived for every set, one array per quantity."""
-        return _derive_geometry(self, np)
+        return derive_geometry(self, np)
 
     @cached_property
     def rear_wheel(self):
@@ -78,8 +78,8 @@ class ParameterColumns:
     def _wheel(self, end):
         def column(name):
             return getattr(self, f'{end}_wheel_{name}')
-        wheel = _wheel(column('radius'), column('mass'), column('torus_aspect_ratio'),
-                       column('ellipse_aspect_ratio'), (), np)
+        wheel = wheel_geometry(column('radius'), column('mass'), column('torus_aspect_ratio'),
+                               column('ellipse_aspect_ratio'), (), np)
         explicit = [(k, getattr(p, f'{end}_wheel_inertia')) for k, p in enumerate(self._sets)]
         explicit = [(k, value) for k, value in explicit if value]
         if explicit:  # [Ixx, Iyy] given instead of the torus's Eqs. (9)-(10)

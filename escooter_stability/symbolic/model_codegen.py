@@ -25,6 +25,9 @@ from sympy.printing.pycode import PythonCodePrinter
 
 from . import derivation as dv
 
+__all__ = ['BATCHED_TARGET', 'TARGET', 'comparable', 'function_sources', 'generate',
+           'generate_all', 'main']
+
 TARGET = Path(__file__).resolve().parents[1] / 'model' / '_generated.py'
 BATCHED_TARGET = TARGET.with_name('_generated_batched.py')
 
@@ -93,7 +96,7 @@ class _Printer(PythonCodePrinter):
         return super()._print_Pow(expr, rational=rational)
 
 
-def _function(name, doc, inputs, outputs):
+def function_sources(name, doc, inputs, outputs):
     """
     Return the sources (scalar, batched) of a function computing ``outputs``.
 
@@ -142,7 +145,7 @@ def generate_all():
                                      inputs=dv.INPUTS)]
 
     def add(*args):
-        one, many = _function(*args)
+        one, many = function_sources(*args)
         scalar.append('\n\n' + one)
         batched.append('\n\n' + many)
     for rigid, tag in ((True, 'rigid'), (False, 'suspended')):

@@ -33,7 +33,7 @@ import time
 import sympy as sm
 
 from . import derivation as dv
-from .model_codegen import _function
+from .model_codegen import function_sources
 
 TARGET = Path(__file__).resolve().parents[1] / 'simulation' / '_generated.py'
 
@@ -121,7 +121,7 @@ def generate() -> str:
         inputs = {'holonomic': [q, p, sig], 'nonholonomic': [q, p, sig],
                   'dynamics': [q, u, p, sig], 'outputs': [q, p, sig]}
         for kind, outputs in terms.items():
-            scalar, _ = _function(f'{kind}_{tag}', f'{docs[kind]} ({tag} case).',
+            scalar, _ = function_sources(f'{kind}_{tag}', f'{docs[kind]} ({tag} case).',
                                   inputs[kind], outputs)
             parts.append('\n\n' + scalar)
     return ''.join(parts)

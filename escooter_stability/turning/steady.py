@@ -21,7 +21,7 @@ import numpy as np
 
 from .equations import complex_step_jacobian, TurnEquations
 from ..analysis import eigenvalues as straight_eigenvalues, MODES
-from ..analysis.tracking import _greedy_match
+from ..analysis.tracking import greedy_match
 from ..model import LinearizedModel
 from ..simulation.equations import ConstraintError
 
@@ -254,7 +254,7 @@ class TurnSolver:
         for kappa, y, q in self.path(speed, curvature, steps):
             A, Z = self.linearize(y, speed, q)
             values, trivial = self.split(A)
-            match = _greedy_match(list(values), list(previous))
+            match = greedy_match(list(values), list(previous))
             ordered = np.empty_like(previous)
             for i, j in match.items():
                 ordered[j] = values[i]

@@ -23,7 +23,7 @@ import numpy as np
 
 from .steady import linear_turn, TurnError, TurnSolver, TurnStability
 from ..analysis import eigenvalues as straight_eigenvalues
-from ..analysis.tracking import _greedy_match
+from ..analysis.tracking import greedy_match
 
 __all__ = ['TurnLookup', 'TurnTable']
 
@@ -119,7 +119,7 @@ class TurnTable:
             except TurnError:
                 break
             ordered = np.empty_like(previous)
-            for a, b in _greedy_match(list(values), list(previous)).items():
+            for a, b in greedy_match(list(values), list(previous)).items():
                 ordered[b] = values[a]
             previous = ordered
             self.values[i, j] = np.array((y[0], y[1], y[-1])) - kappa * unit

@@ -1,7 +1,7 @@
 """The characteristic polynomial and the quartic solver (analysis/polynomials.py) against numpy."""
 
-from escooter_stability.analysis.blocks import _blocks
-from escooter_stability.analysis.polynomials import _quartic_roots
+from escooter_stability.analysis.blocks import blocks_of
+from escooter_stability.analysis.polynomials import quartic_roots
 import numpy as np
 
 from support.analysis_models import model_of
@@ -10,14 +10,14 @@ from support.analysis_models import model_of
 def test_characteristic_polynomial_and_quartic_against_numpy():
     rng = np.random.default_rng(7)
     for name in ('meijaard2007-bicycle', 'seat-exs-es2-full'):
-        b = _blocks(model_of(name))
+        b = blocks_of(model_of(name))
         for v in rng.uniform(-2, 12, 20):
             L = b.lateral(v)
             ref = np.poly(L)[1:]
             ours = (v ** np.arange(9)) @ b.charpoly.T
             np.testing.assert_allclose(ours, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
     coeffs = rng.normal(size=(500, 4)) * rng.uniform(0.1, 50, size=(500, 1))
-    roots, bad = _quartic_roots(*coeffs.T)
+    roots, bad = quartic_roots(*coeffs.T)
     for k in np.nonzero(~bad)[0]:
         ref = np.roots(np.concatenate([[1.0], coeffs[k]]))
         d = np.abs(roots[k][:, None] - ref[None, :]).min(axis=1)

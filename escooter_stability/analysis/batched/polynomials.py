@@ -1,5 +1,11 @@
 """
-Polynomials in the speed of many parameter sets at once (stacked :mod:`.polynomials`).
+Polynomials in the speed of many parameter sets at once: the twin of :mod:`..polynomials`.
+
+``charpoly``, ``hurwitz``, ``real_roots``, ``horner`` and ``quartic_roots`` have the names
+and signatures of their one-set twins in :mod:`escooter_stability.analysis.polynomials`
+and give, row by row, what those give for one set (``quartic_roots`` is the one-set
+function itself, which already takes stacked coefficients);
+``test/analysis/batched/test_polynomials.py`` compares each pair on random input.
 
 The lateral blocks' characteristic quartics by Newton's identities, the real roots of
 stacked coefficient rows (numpy's companion matrices), their evaluation by Horner's
@@ -12,7 +18,10 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = []
+from ..polynomials import quartic_roots
+
+__all__ = ['bracketed_roots', 'charpoly', 'horner', 'hurwitz', 'polynomial_roots',
+           'quartic_roots', 'real_roots']
 
 
 _jit = numba.njit(cache=True, nogil=True)
@@ -74,8 +83,13 @@ def _charpolys(L0, L1, L2, out):
             out[k, 3, d] = e[4, d]
 
 
-def _charpoly(L0, L1, L2):
-    """(K, 4, 9): a3, a2, a1, a0 of det(lambda I - L(v)), as polynomials._charpoly per set."""
+def charpoly(L):
+    """
+    (K, 4, 9): a3, a2, a1, a0 of det(lambda I - L(v)), as polynomials.charpoly per set.
+
+    ``L`` is (L0, L1, L2), each (K, 4, 4): the lateral blocks of K sets.
+    """
+    L0, L1, L2 = L
     out = np.empty((L0.shape[0], 4, 9))
     _charpolys(*(np.ascontiguousarray(A, dtype=float) for A in (L0, L1, L2)), out)
     return out
@@ -100,20 +114,21 @@ def _hurwitz_rows(charpoly, out):
             out[k, n] = acc
 
 
-def _hurwitz(charpoly):
+def hurwitz(coefficients):
     """
-    (K, 13): H3 = a3 a2 a1 - a1^2 - a3^2 a0 of each row of ``charpoly`` (K, 4, 9).
+    (K, 13): H3 = a3 a2 a1 - a1^2 - a3^2 a0 of each row of ``coefficients`` (K, 4, 9).
 
-    Degree 12 at most: a3, a2, a1, a0 have degrees 2, 4, 6, 8 in v.
+    Degree 12 at most: a3, a2, a1, a0 have degrees 2, 4, 6, 8 in v (polynomials.hurwitz
+    per set, whose higher coefficients are zero).
     """
-    out = np.empty((charpoly.shape[0], 13))
-    _hurwitz_rows(np.ascontiguousarray(charpoly, dtype=float), out)
+    out = np.empty((coefficients.shape[0], 13))
+    _hurwitz_rows(np.ascontiguousarray(coefficients, dtype=float), out)
     return out
 
 
-def _real_roots(c, lo, hi):
+def real_roots(c, lo, hi):
     """
-    Real roots in (lo, hi) of each row of c (K, n), as polynomials._real_roots.
+    Real roots in (lo, hi) of each row of c (K, n), as polynomials.real_roots.
 
     Returns (K, w): each row's roots in increasing order, padded with inf.
     """
@@ -156,15 +171,15 @@ def _padded(rows, values, K):
     return out
 
 
-def _horner(c, v):
-    """Evaluate rows of c (K, n) at v (K,), highest degree first as polynomials._horner."""
+def horner(c, v):
+    """Evaluate rows of c (K, n) at v (K,) by Horner's rule, as polynomials.horner per row."""
     acc = np.zeros_like(v)
     for j in range(c.shape[1] - 1, -1, -1):
         acc = acc * v + c[:, j]
     return acc
 
 
-def _bracketed_roots(f, a, c, fa, fc):
+def bracketed_roots(f, a, c, fa, fc):
     """
     Roots of f in brackets [a, c] (arrays) with a sign change, to the last bit.
 
@@ -208,7 +223,7 @@ def _illinois_polynomials(c, a, b, fa, fb, out):
     for t in range(a.shape[0]):
         lo, hi, flo, fhi = a[t], b[t], fa[t], fb[t]
         slow = False
-        for _ in range(200):  # as _bracketed_roots, one bracket at a time
+        for _ in range(200):  # as bracketed_roots, one bracket at a time
             m = 0.5 * (lo + hi)
             if m == lo or m == hi:
                 out[t] = m
@@ -230,11 +245,11 @@ def _illinois_polynomials(c, a, b, fa, fb, out):
             slow = (hi - lo) > 0.5 * width
 
 
-def _polynomial_roots(c, a, b, fa, fb):
+def polynomial_roots(c, a, b, fa, fb):
     """
     Roots of the rows of c (K, n) in brackets [a, b] with a sign change, to the last bit.
 
-    :func:`_bracketed_roots` with f the polynomial of each row by :func:`_horner`, compiled:
+    :func:`bracketed_roots` with f the polynomial of each row by :func:`horner`, compiled:
     the same steps, one bracket at a time.  ``fa``, ``fb`` are the values at the ends.
     """
     out = np.full(len(a), np.nan)

@@ -26,12 +26,11 @@ from typing import List, Sequence, Tuple
 import numpy as np
 
 from .grid import flag_changes, stable_flags
-from .polynomials import (_bracketed_roots, _charpoly, _horner, _hurwitz, _polynomial_roots,
-                          _real_roots)
+from .polynomials import (bracketed_roots, charpoly, horner, hurwitz, polynomial_roots,
+                          quartic_roots, real_roots)
 from .tracking import track_and_cross
 from .. import tracking
-from ..boundaries import _refine_margin, stability
-from ..polynomials import _quartic_roots
+from ..boundaries import refine_margin, stability
 from ..results import AnalysisError
 from ..speeds import speed_grid
 from ...model import LinearizedModel
@@ -76,7 +75,7 @@ class BatchedStability:
 
 # -- blocks ---------------------------------------------------------------------------------
 def _check_blocks(batch):
-    """Per set: the reason blocks._Blocks would refuse the model, '' when it is fine."""
+    """Per set: the reason blocks.Blocks would refuse the model, '' when it is fine."""
     lat, sus, triv = (list(batch.lateral_indices), list(batch.suspension_indices),
                       list(batch.trivial_indices))
     J = (batch.J0, batch.J1, batch.J2)
@@ -119,18 +118,18 @@ class _LateralBlocks:
     def __init__(self, L, charpoly, sus_max):
         self.L, self.charpoly, self.sus_max = L, charpoly, sus_max
         self.det = charpoly[:, 3]
-        self.hurwitz = _hurwitz(charpoly)
+        self.hurwitz = hurwitz(charpoly)
 
     def lateral_values(self, rows, speeds):
         """Eigenvalues (R, 4) of the lateral blocks of ``rows``, each at its speed (R,)."""
         a = np.einsum('rd,rkd->kr', speeds[:, None] ** np.arange(9), self.charpoly[rows])
-        values, bad = _quartic_roots(a[0], a[1], a[2], a[3])
+        values, bad = quartic_roots(a[0], a[1], a[2], a[3])
         if np.any(bad):
             values[bad] = self.lapack_values(rows[bad], speeds[bad])
         return values
 
     def lapack_values(self, rows, speeds):
-        """Return them by LAPACK (eigenvalues of L(v)), as blocks._Blocks computes them."""
+        """Return them by LAPACK (eigenvalues of L(v)), as blocks.Blocks computes them."""
         v = speeds[:, None, None]
         L0, L1, L2 = (A[rows] for A in self.L)
         return np.linalg.eigvals(L0 + v * L1 + (v * v) * L2)
@@ -141,7 +140,7 @@ class _LateralBlocks:
         return np.maximum(m, self.sus_max[rows])
 
     def margin(self, row, v):
-        """Return the LAPACK margin of blocks._Blocks.margin, for the exact fallback."""
+        """Return the LAPACK margin of blocks.Blocks.margin, for the exact fallback."""
         m = float(np.max(self.lapack_values(np.array([row]), np.array([v])).real))
         return max(m, float(self.sus_max[row]))
 
@@ -160,8 +159,8 @@ def _stable_ranges(blocks, rows, grid, stable_grid, changes, v_min, v_max):
     ``changes`` (rows, steps) are the grid steps where that flag changes.
     """
     R = len(rows)
-    D = _real_roots(blocks.det[rows], v_min, v_max)
-    C = np.concatenate([D, _real_roots(blocks.hurwitz[rows], v_min, v_max)], axis=1)
+    D = real_roots(blocks.det[rows], v_min, v_max)
+    C = np.concatenate([D, real_roots(blocks.hurwitz[rows], v_min, v_max)], axis=1)
     by_value = np.argsort(C, axis=1, kind='stable')
     C = np.take_along_axis(C, by_value, axis=1)
     of_hurwitz = by_value >= D.shape[1]  # the candidate is a root of H3 (else of det L)
@@ -209,7 +208,7 @@ def _stable_ranges(blocks, rows, grid, stable_grid, changes, v_min, v_max):
     r_b = r_s[t_b]
     a, c = v_s[t_b], v_s[t_b + 1]
     becomes_stable = f_s[t_b + 1]
-    # Hint: the first candidate in (a, c); its tight bracket as boundaries._refine_margin.
+    # Hint: the first candidate in (a, c); its tight bracket as boundaries.refine_margin.
     first = np.argmax(C[r_b] > a[:, None], axis=1) if len(r_b) else np.zeros(0, int)
     hint = C[r_b, first] if len(r_b) else np.zeros(0)
     inside = (hint > a) & (hint < c)
@@ -227,20 +226,20 @@ def _stable_ranges(blocks, rows, grid, stable_grid, changes, v_min, v_max):
             np.concatenate([C, np.full((R, 1), np.inf)], axis=1)[r_b, first + 1] > hi + d)
         poly = np.where(of_hurwitz[r_b, first][:, None], blocks.hurwitz[rr],
                         np.pad(blocks.det[rr], ((0, 0), (0, blocks.hurwitz.shape[1] - 9))))
-        plo, phi = _horner(poly, lo), _horner(poly, hi)
+        plo, phi = horner(poly, lo), horner(poly, hi)
         by_poly = fast & alone & ((plo < 0) != (phi < 0)) & (plo != 0.0) & (phi != 0.0)
         if np.any(by_poly):
-            roots[by_poly] = _polynomial_roots(poly[by_poly], lo[by_poly], hi[by_poly],
-                                               plo[by_poly], phi[by_poly])
+            roots[by_poly] = polynomial_roots(poly[by_poly], lo[by_poly], hi[by_poly],
+                                              plo[by_poly], phi[by_poly])
         by_margin = fast & ~by_poly
         if np.any(by_margin):
             sel = rr[by_margin]
-            roots[by_margin] = _bracketed_roots(lambda v, k: blocks.margins(sel[k], v),
-                                                lo[by_margin], hi[by_margin],
-                                                flo[by_margin], fhi[by_margin])
+            roots[by_margin] = bracketed_roots(lambda v, k: blocks.margins(sel[k], v),
+                                               lo[by_margin], hi[by_margin],
+                                               flo[by_margin], fhi[by_margin])
         for t in np.nonzero(~fast)[0].tolist():
-            roots[t] = _refine_margin(functools.partial(blocks.margin, int(rr[t])), float(a[t]),
-                                      float(c[t]), C[r_b[t]][np.isfinite(C[r_b[t]])].tolist())
+            roots[t] = refine_margin(functools.partial(blocks.margin, int(rr[t])), float(a[t]),
+                                     float(c[t]), C[r_b[t]][np.isfinite(C[r_b[t]])].tolist())
     out = []
     bounds = np.searchsorted(r_b, np.arange(R + 1))
     for r in range(R):
@@ -269,7 +268,7 @@ def _crossing_speeds(blocks, grid, n, brackets):
         if not t.size:
             continue
         coeffs = polys[r[t]]
-        fa, fc = _horner(coeffs, a[t]), _horner(coeffs, c[t])
+        fa, fc = horner(coeffs, a[t]), horner(coeffs, c[t])
         signs = (fa < 0) != (fc < 0)
         zero_a, zero_c = fa == 0.0, fc == 0.0
         roots[t[zero_a]] = a[t[zero_a]]
@@ -279,7 +278,7 @@ def _crossing_speeds(blocks, grid, n, brackets):
         if np.any(go):
             tg = t[go]
             cg = coeffs[go]
-            roots[tg] = _polynomial_roots(cg, a[tg], c[tg], fa[go], fc[go])
+            roots[tg] = polynomial_roots(cg, a[tg], c[tg], fa[go], fc[go])
             done[tg] = True
     rest = np.nonzero(~done)[0]
     if rest.size:
@@ -291,7 +290,7 @@ def _crossing_speeds(blocks, grid, n, brackets):
 
 def _branch_roots(blocks, rows, a, c, ends):
     """
-    Zeros of each branch's own real part in [a, c] (boundaries._mode_crossings' fallback).
+    Zeros of each branch's own real part in [a, c] (boundaries.mode_crossings' fallback).
 
     The branch at v is the eigenvalue of L(v) nearest to the straight line between its
     values at the bracket ends; regula falsi on all brackets at once where the one-set
@@ -312,7 +311,7 @@ def _branch_roots(blocks, rows, a, c, ends):
     out = np.where(fa == 0.0, a, out)
     go = np.nonzero((fa != 0.0) & (fc != 0.0) & ((fa < 0) != (fc < 0)))[0]
     if go.size:
-        out[go] = _bracketed_roots(lambda v, k: f(v, go[k]), a[go], c[go], fa[go], fc[go])
+        out[go] = bracketed_roots(lambda v, k: f(v, go[k]), a[go], c[go], fa[go], fc[go])
     return out
 
 
@@ -356,7 +355,7 @@ def batched_stability(parameter_sets: Sequence[ScooterParameters], v_min: float 
 
 def _lateral_blocks(batches, reason):
     """
-    Return (positions, _LateralBlocks) of the sets of ``batches`` that blocks._Blocks takes.
+    Return (positions, _LateralBlocks) of the sets of ``batches`` that blocks.Blocks takes.
 
     Whatever their case (rigid, suspended): the lateral block is 4 x 4 in both.  The
     reasons of the others go into ``reason`` by position.
@@ -381,13 +380,13 @@ def _lateral_blocks(batches, reason):
     if not indices:
         return np.zeros(0, np.intp), None
     L = tuple(np.concatenate(A) for A in zip(*lateral))
-    return np.concatenate(indices), _LateralBlocks(L, _charpoly(*L), np.concatenate(sus_max))
+    return np.concatenate(indices), _LateralBlocks(L, charpoly(L), np.concatenate(sus_max))
 
 
 def _analyse(parameter_sets, blocks, idx, grid, v_min, v_max, step, modes, ranges, weave,
              capsize):
     """stability()'s figures of the sets ``idx`` (rows of ``blocks``), into the outputs."""
-    if modes and not tracking._names_itself(grid):
+    if modes and not tracking.names_itself(grid):
         for i in idx.tolist():
             _serial_into(parameter_sets[i], i, v_min, v_max, step, ranges, weave, capsize)
         return

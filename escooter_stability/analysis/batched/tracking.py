@@ -18,7 +18,7 @@ step-by-step tracking inside it could not have done anything else:
 - With rho under a quarter of the distances, the nearest neighbour of a value in one
   disc is the value in the same disc at the next speed: the tracked columns keep their
   discs and the number of complex pairs (a disc on the real axis holds a real root)
-  stays the same, so the votes of :func:`.tracking._vote_names` over the interval are
+  stays the same, so the votes of :func:`.tracking.vote_names` over the interval are
   those of its first node times the number of grid speeds.
 - A real part can change sign only in a disc that touches the imaginary axis.  For at
   most one such real root (or pair) its sign at each grid speed follows from the sign
@@ -29,7 +29,7 @@ step-by-step tracking inside it could not have done anything else:
 After a certified interval the next is as long as the last one's Rouché ratio (bound
 over what it must stay below) predicts, the bound growing about linearly with the
 length; an interval that fails is halved down to :data:`MIN_STRIDE` steps and then
-tracked step by step exactly as :func:`.tracking._track` does.  Each set is one pass of a
+tracked step by step exactly as :func:`.tracking.track` does.  Each set is one pass of a
 compiled loop (numba): numpy's vectorized form of the same work spends more time on
 temporaries than on arithmetic.  The result, the names of the tracked columns and the
 grid steps of the weave and capsize crossings, is what tracking every grid speed
@@ -63,10 +63,10 @@ SPARE = 0.9
 #: Crossing events kept per set (more: the set is left to the one-set path).
 MAX_EVENTS = 64
 
-_PERMS = np.ascontiguousarray(tracking._PERMS, dtype=np.int64)
-_COMPOSE = np.ascontiguousarray(tracking._COMPOSE, dtype=np.int64)
-_CODE_TO_PERM = np.ascontiguousarray(tracking._CODE_TO_PERM, dtype=np.int64)
-_ASSIGN = np.ascontiguousarray(tracking._LATERAL_ASSIGNMENTS, dtype=np.int64)
+PERMS = np.ascontiguousarray(tracking.PERMS, dtype=np.int64)
+COMPOSE = np.ascontiguousarray(tracking.COMPOSE, dtype=np.int64)
+CODE_TO_PERM = np.ascontiguousarray(tracking.CODE_TO_PERM, dtype=np.int64)
+_ASSIGN = np.ascontiguousarray(tracking.LATERAL_ASSIGNMENTS, dtype=np.int64)
 _WEAVE, _CAPSIZE, _CASTERING = 0, 1, 2  # label indices, as batched._LABELS
 
 # Every compiled function lives in this one module: numba's on-disk cache does not
@@ -76,7 +76,7 @@ _jit = numba.njit(cache=True, nogil=True)
 
 @_jit
 def _quartic(a, b, c, d, out):
-    """polynomials._quartic_roots for one quartic; False where that flags it degenerate."""
+    """polynomials.quartic_roots for one quartic; False where that flags it degenerate."""
     a4 = a * 0.25
     a2 = a4 * a4
     p = b - 6.0 * a2
@@ -235,12 +235,12 @@ def _nearest_code(old, new):
             if v < dist:
                 best, dist = i, v
         code = code * 4 + best
-    return _CODE_TO_PERM[code]
+    return CODE_TO_PERM[code]
 
 
 @_jit
 def _step_perm(old, new):
-    """tracking._track's relative order of one step: nearest, else least total distance."""
+    """tracking.track's relative order of one step: nearest, else least total distance."""
     p = _nearest_code(old, new)
     if p >= 0:
         return p
@@ -248,7 +248,7 @@ def _step_perm(old, new):
     for q in range(24):
         c = 0.0
         for j in range(4):
-            dd = new[_PERMS[q, j]] - old[j]
+            dd = new[PERMS[q, j]] - old[j]
             c += dd.real * dd.real + dd.imag * dd.imag
         if c < cost:
             best, cost = q, c
@@ -384,7 +384,7 @@ def _put(ev, n_ev, k, col, real, both, stabilizing, partner, complex_mask):
 
 @_jit
 def _stepwise(coeffs, r, i0, i1, v0, v1, order, weights, votes, ev, evz, n_ev, old, new, nxt):
-    """Track i0..i1 step by step (tracking._track); votes and crossings. False: degenerate."""
+    """Track i0..i1 step by step (tracking.track); votes and crossings. False: degenerate."""
     old[:] = v0
     for i in range(i0 + 1, i1 + 1):
         if i == i1:
@@ -394,7 +394,7 @@ def _stepwise(coeffs, r, i0, i1, v0, v1, order, weights, votes, ev, evz, n_ev, o
         _vote(old, order, weights[i - 1], votes)
         p = _step_perm(old, new)
         for j in range(4):
-            nxt[j] = _PERMS[p, order[j]]
+            nxt[j] = PERMS[p, order[j]]
         mask = 0
         for j in range(4):
             if old[order[j]].imag != 0.0 and new[nxt[j]].imag != 0.0:
@@ -465,7 +465,7 @@ def _track_set(charpoly, coeffs, grid, weights, cum, r, names, found, found_z, c
         if ok:
             _vote(v0, order, cum[i1] - cum[i0], votes)
             for j in range(4):
-                order[j] = _PERMS[perm, order[j]]
+                order[j] = PERMS[perm, order[j]]
             # A step-size control: the ratio grows about linearly with the length.
             grown = GROW * (i1 - i0) / rho[5] if rho[5] > 0.0 else 2.0 * (i1 - i0)
             span = max(1, min(int(grown), MAX_STRIDE))
@@ -598,7 +598,7 @@ def track_and_cross(charpoly, coeffs, grid):
 
     """
     R = coeffs.shape[0]
-    weights = tracking._in_naming_range(grid).astype(float)
+    weights = tracking.in_naming_range(grid).astype(float)
     names = np.zeros((R, 4), np.int64)
     width = 8
     found = np.zeros((R, 2, width, 3), np.int64)

@@ -10,8 +10,8 @@ import itertools
 
 from escooter_stability.analysis import sweep
 from escooter_stability.analysis.batched import tracking as bt
-from escooter_stability.analysis.batched.polynomials import _charpoly
-from escooter_stability.analysis.polynomials import _quartic_roots
+from escooter_stability.analysis.batched.polynomials import charpoly
+from escooter_stability.analysis.polynomials import quartic_roots
 from escooter_stability.analysis.speeds import speed_grid
 from escooter_stability.model import LinearizedModel
 from escooter_stability.model.batched import build_models
@@ -37,7 +37,7 @@ def lateral():
     batch = build_models(sets)[0][0]
     lat = list(batch.lateral_indices)
     L = tuple(np.ascontiguousarray(A[:, lat][:, :, lat]) for A in (batch.J0, batch.J1, batch.J2))
-    cp = _charpoly(*L)
+    cp = charpoly(L)
     grid = speed_grid(0.0, 10.0, 0.01)
     coeffs = np.einsum('rkd,dn->rkn', cp, grid[None, :] ** np.arange(9)[:, None])
     return sets, L, cp, grid, coeffs
@@ -59,7 +59,7 @@ def test_compiled_quartic_is_the_numpy_formula_and_finds_the_roots():
                      re[1] - 1j * im[1]]
         cases.append(np.poly(roots).real[1:])
     cases = np.array(cases)
-    want, bad = _quartic_roots(*cases.T)
+    want, bad = quartic_roots(*cases.T)
     out = np.empty(4, complex)
     for c, w, b, coeff in zip(cases, want, bad, cases):
         ok = bt._quartic(*c, out)
