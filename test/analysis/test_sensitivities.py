@@ -55,9 +55,10 @@ def test_sensitivities_equal_finite_differences_of_stability(name, changes):
         'weave_speed', 'capsize_speed']
     assert [b.speed for b in result.boundaries] == speeds_of(p)
     names = [n for n in parameter_names(p) if n not in result.skipped]
-    assert set(result.skipped) <= {'rear_wheel.torus_aspect_ratio',
+    # Both sets have hoop wheels (torus aspect ratio 0): those two are skipped, nothing else.
+    assert set(result.skipped) == {'rear_wheel.torus_aspect_ratio',
                                    'front_wheel.torus_aspect_ratio'}
-    assert len(names) >= 34
+    assert len(names) == len(parameter_names(p)) - 2
     for param in names:
         q = parameter_value(p, param)
         h = 2e-4 * max(abs(q), 0.01)

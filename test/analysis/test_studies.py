@@ -14,6 +14,7 @@ def test_studies_reproduce_the_paper_ranges():
     assert set(STUDIES) == {'bicycle-vs-escooter', 'handlebar-inertia', 'rider-inertia',
                             'torus-aspect-ratio', 'ellipse-aspect-ratio',
                             'steer-axis-tilt', 'suspension'}
+    checked = set()
     for name, func in STUDIES.items():
         study = func(0.0, 10.0, 0.05)
         assert study.panels
@@ -27,5 +28,7 @@ def test_studies_reproduce_the_paper_ranges():
                 alpha = curve.parameters.handlebar_inertia_scale
                 if key in published and alpha == 0.1:
                     np.testing.assert_allclose(ranges, [published[key]], atol=0.01)
+                    checked.add(key)
                 else:
                     assert ranges == [], (name, panel.title, curve.label)
+    assert checked == set(published)  # each published range was found and compared

@@ -18,7 +18,8 @@ def test_stacked_jacobians_equal_the_one_set_model():
     sets.append(preset('seat-exs-es2', **{'suspension.enabled': True,
                                           'rear_suspension.stiffness': 10.0}))
     batches, errors = build_models(sets)
-    assert len(batches) == 2 and len(errors) >= 1
+    # Only the last set (springs too soft to carry the rider) has no equilibrium.
+    assert len(batches) == 2 and list(errors) == [len(sets) - 1]
     seen = set(errors)
     for batch in batches:
         for k, i in enumerate(batch.indices.tolist()):

@@ -19,27 +19,38 @@ def stacked(p):
     return np.stack([m.J0, m.J1, m.J2])
 
 
-@pytest.mark.parametrize('name, changes', [
-    ('seat-exs-es2-full', {}),
+# Values on or within 2h of a bound of their spec, which the central difference crosses:
+# rider.height 0 (no body model), an ellipse aspect ratio 0 (a hoop wheel), and the
+# handlebar inertia [0.42, 0.63, 0.23, -0.3]: its principal moments 0.6397 and 0.0103
+# obey the triangle inequality 0.6397 <= 0.63 + 0.0103 by 6e-4, less than 2h = 1.3e-3
+# of Iyy or Ixz.
+_ON_A_BOUND = {'rider.height', 'handlebar.inertia[1]', 'handlebar.inertia[3]'}
+
+
+@pytest.mark.parametrize('name, changes, refused', [
+    ('seat-exs-es2-full', {}, _ON_A_BOUND),
     ('seat-exs-es2-full', {'rear_wheel.torus_aspect_ratio': 0.3,
-                           'rear_wheel.ellipse_aspect_ratio': 0.8}),
+                           'rear_wheel.ellipse_aspect_ratio': 0.8}, _ON_A_BOUND),
     ('seat-exs-es2', {'front_wheel.torus_aspect_ratio': 0.2,
-                      'front_wheel.ellipse_aspect_ratio': 1.2})])
-def test_derivatives_of_J_equal_finite_differences(name, changes):
+                      'front_wheel.ellipse_aspect_ratio': 1.2},
+     _ON_A_BOUND | {'rear_wheel.ellipse_aspect_ratio'})])
+def test_derivatives_of_J_equal_finite_differences(name, changes, refused):
     p = preset(name, **changes)
     d = jacobian_derivatives(LinearizedModel(p))
     assert set(d.names) | set(d.skipped) == set(parameter_names(p))
     ours = np.stack([d.dJ0, d.dJ1, d.dJ2], axis=1)
-    checked = 0
+    checked, skipped = 0, set()
     for k, param in enumerate(d.names):
         q = parameter_value(p, param)
         h = 1e-3 * max(abs(q), 0.01)
         try:
             J = {i: stacked(with_value(p, param, q + i * h)) for i in (1, -1, 2, -2)}
         except ParameterError:
+            skipped.add(param)
             continue
         fd = (4 * (J[1] - J[-1]) / (2 * h) - (J[2] - J[-2]) / (4 * h)) / 3
         scale = max(np.max(np.abs(fd)), np.max(np.abs(stacked(p))) * 1e-9 / h)
         assert np.max(np.abs(ours[k] - fd)) <= 1e-6 * scale, param
         checked += 1
-    assert checked >= 30
+    assert skipped == refused
+    assert checked == len(d.names) - len(refused)

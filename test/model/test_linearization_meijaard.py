@@ -63,7 +63,9 @@ def test_benchmark_bicycle_published_eigenvalues(v):
     np.testing.assert_allclose(ours, mj.published_eigenvalues(v), rtol=0, atol=1e-10)
     # The other six eigenvalues (ignorable coordinates) vanish.
     others = np.linalg.eigvals(model.jacobian(float(v)))
-    assert np.sum(np.abs(others) < 1e-9) >= 6
+    assert len(others) == 10 and np.sum(np.abs(others) < 1e-9) == 6
+    np.testing.assert_allclose(np.sort_complex(others[np.abs(others) >= 1e-9]), ours,
+                               rtol=0, atol=1e-10)
 
 
 def escooter_ranges(**changes):

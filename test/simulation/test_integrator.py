@@ -131,5 +131,18 @@ def test_stepping_and_kicks_for_real_time_use():
     assert sim.position[2][sim.eq.index['phi_b']] == pytest.approx(0.4)
     with pytest.raises(ValueError, match='kick'):
         sim.perturb(omega_psi=1.0)
-    assert isinstance(FallError('x'), RuntimeError)
     assert math.isfinite(sim.t)
+
+
+def test_a_fall_raises_and_keeps_the_last_good_step():
+    sim = Simulator(es2(ALPHA), 1.0)  # far below the stable range
+    sim.perturb(omega_phi=3.0)
+    with pytest.raises(FallError, match='after t = '):
+        while sim.t < 20.0:  # a fall takes well under a second
+            before = sim.position
+            sim.step()
+    assert sim.t < 2.0
+    assert all(np.array_equal(a, b) for a, b in zip(before, sim.position))
+    # What the simulator node catches: a RuntimeError, not a crash.
+    with pytest.raises(RuntimeError):
+        sim.step()
