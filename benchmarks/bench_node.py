@@ -9,7 +9,13 @@ receiver (this process). It measures
   ``/speed``) to the matching ``~/eigenvalues`` message at 100 Hz input:
   median, p99, max. A reply is matched to its speed by content: every speed
   is distinct and the receiver knows the eigenvalues each speed must give
-  (analysis API, in-process), so a missing answer cannot shift the pairing;
+  (analysis API, in-process), so a missing answer cannot shift the pairing
+  (an answer whose rounded key misses is matched to the nearest expected
+  eigenvalues, not dropped). The receiver subscribes to every result topic and
+  ``/diagnostics`` as a real client (the monitor) does, so the node really
+  sends what it publishes after ``~/eigenvalues``; a bare receiver of
+  ``~/eigenvalues`` alone made those publishes nearly free and the ratio look
+  better than a client sees it;
 * at 1 kHz and 5 kHz input, where the node coalesces (answers the newest
   speed, supersedes the ones that arrived while it was busy): the age of each
   published result, from the publish of the speed it answers to its arrival
@@ -182,6 +188,16 @@ class Receiver:
         self.node.create_subscription(Float64MultiArray, NODE + '/stable_speed_ranges',
                                       self._on_ranges, qos)
         self.node.create_subscription(Float64MultiArray, RELAY_OUT, self._on_relay, qos)
+        # Like a real client (the monitor, the test client), subscribe to every result
+        # and the diagnostics too: the node then really sends them after ~/eigenvalues.
+        from escooter_stability.ros import contract
+        self.other = 0
+        for name, msg_type in contract.RESULT_TOPICS.items():
+            if name not in ('eigenvalues', 'stable_speed_ranges'):
+                self.node.create_subscription(msg_type, contract.node_topic(NODE, name),
+                                              self._on_other, qos)
+        self.node.create_subscription(contract.DIAGNOSTICS_TYPE, contract.DIAGNOSTICS_TOPIC,
+                                      self._on_other, contract.DIAGNOSTICS_DEPTH)
         self.set_client = self.node.create_client(SetParameters, NODE + '/set_parameters')
         from std_srvs.srv import Trigger
         self.sweep_client = self.node.create_client(Trigger, NODE + '/sweep')
@@ -194,6 +210,10 @@ class Receiver:
         now = time.monotonic()
         with self.lock:
             self.eigen.append((now, msg.data))
+
+    def _on_other(self, msg):
+        with self.lock:
+            self.other += 1
 
     def _on_relay(self, msg):
         now = time.monotonic()
@@ -253,6 +273,7 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
     """
     speeds = speeds_for(count, offset)
     expected = {}
+    vectors = None
     if relay:
         for k, v in enumerate(speeds):
             expected.setdefault(float(v), k)
@@ -260,8 +281,10 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
         from escooter_stability import analysis
         for k, v in enumerate(speeds):
             values = analysis.eigenvalues(model, float(v)).eigenvalues
-            expected.setdefault(
-                key_of(np.column_stack([values.real, values.imag]).ravel()), k)
+            row = np.column_stack([values.real, values.imag]).ravel()
+            expected.setdefault(key_of(row), k)
+            vectors = [] if vectors is None else vectors
+            vectors.append(row[:8])
     replies = receiver.relay if relay else receiver.eigen
     with receiver.lock:
         first = len(replies)
@@ -288,6 +311,12 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
     order = []
     for t, data in received:
         k = expected.get(float(data[0]) if relay else key_of(data))
+        if k is None and vectors is not None:
+            # A value on a rounding boundary of key_of: match by the nearest expected
+            # eigenvalues instead of dropping the answer (and its latency) silently.
+            distances = np.abs(np.asarray(vectors) - np.asarray(data[:8])).max(axis=1)
+            nearest = int(np.argmin(distances))
+            k = nearest if distances[nearest] < 1e-6 else None
         if k is None:
             unknown += 1
         elif k not in latencies:
@@ -450,9 +479,13 @@ def main(argv=None):
           'p99 %.3f ms, max %.3f ms; %d of %d answered' % (
               b['median_ms'], b['p99_ms'], b['max_ms'], b['answered'], b['sent']))
     print('  speed -> ~/eigenvalues at  100 Hz: median %.3f ms (%.2fx the relay; target '
-          '<= 1.2x), p99 %.3f ms (%.2fx; target < 5 ms), max %.3f ms; %d of %d answered' % (
+          '<= 1.2x), p99 %.3f ms (%.2fx; target < 5 ms), max %.3f ms; %d of %d answered, '
+          '%d replies unmatched' % (
               r['median_ms'], r['median_ms'] / b['median_ms'], r['p99_ms'],
-              r['p99_ms'] / b['p99_ms'], r['max_ms'], r['answered'], r['sent']))
+              r['p99_ms'] / b['p99_ms'], r['max_ms'], r['answered'], r['sent'],
+              r['unmatched_replies']))
+    print('  median latency at 100 Hz: node %.3f ms, relay %.3f ms, ratio %.2f' % (
+        r['median_ms'], b['median_ms'], r['median_ms'] / b['median_ms']))
     for rate in ('1khz', '5khz'):
         b, r = report['baseline_' + rate], report['speed_' + rate]
         print('  baseline relay at %4.0f Hz: age of results median %.3f ms, p99 %.3f ms; '
