@@ -27,6 +27,7 @@ Machine-readable output (``--format json``), stable:
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from typing import Optional, Sequence
 
@@ -35,7 +36,7 @@ from .analysis import AnalysisError
 from .commands import (boundaries, coefficients, design_map, draw, eigenvalues, explore,
                        jacobian, modes, monitor, parameters, rider_population, sensitivity,
                        simulate, study, sweep, turning)
-from .commands.common import InputError, PROG, RunError
+from .commands.common import check_output_paths, InputError, PROG, RunError
 from .model import ModelError
 from .parameters import ParameterError, PRESETS
 
@@ -66,11 +67,35 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: An option value that argparse would take for an option: ``-5:5``, ``-60``, ``-.5``.
+NEGATIVE_VALUE = re.compile(r'^-(\d|\.\d)')
+
+
+def join_negative_values(argv: Sequence[str]) -> list:
+    """
+    Return ``argv`` with ``--option -5:5`` written as ``--option=-5:5``.
+
+    argparse reads a value that starts with ``-`` as an option unless it is a plain
+    negative number, so ``--speeds -5:5`` or ``--radii -60:-3:5`` would fail with
+    "expected one argument"; the ``=`` form is what argparse reads as a value.
+    """
+    out = []
+    for arg in argv:
+        if out and NEGATIVE_VALUE.match(arg) and out[-1].startswith('--') and \
+                '=' not in out[-1]:
+            out[-1] = f'{out[-1]}={arg}'
+        else:
+            out.append(arg)
+    return out
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run ``escooter-stability``; return the exit code."""
     parser = build_parser()
+    argv = join_negative_values(sys.argv[1:] if argv is None else list(argv))
     args = parser.parse_args(argv)  # exits 2 on a usage error
     try:
+        check_output_paths(args)
         return args.func(args)
     except (InputError, ParameterError, ModelError, AnalysisError) as exc:
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__

@@ -9,9 +9,12 @@ them, and the science layers' own errors, into exit codes.
 from __future__ import annotations
 
 import csv
+import difflib
 import io
 import json
 import math
+import os
+import re
 import sys
 import time
 from typing import Any, Callable, Dict, List, Optional, Sequence
@@ -22,13 +25,16 @@ from ..analysis import speed_grid
 from ..model import LinearizedModel
 from ..parameters import MODEL_SPECS, preset
 
-__all__ = ['InputError', 'PROG', 'Progress', 'RunError', 'UNITS', 'branch_labels',
+__all__ = ['branch_labels', 'check_name', 'check_output_paths', 'COMPONENT', 'InputError',
            'linearized_model', 'pair', 'parameter_set', 'parse_assignments', 'parse_axis',
-           'parse_speeds', 'parse_value', 'plot', 'ranges_text', 'SPEEDS_HELP', 'speed_step',
-           'sweep_csv', 'sweep_json', 'title', 'to_json', 'write']
+           'parse_speeds', 'parse_value', 'plot', 'PLOT_TYPES', 'PROG', 'Progress', 'ranges_text',
+           'RunError', 'speed_step', 'SPEEDS_HELP', 'sweep_csv', 'sweep_json', 'title', 'to_json',
+           'UNITS', 'with_components', 'write']
 
 PROG = 'escooter-stability'
 UNITS = {'speed': 'm/s', 'eigenvalues': '1/s', 'margin': '1/s'}
+#: A component of a vector parameter: ``name[k]``.
+COMPONENT = re.compile(r'^([A-Za-z_][\w.]*)\[(\d+)\]$')
 SPEEDS_HELP = 'speed range v_min:v_max[:step] in m/s (default 0:10:0.01)'
 
 
@@ -56,7 +62,12 @@ def parse_value(text: str) -> Any:
 
 
 def parse_assignments(items: Optional[Sequence[str]]) -> Dict[str, Any]:
-    """Turn ['name=value', ...] into {name: value}; string parameters take the text as is."""
+    """
+    Turn ['name=value', ...] into {name: value}; string parameters take the text as is.
+
+    A name may be one component of a vector parameter, ``rear_body.com[1]``, as in
+    ``explore --vary``; :func:`parameter_set` applies such changes to the vector.
+    """
     strings = {spec.name for spec in MODEL_SPECS if spec.kind == 'string'}
     out: Dict[str, Any] = {}
     for item in items or ():
@@ -67,6 +78,46 @@ def parse_assignments(items: Optional[Sequence[str]]) -> Dict[str, Any]:
         text = value.strip()
         out[name] = text if name in strings and not text.startswith('"') else parse_value(value)
     return out
+
+
+def check_name(name: str) -> None:
+    """Refuse an unknown parameter name with the closest known names."""
+    known = [spec.name for spec in MODEL_SPECS]
+    if name not in known:
+        close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
+        hint = f"; did you mean {' or '.join(close)}?" if close else \
+            " ('escooter-stability parameters' lists them all)"
+        raise InputError(f'unknown parameter {name!r}{hint}')
+
+
+def with_components(base, changes: Dict[str, Any]) -> Dict[str, Any]:
+    """
+    Return ``changes`` with each ``name[k]`` change folded into the whole vector ``name``.
+
+    The vector's other components are those of ``changes[name]`` when it is given too,
+    otherwise those of the parameter set ``base``.
+    """
+    whole = {}
+    for name, value in changes.items():
+        match = COMPONENT.match(name)
+        if match is None:
+            check_name(name)
+            whole[name] = value
+    for name, value in changes.items():
+        match = COMPONENT.match(name)
+        if match is None:
+            continue
+        parameter, k = match.group(1), int(match.group(2))
+        check_name(parameter)
+        current = whole.get(parameter, base.as_dict()[parameter])
+        if not isinstance(current, (list, tuple)):
+            raise InputError(f'{parameter} is not a vector: set it as {parameter}=VALUE')
+        if k >= len(current):
+            raise InputError(f'{parameter} has {len(current)} components, no [{k}]')
+        vector = list(current)
+        vector[k] = value
+        whole[parameter] = vector
+    return whole
 
 
 def parse_speeds(text: str) -> np.ndarray:
@@ -110,9 +161,10 @@ def parse_axis(text: str):
 
 
 def parameter_set(args):
-    """Return the parameter set of ``--preset`` and ``--set``."""
+    """Return the parameter set of ``--preset`` and ``--set`` (components included)."""
     changes = parse_assignments(args.set)
-    return preset(args.preset, **changes)
+    base = preset(args.preset)
+    return preset(args.preset, **with_components(base, changes)) if changes else base
 
 
 def linearized_model(args):
@@ -150,7 +202,10 @@ class Progress:
 
 # -- output helpers -----------------------------------------------------------------------
 def write(path: str, text: str) -> None:
-    """Write ``text`` to ``path``; a failure is a :class:`RunError`."""
+    """Write ``text`` to ``path`` (``-``: standard output); a failure is a :class:`RunError`."""
+    if path == '-':
+        sys.stdout.write(text)
+        return
     try:
         with open(path, 'w', encoding='utf-8', newline='') as f:
             f.write(text)
@@ -218,6 +273,31 @@ def speed_step(text: str) -> float:
     return float(parts[2]) if len(parts) == 3 else 0.01
 
 
+#: The file types every matplotlib backend writes (``FigureCanvasBase.get_supported_filetypes``).
+PLOT_TYPES = ('eps', 'jpeg', 'jpg', 'pdf', 'pgf', 'png', 'ps', 'raw', 'rgba', 'svg', 'svgz',
+              'tif', 'tiff', 'webp')
+
+
+def check_output_paths(args) -> None:
+    """
+    Refuse output paths that cannot be what the user meant, before any work is done.
+
+    An empty ``--plot``, ``--csv`` or ``--json``; a ``--plot`` without a file type or
+    with one that matplotlib cannot write (it would otherwise write ``x.png`` for ``x``,
+    or fail with a traceback after the computation).
+    """
+    for option in ('plot', 'csv', 'json', 'out', 'bag'):
+        path = getattr(args, option, None)
+        if path is not None and not str(path).strip():
+            raise InputError(f'--{option} needs a file name, got an empty one')
+    path = getattr(args, 'plot', None)
+    if path:
+        kind = os.path.splitext(path)[1].lstrip('.').lower()
+        if kind not in PLOT_TYPES:
+            raise InputError(f'--plot {path}: unknown image type {kind or "(none)"!r}; '
+                             f'name the file with one of .{", .".join(PLOT_TYPES[:9])}')
+
+
 def title(args) -> str:
     """Return a plot title from ``--preset`` and ``--set``."""
     return f'{args.preset} {" ".join(args.set or [])}'.strip()
@@ -236,4 +316,5 @@ def plot(function: Callable, *args, **kwargs):
     except PlottingError as exc:
         raise RunError(str(exc)) from None
     except OSError as exc:
-        raise RunError(f'cannot write the plot: {exc.strerror or exc}') from None
+        path = getattr(exc, 'filename', None) or (args[1] if len(args) > 1 else '')
+        raise RunError(f'cannot write the plot {path}: {exc.strerror or exc}') from None

@@ -9,6 +9,7 @@ from typing import List
 
 from .common import (branch_labels, InputError, parse_assignments, parse_speeds, plot, Progress,
                      ranges_text, speed_step, SPEEDS_HELP, to_json, write)
+from .rider_population import NAME as RIDER_POPULATION
 from ..analysis import STUDIES
 from ..parameters import preset
 
@@ -19,6 +20,8 @@ def cmd_study(args) -> int:
     from . import rider_population
     if args.name == rider_population.NAME:  # a map, not sweeps: its own module
         return rider_population.cmd_study(args)
+    if getattr(args, 'grid', None) is not None:
+        raise InputError(f'--grid is an option of the {rider_population.NAME} study only')
     if args.name not in STUDIES:
         raise InputError(f"unknown study {args.name!r}; known: {', '.join(STUDIES)}, "
                          f'{rider_population.NAME}')
@@ -84,7 +87,8 @@ def register(sub, shared) -> None:
     """Add the ``study`` subcommand to the subparsers ``sub``."""
     p = sub.add_parser('study', parents=[shared], help="one of the paper's studies, or "
                        'rider-population')
-    p.add_argument('name', metavar='NAME', help=f"one of: {', '.join(STUDIES)}")
+    p.add_argument('name', metavar='NAME',
+                   help=f"one of: {', '.join([*STUDIES, RIDER_POPULATION])}")
     p.add_argument('--speeds', default='0:10:0.01', help=SPEEDS_HELP)
     p.add_argument('--plot', metavar='PNG', help='write the figure to this PNG')
     p.add_argument('--csv', metavar='FILE', help='write every curve as CSV')

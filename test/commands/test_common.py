@@ -1,0 +1,78 @@
+"""
+The helpers every subcommand shares (:mod:`escooter_stability.commands.common`).
+
+Each test is named after a defect of issue 25 that it would have caught: it fails on
+the code before the fix.
+"""
+
+import pytest
+from support.cli_runner import run, run_json
+
+ALPHA = ('--set', 'handlebar.inertia_scale=0.1')
+
+
+def test_set_refused_a_vector_component(capsys):
+    com = run_json(capsys, 'parameters', '--format', 'json')['parameters']['rear_body.com']
+    by_component = run_json(capsys, 'boundaries', *ALPHA, '--set', 'rear_body.com[1]=0.9',
+                            '--speeds', '0:10:0.5', '--format', 'json')
+    whole = run_json(capsys, 'boundaries', *ALPHA, '--set',
+                     f'rear_body.com=[{com[0]!r}, 0.9]', '--speeds', '0:10:0.5',
+                     '--format', 'json')
+    unchanged = run_json(capsys, 'boundaries', *ALPHA, '--speeds', '0:10:0.5',
+                         '--format', 'json')
+    assert by_component == whole
+    assert by_component != unchanged
+
+
+@pytest.mark.parametrize('argv, message', [
+    (('--set', 'rear_body.com[2]=1'), 'rear_body.com has 2 components, no [2]'),
+    (('--set', 'rear_body.mass[0]=1'), 'rear_body.mass is not a vector'),
+    (('--set', 'rear_body.cam[0]=1'), 'did you mean rear_body.com'),
+])
+def test_set_refused_a_vector_component_bad_forms(capsys, argv, message):
+    code, out, err = run(capsys, 'eigenvalues', '--speed', '3', *argv)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_set_typo_dumped_every_name_on_one_line(capsys):
+    code, out, err = run(capsys, 'eigenvalues', '--speed', '3', '--set', 'rear_body.mas=3')
+    assert code == 2
+    assert 'did you mean rear_body.mass' in err
+    assert len(err) < 200  # not the 990 characters of every known name
+
+
+def test_negative_speeds_needed_an_equals_sign(capsys):
+    spaced = run_json(capsys, 'boundaries', *ALPHA, '--speeds', '-5:5:0.5', '--format', 'json')
+    joined = run_json(capsys, 'boundaries', *ALPHA, '--speeds=-5:5:0.5', '--format', 'json')
+    assert spaced == joined and spaced['v_min'] == -5.0
+
+
+@pytest.mark.parametrize('path', ['/tmp/escooter-plot.txt', 'escooter-plot'])
+def test_an_unsupported_plot_type_gave_a_traceback(capsys, tmp_path, path):
+    code, out, err = run(capsys, 'sweep', '--speeds', '0:1:0.5', '--plot', path)
+    assert code == 2 and 'unknown image type' in err and path in err
+    assert len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize('option', ['--plot', '--csv', '--json'])
+def test_an_empty_output_name_was_silently_ignored(capsys, option):
+    code, out, err = run(capsys, 'sweep', '--speeds', '0:1:0.5', option, '')
+    assert code == 2 and 'needs a file name' in err
+
+
+def test_csv_dash_wrote_a_file_named_dash(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, 'sweep', '--speeds', '0:1:0.5', '--csv', '-')
+    assert code == 0 and not (tmp_path / '-').exists()
+    assert out.startswith('speed [m/s],')
+
+
+def test_grid_of_another_study_was_silently_accepted(capsys):
+    code, out, err = run(capsys, 'study', 'handlebar-inertia', '--grid', '3x3')
+    assert code == 2 and '--grid' in err and 'rider-population' in err
+
+
+def test_study_help_did_not_list_rider_population(capsys):
+    with pytest.raises(SystemExit):
+        run(capsys, 'study', '--help')
+    assert 'rider-population' in capsys.readouterr().out
