@@ -16,6 +16,7 @@ import subprocess
 import sys
 
 import pytest
+import yaml
 from support.launch_stubs import evaluate
 
 PACKAGE = 'escooter_stability'
@@ -162,5 +163,8 @@ def test_installed_launch_file_starts_stability_node(plain_install, monkeypatch)
     _, _, node = evaluate(launch_file, monkeypatch, params_file=str(preset_file))
     assert node['package'] == PACKAGE and node['name'] == 'escooter_stability'
     assert (prefix / 'lib' / PACKAGE / node['executable']).exists()
-    assert node['parameters'][0]['suspension.enabled'] is True
-    assert node['parameters'][1] == {'preset': 'seat-exs-es2'}
+    # the file goes to the node as --params-file (a dict of its values would pass
+    # rear_wheel.inertia: [] through launch_ros's normalisation, which refuses it)
+    assert node['parameters'] == [str(preset_file), {'preset': 'seat-exs-es2'}]
+    values = yaml.safe_load(preset_file.read_text())['escooter_stability']['ros__parameters']
+    assert values['suspension.enabled'] is True
