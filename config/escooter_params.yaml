@@ -7,8 +7,8 @@
 # not edit; copy it as a template for your own:
 #   stability_node --ros-args --params-file my_params.yaml
 # Installed to share/escooter_stability/config/ and loaded by
-# launch/escooter_stability.launch.py. The README's "ROS interface" section
-# lists units, ranges and the validation rules.
+# launch/escooter_stability.launch.py. docs/ros.md ("Parameters") lists
+# units, ranges and the validation rules.
 #
 # rear_wheel.inertia / front_wheel.inertia: [] derives the wheel inertia from
 # the torus (Eqs. 9-10); [Ixx, Iyy] sets it explicitly.

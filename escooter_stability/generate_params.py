@@ -4,13 +4,13 @@ Write the files generated from the parameter specs (``make params``).
 From :func:`escooter_stability.ros.core.stability_config.node_specs` and the presets this
 writes ``config/escooter_params.yaml`` (every parameter at the default
 preset's values), ``config/presets/NAME.yaml`` (each preset's model
-parameters, for ``ros2 param load``) and the README's parameter tables
-(between ``<!-- BEGIN GENERATED ... -->`` and ``<!-- END GENERATED ... -->``
-markers). ``--check`` writes nothing and exits 1 when a file differs
-(``test/test_generate_params.py``). Needs no sympy and no ROS.
+parameters, for ``ros2 param load``) and the parameter tables of ``docs/ros.md``
+(:data:`DOCS`, between ``<!-- BEGIN GENERATED ... -->`` and
+``<!-- END GENERATED ... -->`` markers). ``--check`` writes nothing and exits 1
+when a file differs (``test/test_generate_params.py``). Needs no sympy and no ROS.
 
-To document more parameters, add their specs to :data:`TABLES` (a README
-table) and, if the node declares them, to ``node_specs``.
+To document more parameters, add their specs to :data:`TABLES` (a table of
+``docs/ros.md``) and, if the node declares them, to ``node_specs``.
 """
 
 import argparse
@@ -30,7 +30,10 @@ import yaml
 
 NODE_NAME = 'escooter_stability'
 
-#: README tables: (marker, specs) in the order the README shows them.
+#: The document with the generated tables, relative to the package source directory.
+DOCS = os.path.join('docs', 'ros.md')
+
+#: The tables of :data:`DOCS`: (marker, specs) in the order it shows them.
 TABLES = (
     ('model parameters', MODEL_SPECS),
     ('node parameters', (PRESET_SPEC,) + ANALYSIS_SPECS + TURNING_SPECS),
@@ -47,8 +50,8 @@ _PARAMS_HEADER = """\
 # not edit; copy it as a template for your own:
 #   stability_node --ros-args --params-file my_params.yaml
 # Installed to share/escooter_stability/config/ and loaded by
-# launch/escooter_stability.launch.py. The README's "ROS interface" section
-# lists units, ranges and the validation rules.
+# launch/escooter_stability.launch.py. docs/ros.md ("Parameters") lists
+# units, ranges and the validation rules.
 #
 # rear_wheel.inertia / front_wheel.inertia: [] derives the wheel inertia from
 # the torus (Eqs. 9-10); [Ixx, Iyy] sets it explicitly.
@@ -112,8 +115,8 @@ def preset_file(name):
             + '\n'.join(body) + '\n')
 
 
-def readme(text):
-    """Return the README ``text`` with every generated table rewritten."""
+def tables(text):
+    """Return the text of :data:`DOCS` with every generated table rewritten."""
     for marker, specs in TABLES:
         begin = '<!-- BEGIN GENERATED %s (make params) -->\n' % marker
         end = '<!-- END GENERATED %s -->' % marker
@@ -128,9 +131,9 @@ def outputs(root):
     files = {os.path.join(root, 'config', 'escooter_params.yaml'): params_file()}
     for name in PRESETS:
         files[os.path.join(root, 'config', 'presets', name + '.yaml')] = preset_file(name)
-    readme_path = os.path.join(root, 'README.md')
-    with open(readme_path, encoding='utf-8') as f:
-        files[readme_path] = readme(f.read())
+    docs_path = os.path.join(root, DOCS)
+    with open(docs_path, encoding='utf-8') as f:
+        files[docs_path] = tables(f.read())
     return files
 
 

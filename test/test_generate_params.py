@@ -10,9 +10,8 @@ from escooter_stability.parameters import PRESETS
 from escooter_stability.ros.core.stability_config import DEFAULT_PRESET
 from escooter_stability.ros.core.stability_config import node_specs
 import pytest
+from support.paths import PACKAGE_ROOT
 import yaml
-
-PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def _load(*path):
@@ -60,12 +59,18 @@ def test_preset_file_holds_the_presets_model_parameters(name):
     assert values == PRESETS[name]().as_dict()
 
 
-def test_readme_tables_list_every_parameter():
+def test_the_tables_are_in_docs_ros_md():
+    assert generate_params.DOCS == os.path.join('docs', 'ros.md')
     with open(os.path.join(PACKAGE_ROOT, 'README.md')) as f:
+        assert 'BEGIN GENERATED' not in f.read()
+
+
+def test_docs_tables_list_every_parameter():
+    with open(os.path.join(PACKAGE_ROOT, generate_params.DOCS)) as f:
         text = f.read()
     for spec in node_specs():
         assert '| `%s` | %s |' % (spec.name, spec.kind) in text, spec.name
-    section = text[text.index('## ROS interface'):]
+    section = text[text.index('# ROS interface'):]
     for topic in ('~/eigenvalues', '~/is_stable', '~/stability_margin', '~/jacobian',
                   '~/stable_speed_ranges', '~/sweep/eigenvalues', '~/sweep/speeds',
                   '/diagnostics', '~/sweep', '~/reset_parameters'):

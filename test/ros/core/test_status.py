@@ -1,7 +1,7 @@
 """
 What the nodes report about themselves, without ROS (:mod:`escooter_stability.ros.core.status`).
 
-The expected texts are the README's diagnostics ("ROS interface", ``/diagnostics``)
+The expected texts are the diagnostics of ``docs/ros.md`` ("Topics", ``/diagnostics``)
 written out; the inputs are plain stand-ins, not the node's objects.
 """
 
@@ -13,11 +13,13 @@ from escooter_stability.ros.core import status as ns
 import pytest
 from support.paths import PACKAGE_ROOT
 
-README = open(os.path.join(PACKAGE_ROOT, 'README.md')).read()
+with open(os.path.join(PACKAGE_ROOT, 'docs', 'ros.md'), encoding='utf-8') as f:
+    ROS_DOCS = f.read()
 
 
-def test_the_counters_are_the_readmes_and_start_at_zero():
-    row = next(line for line in README.splitlines() if line.startswith('| `/diagnostics`'))
+def test_the_counters_are_the_documented_ones_and_start_at_zero():
+    row = next(line for line in ROS_DOCS.splitlines()
+               if line.startswith('| `/diagnostics`'))
     listed = re.findall(r'`(\w+)`', row[row.index('the counters'):row.index('(speeds read')])
     assert set(ns.COUNTERS) == set(listed) and len(ns.COUNTERS) == 9
     assert ns.new_counts() == {name: 0 for name in listed}
