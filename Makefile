@@ -9,7 +9,7 @@
 #   make generate re-derive the model symbolically and rewrite model/_generated.py,
 #                 simulation/_generated.py, then `make params`
 #   make params   rewrite the files generated from the parameter specs (no sympy):
-#                 config/escooter_params.yaml, config/presets/*.yaml, README tables
+#                 config/escooter_params.yaml, config/presets/*.yaml, the docs/ros.md tables
 #   make clean    remove .venv and colcon/pytest leftovers
 #
 # The set-up is idempotent: a stamp file in .venv records that it is done and
