@@ -16,8 +16,8 @@ import subprocess
 import sys
 
 import pytest
-import yaml
 from support.launch_stubs import evaluate
+import yaml
 
 PACKAGE = 'escooter_stability'
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
