@@ -130,7 +130,7 @@ def stability(model, v_min: float = 0.0, v_max: float = 10.0,
             start = None
     if start is not None:
         ranges.append((start, v_max))
-    crossings = mode_crossings(b, sw)
+    crossings = _same_speeds(mode_crossings(b, sw), boundaries)
     weave = [c.speed for c in crossings if c.mode == WEAVE and c.direction == 'stabilizing']
     capsize = [c.speed for c in crossings
                if c.mode == CAPSIZE and c.direction == 'destabilizing']
@@ -138,6 +138,27 @@ def stability(model, v_min: float = 0.0, v_max: float = 10.0,
                            weave_speed=min(weave) if weave else None,
                            capsize_speed=min(capsize) if capsize else None,
                            sweep=sw, v_min=v_min, v_max=v_max)
+
+
+def _same_speeds(crossings, boundaries):
+    """
+    Return ``crossings`` with each one that is also a boundary at the boundary's speed.
+
+    A boundary (a root of the margin) and the crossing of the mode that sets it (a root
+    of det L or H3) are one speed found twice; the two roots agree to ~1e-12 m/s but
+    not bit for bit, so ``capsize_speed`` and the end of the stable range it closes
+    would be two values of one speed (issue 25, defect 31). The boundary's value is
+    kept: the stable ranges are what the benchmark tests pin.
+    """
+    out = []
+    for c in crossings:
+        for bd in boundaries:
+            if bd.mode == c.mode and bd.direction == c.direction and \
+                    abs(bd.speed - c.speed) <= 1e-9 * max(1.0, abs(c.speed)):
+                c = Boundary(speed=bd.speed, mode=c.mode, direction=c.direction)
+                break
+        out.append(c)
+    return out
 
 
 def mode_crossings(b, sw):

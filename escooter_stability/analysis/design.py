@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+import re
 from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 import numpy as np
@@ -24,7 +25,10 @@ from .speeds import speed_grid
 from ..model import LinearizedModel, ModelError
 from ..parameters import ParameterError, ScooterParameters
 
-__all__ = ['DesignMap', 'design_map']
+__all__ = ['DesignMap', 'design_map', 'varied_axis']
+
+#: A varied quantity: a scalar parameter or one component of a vector, ``name[k]``.
+_AXIS = re.compile(r'^([A-Za-z_][\w.]*)(?:\[(\d+)\])?$')
 
 
 @dataclass(frozen=True)
@@ -88,6 +92,45 @@ def _indicator(coeffs, sus_max):
     return np.where(sus_max < 0.0, out, -np.inf)
 
 
+def varied_axis(base: ScooterParameters, name: str) -> Tuple[str, Optional[int]]:
+    """
+    Return (parameter, component or None) of an axis ``name``, or say why it cannot vary.
+
+    What ``map`` and ``explore`` can vary: a numeric scalar parameter or one component
+    ``name[k]`` of a vector parameter; not a switch (``suspension.enabled``), a text
+    (``rider.model``) or a whole vector. An unknown name is a :class:`ParameterError`
+    (with the closest names), anything else an :class:`AnalysisError`.
+    """
+    match = _AXIS.match(name.strip())
+    if not match:
+        raise AnalysisError(f'{name!r} is not a parameter name (name or name[k])')
+    parameter, component = match.group(1), match.group(2)
+    value = base.get(parameter)  # ParameterError for an unknown name
+    if isinstance(value, (bool, str)):
+        kind = 'a switch' if isinstance(value, bool) else 'text'
+        raise AnalysisError(f'{parameter} is {kind}, not a number: it cannot be varied')
+    if component is not None:
+        k = int(component)
+        if not isinstance(value, tuple) or k >= len(value):
+            size = len(value) if isinstance(value, tuple) else 0
+            raise AnalysisError(f'{parameter} has {size} components, no [{k}]')
+        return parameter, k
+    if isinstance(value, tuple):
+        raise AnalysisError(f'{parameter} is an array: vary one component, e.g. '
+                            f'{parameter}[0]')
+    return parameter, None
+
+
+def _with_value(base: ScooterParameters, axis: Tuple[str, Optional[int]], value):
+    """Return {parameter: value} of one axis value (the vector, for a component)."""
+    parameter, k = axis
+    if k is None:
+        return {parameter: value}
+    vector = list(base.get(parameter))
+    vector[k] = value
+    return {parameter: vector}
+
+
 def design_map(base_params: ScooterParameters, name_x: str, values_x: Sequence[Any],
                name_y: str, values_y: Sequence[Any], v_min: float = 0.0,
                v_max: float = 10.0, step: float = 0.01,
@@ -100,9 +143,8 @@ def design_map(base_params: ScooterParameters, name_x: str, values_x: Sequence[A
     """
     if not isinstance(base_params, ScooterParameters):
         raise AnalysisError('base_params must be a ScooterParameters')
-    base_params.get(name_x)  # ParameterError for an unknown name
-    base_params.get(name_y)
-    if name_x == name_y:
+    axis_x, axis_y = varied_axis(base_params, name_x), varied_axis(base_params, name_y)
+    if name_x == name_y or (axis_x[0] == axis_y[0] and None in (axis_x[1], axis_y[1])):
         raise AnalysisError(f'the two parameters must differ, got {name_x!r} twice')
     xs, ys = list(values_x), list(values_y)
     if not xs or not ys:
@@ -118,7 +160,12 @@ def design_map(base_params: ScooterParameters, name_x: str, values_x: Sequence[A
     for i, y in enumerate(ys):
         for j, x in enumerate(xs):
             try:
-                params = base_params.updated({name_x: x, name_y: y})
+                changes = _with_value(base_params, axis_x, x)
+                for parameter, vector in _with_value(base_params, axis_y, y).items():
+                    if parameter in changes:  # two components of one vector
+                        vector[axis_x[1]] = x
+                    changes[parameter] = vector
+                params = base_params.updated(changes)
                 blocks = Blocks(LinearizedModel(params))
             except (ParameterError, ModelError, AnalysisError) as exc:
                 errors[(i, j)] = str(exc)

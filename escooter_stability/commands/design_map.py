@@ -39,6 +39,10 @@ def cmd_map(args) -> int:
     print(f'{dmap.name_y} x {dmap.name_x}: {len(values_y)} x {len(values_x)} cells, '
           f'{stable} with a self-stable interval in {dmap.v_min:g}-{dmap.v_max:g} m/s, '
           f'{int(np.count_nonzero(~dmap.valid))} invalid')
+    if dmap.errors:
+        (i, j), reason = sorted(dmap.errors.items())[0]
+        print(f'invalid, e.g. at {dmap.name_x} = {values_x[j]}, {dmap.name_y} = '
+              f'{values_y[i]}: {reason}')
     if stable:
         i, j = np.unravel_index(int(np.argmax(dmap.width)), dmap.width.shape)
         print(f'widest: {dmap.lower[i, j]:.4f}-{dmap.upper[i, j]:.4f} m/s at '

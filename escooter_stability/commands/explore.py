@@ -22,6 +22,7 @@ import sys
 
 from . import common
 from ..exploration.sampling import Design, DesignError, METHODS, parse_vary
+from ..parameters import preset
 
 __all__ = ['register']
 
@@ -61,8 +62,9 @@ def register(sub, shared) -> None:
 
 def cmd_explore(args) -> int:
     """Run the exploration; exit codes as in the module docstring."""
-    changes = common.parse_assignments(args.set)
     base = common.parameter_set(args)
+    # name[k] folded into whole vectors: the workers rebuild the set from these.
+    changes = common.with_components(preset(args.preset), common.parse_assignments(args.set))
     axes = tuple(parse_vary(text, base) for text in args.vary)
     design = Design(axes=axes, method=args.method, samples=args.samples, seed=args.seed)
     grid = common.parse_speeds(args.speeds)

@@ -19,6 +19,7 @@ import warnings
 import numpy as np
 
 from ..analysis import AnalysisError
+from ..analysis.design import varied_axis
 from ..parameters import ParameterError, ScooterParameters
 
 __all__ = ['Axis', 'Design', 'DesignError', 'METHODS', 'parse_vary']
@@ -52,22 +53,14 @@ def parse_vary(text: str, base: ScooterParameters) -> Axis:
     """Parse ``name=low:high[:n]``; check the name against ``base``."""
     name, sep, spec = text.partition('=')
     name = name.strip()
-    match = _NAME.match(name)
-    if not sep or not match:
+    if not sep or not _NAME.match(name):
         raise DesignError(f'--vary expects name=low:high[:n], got {text!r}')
-    parameter, component = match.group(1), match.group(2)
-    value = base.get(parameter)  # ParameterError for an unknown name
-    if isinstance(value, bool) or isinstance(value, str):
-        kind = 'a switch' if isinstance(value, bool) else 'text'
-        raise DesignError(f'{parameter} is {kind}, not a number: it cannot be varied')
-    if component is not None:
-        component = int(component)
-        if not isinstance(value, tuple) or component >= len(value):
-            size = len(value) if isinstance(value, tuple) else 0
-            raise DesignError(f'{parameter} has {size} components, no [{component}]')
-    elif isinstance(value, tuple):
-        raise DesignError(f'{parameter} is an array: vary one component, e.g. '
-                          f'{parameter}[0]')
+    try:
+        parameter, component = varied_axis(base, name)  # ParameterError: unknown name
+    except ParameterError:
+        raise
+    except AnalysisError as exc:
+        raise DesignError(str(exc)) from None
     parts = spec.split(':')
     if len(parts) not in (2, 3):
         raise DesignError(f'--vary expects name=low:high[:n], got {text!r}')
