@@ -25,7 +25,7 @@ from ..analysis import speed_grid
 from ..model import LinearizedModel
 from ..parameters import MODEL_SPECS, preset
 
-__all__ = ['branch_labels', 'check_name', 'check_output_paths', 'COMPONENT', 'InputError',
+__all__ = ['branch_labels', 'check_name', 'finite', 'check_output_paths', 'COMPONENT', 'InputError',
            'linearized_model', 'pair', 'parameter_set', 'parse_assignments', 'parse_axis',
            'parse_speeds', 'parse_value', 'plot', 'PLOT_TYPES', 'PROG', 'Progress', 'ranges_text',
            'RunError', 'speed_step', 'SPEEDS_HELP', 'sweep_csv', 'sweep_json', 'title', 'to_json',
@@ -59,6 +59,17 @@ def parse_value(text: str) -> Any:
     except ValueError:
         raise InputError(f'invalid value {text!r}: expected a number, true/false or a '
                          'JSON list such as [1.0, 2.0]') from None
+
+
+def finite(what: str, text: str) -> float:
+    """Return ``text`` as a finite float, else an :class:`InputError` naming ``what``."""
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise InputError(f'{what}: expected a number, got {text!r}') from None
+    if not math.isfinite(value):
+        raise InputError(f'{what} must be finite, got {text.strip()}')
+    return value
 
 
 def parse_assignments(items: Optional[Sequence[str]]) -> Dict[str, Any]:
@@ -174,30 +185,51 @@ def linearized_model(args):
 
 # -- progress -----------------------------------------------------------------------------
 class Progress:
-    """Progress on stderr: a live counter on a terminal, a few lines otherwise."""
+    """
+    Progress on stderr, by time: quiet for a run that ends within ``after`` seconds.
 
-    def __init__(self, label: str, quiet: bool):
-        self.label, self.quiet = label, quiet
+    On a terminal a live counter (redrawn at most every 0.1 s) from ``after`` s on;
+    otherwise a line every ``every`` s (with the time left, estimated from the rate so
+    far), and the final count once a line has been printed or when ``always`` is set.
+    ``done`` and ``total`` count anything (cells, points, simulated seconds).
+    """
+
+    def __init__(self, label: str, quiet: bool, after: float = 2.0, every: float = 10.0,
+                 unit: str = '', always: bool = True):
+        self.label, self.quiet, self.unit, self.always = label, quiet, unit, always
+        self.after, self.every = after, every
         self.tty = sys.stderr.isatty()
-        self.start = self.last = time.monotonic()
-        self.reported = 0
+        self.start = time.monotonic()
+        self.last = None
 
-    def __call__(self, done: int, total: int) -> None:
+    def _line(self, done, total, now) -> str:
+        elapsed = now - self.start
+        text = f'{self.label}: {done:g}/{total:g}{self.unit} ({elapsed:.1f} s'
+        if 0 < done < total:
+            text += f', about {elapsed * (total - done) / done:.0f} s left'
+        return text + ')'
+
+    def __call__(self, done: float, total: float) -> None:
         if self.quiet:
             return
         now = time.monotonic()
+        final = done >= total
         if self.tty:
-            if now - self.last >= 0.1 or done == total:
+            due = now - self.start >= self.after and (
+                self.last is None or now - self.last >= 0.1)
+            if due or (final and (self.last is not None or self.always)):
                 self.last = now
-                end = '\n' if done == total else ''
-                print(f'\r{self.label}: {done}/{total} ({now - self.start:.1f} s)', end=end,
+                print('\r' + self._line(done, total, now), end='\n' if final else '',
                       file=sys.stderr, flush=True)
-        else:
-            quarter = (4 * done) // total
-            if quarter > self.reported or done == total:
-                self.reported = quarter
-                print(f'{self.label}: {done}/{total} ({now - self.start:.1f} s)',
-                      file=sys.stderr, flush=True)
+            return
+        if final:
+            if self.last is not None or self.always:
+                print(self._line(done, total, now), file=sys.stderr, flush=True)
+            return
+        if now - (self.start + self.after - self.every if self.last is None
+                  else self.last) >= self.every:
+            self.last = now
+            print(self._line(done, total, now), file=sys.stderr, flush=True)
 
 
 # -- output helpers -----------------------------------------------------------------------

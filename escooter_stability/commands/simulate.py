@@ -15,7 +15,8 @@
 
 JSON: {"speed", "model", "time": [...], "states": {"<name>": [...]}, "inputs":
 {"lean_torque": [...], "steer_torque": [...]}, "units"}.  CSV: a header ``time [s]``,
-the state names, the input names, then one row per time.  The nonlinear model's
+the state names, the input names, each with its unit (``phi_b [rad]``,
+``steer_torque [N m]``; :func:`unit`), then one row per time.  The nonlinear model's
 states are the deviations from the reference motion at the starting speed (the
 linear model's states); it adds "coordinates" (all 15 of Eq. 1), "forward_speed" (of
 the rear contact point), "energy" (total mechanical), "contacts" (rear_x, rear_y,
@@ -43,7 +44,7 @@ from . import common
 from ..analysis import Impulse, MAX_TIMES, simulate_linear, Step
 from ..simulation import ConstraintError, simulate_nonlinear, SpeedController
 
-__all__ = ['SIMULATORS', 'parse_initial', 'parse_input', 'register', 'time_grid']
+__all__ = ['SIMULATORS', 'parse_initial', 'parse_input', 'register', 'time_grid', 'unit']
 
 
 def time_grid(duration: float, dt: float) -> np.ndarray:
@@ -72,11 +73,7 @@ def parse_initial(items) -> Dict[str, float]:
         name, sep, value = item.partition('=')
         if not sep or not name.strip():
             raise common.InputError(f'--initial expects NAME=VALUE, got {item!r}')
-        try:
-            out[name.strip()] = float(value)
-        except ValueError:
-            raise common.InputError(f'--initial {name.strip()}: expected a number, got '
-                                    f'{value!r}') from None
+        out[name.strip()] = common.finite(f'--initial {name.strip()}', value)
     return out
 
 
@@ -96,16 +93,16 @@ def parse_input(item: str, times: np.ndarray):
         except (OSError, ValueError) as exc:
             raise common.InputError(f'--input {name}: cannot read samples from '
                                     f'{rest.strip()!r}: {exc}') from None
+        if not np.all(np.isfinite(values)):
+            raise common.InputError(f'--input {name}: the samples in {rest.strip()!r} must '
+                                    'be finite')
         if values.shape != times.shape:
             raise common.InputError(f'--input {name}: {values.size} samples for '
                                     f'{times.size} times (one value per line per time)')
         return name, values
     amplitude, _, start = rest.partition('@')
-    try:
-        a = float(amplitude)
-        t0 = float(start) if start.strip() else 0.0
-    except ValueError:
-        raise common.InputError(f'--input {name}: expected numbers in {spec!r}') from None
+    a = common.finite(f'--input {name} amplitude', amplitude)
+    t0 = common.finite(f'--input {name} start time', start) if start.strip() else 0.0
     return name, (Step(a, t0) if kind == 'step' else Impulse(a, t0))
 
 
@@ -144,11 +141,11 @@ def _nonlinear_inputs(args, times):
 
 def _controller(args):
     if args.speed_command is None:
-        if args.gains:
+        if args.gains is not None:
             raise common.InputError('--gains needs --speed-command')
         return None
     gains = (SpeedController.k_p, SpeedController.k_i)
-    if args.gains:
+    if args.gains is not None:
         try:
             gains = tuple(float(x) for x in args.gains.split(','))
         except ValueError:
@@ -210,12 +207,21 @@ def _nonlinear(args):
     times = time_grid(args.duration, args.dt)
     functions, impulses = _nonlinear_inputs(args, times)
     initial = parse_initial(args.initial)
+    lean = initial.get('phi_b', 0.0)
+    if abs(lean) >= args.fall_lean:
+        raise common.InputError(f'--initial phi_b={lean:g}: the scooter would start fallen '
+                                f'(|lean| >= --fall-lean {args.fall_lean:.4g} rad)')
     try:
         response = simulate_nonlinear(
             params, args.speed, float(times[-1]), args.dt, times=times, initial=initial,
             inputs=functions, impulses=impulses, controller=_controller(args),
-            drive=args.drive, fall_lean=args.fall_lean)
-    except (ValueError, ConstraintError) as exc:
+            drive=args.drive, fall_lean=args.fall_lean,
+            progress=common.Progress('simulate', args.quiet, unit=' s simulated',
+                                     always=False))
+    except ConstraintError as exc:
+        raise common.InputError(f'no start from these --initial values: {exc}; give a '
+                                'smaller lean, steer or pitch') from None
+    except ValueError as exc:
         raise common.InputError(str(exc)) from None
     linear = None
     if args.compare_linear:
@@ -223,16 +229,44 @@ def _nonlinear(args):
     return NonlinearCliResponse(response, linear)
 
 
+#: Defaults of the nonlinear-only options (None in the parser, so that the linear
+#: model can refuse them when they are given).
+DRIVE, FALL_LEAN = 'rear', math.pi / 3
+
 #: Simulators by the name given to ``--model``.
 SIMULATORS: Dict[str, Callable] = {'nonlinear': _nonlinear, 'linear': _linear}
+
+
+#: Units of the columns by name (the last part of a dotted name): lengths, speeds, rates.
+_METRES = {'x_b', 'y_b', 'z_b', 's', 'rear_x', 'rear_y', 'front_x', 'front_y'}
+_UNIT_OF = {'forward_speed': 'm/s', 'energy': 'J', 'v_xb': 'm/s', 'v_s': 'm/s',
+            'lean_torque': 'N m', 'steer_torque': 'N m', 'motor_torque': 'N m'}
+
+
+def unit(name: str) -> str:
+    """
+    Return the SI unit of a state, coordinate or output column ``name``.
+
+    Lengths (the positions x_b, y_b, z_b, the suspension travel s and the contact
+    points) in m, their rates in m/s, the other coordinates (angles) in rad and their
+    rates ``omega_*`` in rad/s; normal forces N, energy J, torques N m.
+    """
+    last = name.rsplit('.', 1)[-1]
+    if name.startswith('normal_force.'):
+        return 'N'
+    if last in _UNIT_OF:
+        return _UNIT_OF[last]
+    if last in _METRES:
+        return 'm'
+    return 'rad/s' if last.startswith('omega_') else 'rad'
 
 
 def _csv(response) -> str:
     extra = response.extra_columns() if hasattr(response, 'extra_columns') else {}
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator='\n')
-    w.writerow(['time [s]'] + list(response.state_names) + list(extra)
-               + list(response.input_names))
+    w.writerow(['time [s]'] + [f'{n} [{unit(n)}]' for n in (
+        list(response.state_names) + list(extra) + list(response.input_names))])
     for k, t in enumerate(response.time):
         w.writerow([repr(float(t))] + [repr(float(x)) for x in response.states[k]]
                    + [repr(float(v[k])) for v in extra.values()]
@@ -247,10 +281,15 @@ def _check_options(args):
     if args.model == 'linear':
         used = [flag for flag, value in (('--speed-command', args.speed_command),
                                          ('--gains', args.gains),
+                                         ('--drive', args.drive),
+                                         ('--fall-lean', args.fall_lean),
                                          ('--compare-linear', args.compare_linear or None))
                 if value is not None]
         if used:
             raise common.InputError(f'{", ".join(used)}: only with --model nonlinear')
+        return
+    args.drive = args.drive or DRIVE
+    args.fall_lean = FALL_LEAN if args.fall_lean is None else args.fall_lean
     if not (math.isfinite(args.fall_lean) and 0 < args.fall_lean <= math.pi / 2):
         raise common.InputError(f'--fall-lean must be in (0, pi/2], got {args.fall_lean:g}')
 
@@ -279,7 +318,8 @@ def cmd_simulate(args) -> int:
               f'times, 0-{response.time[-1]:g} s')
         for name in ('phi_b', 'delta', 'psi_b', 'omega_phi', 'omega_delta'):
             x = response.states[:, response.state_names.index(name)]
-            print(f'  {name:<12} final {x[-1]: .6g}, max |.| {np.max(np.abs(x)):.6g}')
+            u = unit(name)
+            print(f'  {name:<12} final {x[-1]: .6g} {u}, max |.| {np.max(np.abs(x)):.6g} {u}')
         if getattr(response, 'fall', None):
             print(response.fall)
     return 0
@@ -307,10 +347,11 @@ def register(sub, shared) -> None:
                    help='nonlinear: hold this forward speed with the hub motor (PI)')
     p.add_argument('--gains', metavar='KP,KI', help='PI gains of --speed-command '
                    f'(default {SpeedController.k_p:g},{SpeedController.k_i:g})')
-    p.add_argument('--drive', choices=('rear', 'front'), default='rear',
-                   help='nonlinear: wheel with the hub motor (default rear)')
-    p.add_argument('--fall-lean', type=float, default=math.pi / 3,
-                   help='nonlinear: |lean| in rad that ends the run as a fall (pi/3)')
+    p.add_argument('--drive', choices=('rear', 'front'), default=None,
+                   help=f'nonlinear: wheel with the hub motor (default {DRIVE})')
+    p.add_argument('--fall-lean', type=float, default=None, metavar='RAD',
+                   help='nonlinear: |lean| in rad that ends the run as a fall (default '
+                   f'pi/3 = {FALL_LEAN:.4f})')
     p.add_argument('--compare-linear', action='store_true',
                    help='nonlinear: also compute and plot the linear response')
     p.add_argument('--plot', metavar='PNG', help='plot lean, steer, yaw and the inputs '

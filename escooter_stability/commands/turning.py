@@ -131,7 +131,9 @@ def cmd_hands_free(args) -> int:
     solver = _solver(args)
     try:
         b = hands_free_branch(None, v_max=args.v_max, step=args.step,
-                              max_points=args.max_points, solver=solver)
+                              max_points=args.max_points, solver=solver,
+                              progress=common.Progress('hands-free', args.quiet,
+                                                       unit=' points', always=False))
     except TurnError as err:
         raise common.InputError(str(err)) from None
     if args.csv:
@@ -145,6 +147,9 @@ def cmd_hands_free(args) -> int:
         from ..plotting.turning import plot_hands_free
         common.plot(plot_hands_free, b, args.plot,
                     title=f'{args.preset} {" ".join(args.set or [])}'.strip())
+    if not len(b.speed):
+        raise common.InputError(f'no hands-free turn found from the capsize speed '
+                                f'{b.capsize_speed:.6f} m/s: {b.stop}; try a smaller --step')
     ranges = ', '.join(f'{a:.4f}-{c:.4f} m/s' for a, c in b.stable_speed_ranges())
     print(f'leaves straight running at the capsize speed {b.capsize_speed:.6f} m/s; '
           f'{len(b.speed)} points, speeds {b.speed.min():.4f}-{b.speed.max():.4f} m/s; '

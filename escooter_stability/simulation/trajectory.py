@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
-from typing import Dict, Mapping, Optional, Sequence, Tuple
+from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.optimize import brentq
@@ -141,6 +141,7 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
                        equations: Optional[NonlinearEquations] = None,
                        impulses: Sequence[Tuple[str, float, float]] = (),
                        times: Optional[Sequence[float]] = None,
+                       progress: Optional[Callable[[float, float], None]] = None,
                        **options) -> NonlinearResponse:
     """
     Integrate the nonlinear model (Eqs. 27-29) from the reference motion.
@@ -168,6 +169,8 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
     impulses : sequence of (name, amplitude, time)
         Impulsive inputs (N m s): the speeds jump at that time
         (:meth:`Simulator.impulse`).
+    progress : callable, optional
+        ``progress(t, t_end)`` (s) after each integration step.
     **options
         ``drive``, ``fall_lean``, ``method``, ``rtol``, ``atol`` of :class:`Simulator`.
 
@@ -213,6 +216,8 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
             fall = str(err)
             break
         fall, t_end = _lean_fall(sim, dense, t_old)
+        if progress is not None:
+            progress(min(t_end, float(times[-1])), float(times[-1]))
         before_jump = sim.stopped and fall is None and pending
         while index < len(times) and (times[index] < t_end - 1e-12 if before_jump
                                       else times[index] <= t_end):
@@ -240,6 +245,9 @@ def _lean_fall(sim: Simulator, dense, t_old):
         return None, sim.t
     i_phi = list(sim.eq.free).index(sim.eq.index['phi_b'])
     limit = math.copysign(sim.fall_lean, phi)
-    t_fall = brentq(lambda t: dense(t)[i_phi] - limit, t_old, sim.t, xtol=1e-9)
+    if abs(dense(t_old)[i_phi]) >= sim.fall_lean:  # beyond the limit at the step's start
+        t_fall = t_old
+    else:
+        t_fall = brentq(lambda t: dense(t)[i_phi] - limit, t_old, sim.t, xtol=1e-9)
     return (f'fell at t = {t_fall:.4f} s: |phi_b| reached the limit '
             f'{sim.fall_lean:.4g} rad', t_fall)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
 
@@ -88,7 +88,9 @@ def _tangent(J, previous=None):
 
 def hands_free_branch(parameters, v_max: float = 12.0, step: float = 0.02,
                       max_points: int = 400, max_lean: float = 1.2,
-                      solver: Optional[TurnSolver] = None) -> HandsFreeBranch:
+                      solver: Optional[TurnSolver] = None,
+                      progress: Optional[Callable[[int, int], None]] = None
+                      ) -> HandsFreeBranch:
     """
     Trace the hands-free branch from the capsize speed (pseudo-arclength continuation).
 
@@ -106,13 +108,21 @@ def hands_free_branch(parameters, v_max: float = 12.0, step: float = 0.02,
         Stop when |lean| passes this (rad).
     solver : TurnSolver, optional
         The solver of ``parameters``, if already built.
+    progress : callable, optional
+        ``progress(points, max_points)`` after each point.
 
     Raises
     ------
     TurnError
-        When straight running has no capsize speed in [0, v_max].
+        When straight running has no capsize speed in [0, v_max], or for a ``v_max``,
+        ``step``, ``max_points`` or ``max_lean`` out of range.
 
     """
+    for name, value in (('v_max', v_max), ('step', step), ('max_lean', max_lean)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise TurnError(f'{name} must be a finite number > 0, got {value!r}')
+    if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 1:
+        raise TurnError(f'max_points must be an integer >= 1, got {max_points!r}')
     solver = solver or TurnSolver(parameters)
     k = solver.k
     v_c = stability(solver.model, 0.0, v_max, 0.05).capsize_speed
@@ -157,6 +167,8 @@ def hands_free_branch(parameters, v_max: float = 12.0, step: float = 0.02,
         except (ConstraintError, np.linalg.LinAlgError):
             margin = math.nan
         points.append((speed, kappa, x[0], x[1], margin))
+        if progress is not None:
+            progress(len(points), max_points)
     arr = np.array(points).reshape(-1, 5)
     return HandsFreeBranch(capsize_speed=float(v_c), speed=arr[:, 0], curvature=arr[:, 1],
                            lean=arr[:, 2], steer=arr[:, 3], margin=arr[:, 4], stop=stop)

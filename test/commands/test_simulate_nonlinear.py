@@ -51,7 +51,8 @@ def test_csv_has_the_linear_columns_then_the_additions_and_the_inputs_last(capsy
     rows = list(csv.reader(io.StringIO(out)))
     header = rows[0]
     model = LinearizedModel(preset('seat-exs-es2'))
-    assert header[:1 + model.size] == ['time [s]'] + list(model.states)
+    header = [h.rsplit(' [', 1)[0] for h in header]  # the units: test_simulate_units
+    assert header[:1 + model.size] == ['time'] + list(model.states)
     assert header[-3:] == ['lean_torque', 'steer_torque', 'motor_torque']
     for name in ('forward_speed', 'energy', 'rear_x', 'front_y', 'coordinates.z_b',
                  'coordinates.eta_F', 'normal_force.rear'):
