@@ -25,7 +25,7 @@ from ..analysis import speed_grid
 from ..model import LinearizedModel
 from ..parameters import MODEL_SPECS, preset
 
-__all__ = ['branch_labels', 'check_name', 'finite', 'check_output_paths', 'COMPONENT', 'InputError',
+__all__ = ['branch_labels', 'check_long', 'check_name', 'finite', 'LONG_RUN', 'check_output_paths', 'COMPONENT', 'InputError',
            'linearized_model', 'pair', 'parameter_set', 'parse_assignments', 'parse_axis',
            'parse_speeds', 'parse_value', 'plot', 'PLOT_TYPES', 'PROG', 'Progress', 'ranges_text',
            'RunError', 'speed_step', 'SPEEDS_HELP', 'sweep_csv', 'sweep_json', 'title', 'to_json',
@@ -184,6 +184,10 @@ def linearized_model(args):
 
 
 # -- progress -----------------------------------------------------------------------------
+def _count(x) -> str:
+    return str(int(x)) if float(x).is_integer() else f'{x:.2f}'
+
+
 class Progress:
     """
     Progress on stderr, by time: quiet for a run that ends within ``after`` seconds.
@@ -204,7 +208,7 @@ class Progress:
 
     def _line(self, done, total, now) -> str:
         elapsed = now - self.start
-        text = f'{self.label}: {done:g}/{total:g}{self.unit} ({elapsed:.1f} s'
+        text = f'{self.label}: {_count(done)}/{_count(total)}{self.unit} ({elapsed:.1f} s'
         if 0 < done < total:
             text += f', about {elapsed * (total - done) / done:.0f} s left'
         return text + ')'
@@ -230,6 +234,43 @@ class Progress:
                   else self.last) >= self.every:
             self.last = now
             print(self._line(done, total, now), file=sys.stderr, flush=True)
+
+
+#: Longest estimated run (s) that starts without ``--allow-long``.
+LONG_RUN = 300.0
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f'{seconds:.0f} s'
+    if seconds < 7200:
+        return f'{seconds / 60:.0f} min'
+    return f'{seconds / 3600:.1f} h'
+
+
+def check_long(args, what: str, cells: int, run_one: Callable[[int], Any]) -> None:
+    """
+    Estimate a grid's run time from one cell; refuse a long one without ``--allow-long``.
+
+    ``run_one(n)`` computes an n x n corner of the grid: once with n = 1 (to warm the
+    caches), then the time of 2 x 2 cells gives the cost per cell. Above :data:`LONG_RUN` seconds the
+    run is refused with the estimate (bad input, exit 2) unless ``--allow-long`` is
+    given; above 2 s the estimate is printed on stderr (not with ``--quiet``).
+    """
+    if cells <= 16:
+        return
+    start = time.monotonic()
+    run_one(1)
+    one = time.monotonic()
+    run_one(2)
+    four = time.monotonic()
+    estimate = (four - one) / 4 * cells  # the fixed cost shared by 4: on the safe side
+    if estimate > LONG_RUN and not getattr(args, 'allow_long', False):
+        raise InputError(f'{what}: {cells} cells would take about {_duration(estimate)} '
+                         f'here; give --allow-long to run it, or fewer cells')
+    if estimate > 2.0 and not args.quiet:
+        print(f'{what}: {cells} cells, about {_duration(estimate)}', file=sys.stderr,
+              flush=True)
 
 
 # -- output helpers -----------------------------------------------------------------------

@@ -10,7 +10,7 @@ import sys
 
 import numpy as np
 
-from .common import (parameter_set, parse_axis, parse_speeds, plot, Progress, speed_step,
+from .common import (check_long, parameter_set, parse_axis, parse_speeds, plot, Progress, speed_step,
                      SPEEDS_HELP, to_json, write)
 from ..analysis import design_map
 
@@ -22,6 +22,9 @@ def cmd_map(args) -> int:
     name_y, values_y = parse_axis(args.y)
     base = parameter_set(args)
     speeds = parse_speeds(args.speeds)
+    check_long(args, 'map', len(values_x) * len(values_y), lambda n: design_map(
+        base, name_x, values_x[:n], name_y, values_y[:n], speeds[0], speeds[-1],
+        speed_step(args.speeds)))
     progress = Progress('map', args.quiet)
     dmap = design_map(base, name_x, values_x, name_y, values_y, speeds[0], speeds[-1],
                       speed_step(args.speeds), progress=progress)
@@ -79,4 +82,7 @@ def register(sub, shared) -> None:
     p.add_argument('--csv', metavar='FILE', help='write the map as CSV')
     p.add_argument('--json', metavar='FILE', help='write the map as JSON')
     p.add_argument('--format', choices=('text', 'json'), default='text')
+    p.add_argument('--allow-long', action='store_true',
+                   help='run a map estimated to take over 5 min (refused otherwise, with '
+                   'the estimate)')
     p.set_defaults(func=cmd_map)

@@ -41,6 +41,9 @@ def cmd_study(args) -> int:
     masses, heights = _grid(args.grid)
     speeds = common.parse_speeds(args.speeds)
     changes = common.parse_assignments(args.set)
+    common.check_long(args, f'study {NAME}', len(masses) * len(heights), lambda n: rider_population(
+        masses[:n], heights[:n], speeds[0], speeds[-1], common.speed_step(args.speeds),
+        base_preset=args.preset, base_changes=changes))
     progress = common.Progress(f'study {NAME}', args.quiet)
     dmap = rider_population(masses, heights, speeds[0], speeds[-1], common.speed_step(args.speeds),
                             base_preset=args.preset, base_changes=changes,
@@ -83,3 +86,7 @@ def register(sub, shared) -> None:
     sub.choices['study'].add_argument(
         '--grid', metavar='MxH', help=f'{NAME} only: numbers of rider masses (50-110 kg) '
         'and statures (1.50-1.95 m), default 20x20')
+    sub.choices['study'].add_argument(
+        '--allow-long', action='store_true',
+        help=f'{NAME} only: run a grid estimated to take over '
+        f'{common.LONG_RUN / 60:.0f} min (refused otherwise, with the estimate)')

@@ -20,8 +20,10 @@ def cmd_study(args) -> int:
     from . import rider_population
     if args.name == rider_population.NAME:  # a map, not sweeps: its own module
         return rider_population.cmd_study(args)
-    if getattr(args, 'grid', None) is not None:
-        raise InputError(f'--grid is an option of the {rider_population.NAME} study only')
+    for option in ('grid', 'allow_long'):
+        if getattr(args, option, None) not in (None, False):
+            raise InputError(f'--{option.replace("_", "-")} is an option of the '
+                             f'{rider_population.NAME} study only')
     if args.name not in STUDIES:
         raise InputError(f"unknown study {args.name!r}; known: {', '.join(STUDIES)}, "
                          f'{rider_population.NAME}')

@@ -50,13 +50,38 @@ def turn_dict(turn):
             'margin': turn.margin, 'is_stable': turn.is_stable, 'units': dict(_UNITS)}
 
 
+#: The largest |lean| of a turn the command reports, rad: where the simulator counts a
+#: fall (``simulate --fall-lean``, the node's ``fall_lean``), pi/3 = 60 degrees. The
+#: model has no tyre friction, so it finds turns up to 90 degrees; past 60 degrees they
+#: need a lateral acceleration v^2 / R above 1.7 g, which no tyre holds.
+MAX_LEAN = math.pi / 3
+
+
+def check_turn_input(speed: float, radius: float) -> None:
+    """Refuse a speed or radius that gives no physical turn, with the reason."""
+    if not math.isfinite(speed) or speed <= 0:
+        raise common.InputError(f'--speed must be a finite speed > 0 m/s (a steady turn '
+                                f'needs forward motion), got {speed:g}')
+    if not math.isfinite(radius) or radius == 0:
+        raise common.InputError(f'--radius must be finite and nonzero (> 0 turns left), got '
+                                f'{radius:g}')
+
+
 def cmd_turn(args) -> int:
     """Print (or write as JSON) the steady turn at --speed, --radius."""
+    check_turn_input(args.speed, args.radius)
     solver = _solver(args)
     try:
         turn = solver.turn(args.speed, radius=args.radius)
     except TurnError as err:
         raise common.InputError(str(err)) from None
+    if abs(turn.lean) >= MAX_LEAN:
+        g = common.parameter_set(args).gravity
+        raise common.InputError(
+            f'no physical turn at v = {args.speed:g} m/s, R = {args.radius:g} m: it needs a '
+            f'lean of {math.degrees(abs(turn.lean)):.1f} deg (v^2/R = '
+            f'{args.speed ** 2 / abs(args.radius) / g:.3g} g); past '
+            f'{math.degrees(MAX_LEAN):.0f} deg the scooter counts as fallen')
     if args.format == 'json':
         sys.stdout.write(common.to_json(turn_dict(turn)))
         return 0

@@ -138,10 +138,10 @@ class TurnSolver:
         """Raise TurnError if the shape y is no turn (fall, steer past 90 degrees)."""
         phi, delta = y[0], y[1]
         if not (abs(phi) < _RIGHT_ANGLE):
-            raise TurnError(f'no steady turn: the lean {phi:.3f} rad is past 90 degrees '
+            raise TurnError(f'no steady turn: the lean {phi:.4g} rad is past 90 degrees '
                             '(a fall)')
         if not (abs(delta) < _RIGHT_ANGLE):
-            raise TurnError(f'no steady turn: the steer {delta:.3f} rad is past 90 degrees')
+            raise TurnError(f'no steady turn: the steer {delta:.4g} rad is past 90 degrees')
 
     def newton(self, y, speed, curvature, q=None):
         """
@@ -267,7 +267,7 @@ class TurnSolver:
         normal = self.normal_forces(q, Z, y[-1])
         if min(normal) <= 0.0:
             raise TurnError('no steady turn: a wheel lifts off (normal forces '
-                            f'{normal[0]:.1f}, {normal[1]:.1f} N)')
+                            f'{normal[0]:.5g}, {normal[1]:.5g} N)')
         rank = {m: r for r, m in enumerate(MODES)}
         order = sorted(range(len(values)),
                        key=lambda j: (rank[names[j]], -values[j].imag))
