@@ -128,7 +128,9 @@ class Spec:
         return 'Exclusive: the value must be %s.' % ' and '.join(parts) if parts else ''
 
     def _refuse(self, value: Any, problem: str) -> ParameterError:
-        unit = ' ' + self.unit if self.unit not in ('', '-', '1') else ''
+        number = _is_real(value) or (isinstance(value, (tuple, list)) and bool(value)
+                                     and all(_is_real(v) for v in value))
+        unit = ' ' + self.unit if self.unit not in ('', '-', '1') and number else ''
         return ParameterError(
             f'{self.name} = {format_value(value)}{unit} is refused ({problem}): '
             f'{self.name} must be {self.allowed()}. Set it to such a value.')
@@ -162,7 +164,8 @@ class Spec:
             if not all(math.isfinite(v) for v in items):
                 raise self._refuse(value, 'a number is not finite')
             if self.lengths and len(items) not in self.lengths:
-                raise self._refuse(value, '%d numbers' % len(items))
+                raise self._refuse(value, '%d number%s' % (len(items),
+                                                           '' if len(items) == 1 else 's'))
             return items
         if self.kind == 'integer':
             if isinstance(value, bool) or not isinstance(value, numbers.Integral):

@@ -18,11 +18,11 @@ def cmd_jacobian(args) -> int:
     v = float(args.speed)
     if not math.isfinite(v):
         raise InputError(f'speed must be finite, got {v}')
-    J = model.jacobian(v)
+    J = model.jacobian(v) + 0.0  # + 0.0: no negative zeros in the output
     if args.format == 'json':
         sys.stdout.write(to_json({'speed': v, 'states': list(model.states),
                                   'matrix': J.tolist(), 'inputs': list(model.inputs),
-                                  'input_matrix': model.input_matrix().tolist(),
+                                  'input_matrix': (model.input_matrix() + 0.0).tolist(),
                                   'units': {'speed': 'm/s', 'matrix': 'SI, d/dt of each '
                                             'state per unit of each state',
                                             'input_matrix': 'SI, d/dt of each state per '
@@ -35,7 +35,7 @@ def cmd_jacobian(args) -> int:
     else:
         print(f'J(v = {v:g} m/s), rows and columns: {", ".join(model.states)}')
         with np.printoptions(linewidth=200, precision=5, suppress=True):
-            print(J)
+            print(np.round(J, 5) + 0.0)  # what rounds to 0 prints as 0, not -0.
     return 0
 
 

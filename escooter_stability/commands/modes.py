@@ -20,6 +20,13 @@ from ..analysis import mode_shapes
 __all__ = ['register']
 
 
+#: The coordinates of a mode shown, with their units: lean, steer and yaw angles; for
+#: a suspension mode the fork travel and the swing-arm angle. The amplitudes are
+#: normalised among these for display (the JSON keeps the eigenvector as computed).
+SHOWN = {'phi_b': 'rad', 'delta': 'rad', 'psi_b': 'rad'}
+SUSPENSION_SHOWN = {'s': 'm', 'theta_SR': 'rad'}
+
+
 def _number(x, unit=''):
     return 'n/a' if x is None else f'{x:.4g}{unit}'
 
@@ -35,17 +42,20 @@ def cmd_modes(args) -> int:
     if args.format == 'json':
         sys.stdout.write(common.to_json(result.as_dict()))
         return 0
-    print(f'v = {result.speed:g} m/s; shapes relative to the largest coordinate')
+    print(f'v = {result.speed:g} m/s; each shape: amplitude relative to the largest of the '
+          'coordinates shown (1), and phase')
     for m in result.modes:
         z = m.eigenvalue
         print(f'{m.name:<17} lambda = {z.real:.6g} {z.imag:+.6g}i 1/s, '
               f'{m.frequency_hz:.4g} Hz, damping ratio {_number(m.damping_ratio)}, '
               f'halves in {_number(m.time_to_halve, " s")}, '
               f'doubles in {_number(m.time_to_double, " s")}')
-        shown = ('s', 'theta_SR') if 'suspension' in m.name else ('phi_b', 'delta', 'psi_b')
-        for state in shown:
-            c = m.component(state)
-            print(f'    {state:<8} {abs(c):.4g} at {_degrees(c):+.1f} deg')
+        shown = SUSPENSION_SHOWN if 'suspension' in m.name else SHOWN
+        components = [m.component(state) for state in shown]
+        scale = max(abs(c) for c in components) or 1.0
+        for (state, unit), c in zip(shown.items(), components):
+            label = f'{state} [{unit}]'
+            print(f'    {label:<14} {abs(c) / scale:.4g}, phase {_degrees(c):+.1f} deg')
     return 0
 
 

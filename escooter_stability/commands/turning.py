@@ -8,9 +8,13 @@ Steady turns on the command line: ``turn``, ``turn-map`` and ``hands-free``.
   "trivial": [[re, im]] (the zero of the family of turns), "margin", "is_stable",
   "units"}; lean > 0 is to the right (the model's phi_b), steer > 0 to the left.
 * ``turn-map --speeds A:B[:STEP] --radii R1,R2,... | START:STOP:COUNT``: the stable
-  region over (v, R) as a plot (``--plot``) and a CSV (``--csv``).
+  region over (v, R) as a plot (``--plot``), a CSV (``--csv``) and JSON (``--format
+  json``: {"speeds", "radii", "lean", "steer", "steer_torque", "margin" (rows per
+  speed, null where no turn), "is_stable", "errors", "units"}).
 * ``hands-free``: the branch of turns with T_delta = 0 leaving straight running at the
-  capsize speed, as a plot and a CSV.
+  capsize speed, as a plot, a CSV and JSON ({"capsize_speed", "speed", "curvature",
+  "radius", "lean", "steer", "margin", "is_stable", "stable_speed_ranges", "stop",
+  "units"}).
 """
 
 from __future__ import annotations
@@ -115,6 +119,12 @@ def parse_radii(text: str) -> np.ndarray:
     return values
 
 
+def _grid(a):
+    """Return an array as nested lists with NaN as None (JSON has no NaN)."""
+    a = np.asarray(a, dtype=float)
+    return np.where(np.isnan(a), None, a).tolist()
+
+
 def _csv(header, rows) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator='\n')
@@ -144,6 +154,15 @@ def cmd_turn_map(args) -> int:
         from ..plotting.turning import plot_turn_map
         common.plot(plot_turn_map, m, args.plot,
                     title=f'{args.preset} {" ".join(args.set or [])}'.strip())
+    if args.format == 'json':
+        sys.stdout.write(common.to_json({
+            'speeds': m.speeds.tolist(), 'radii': m.radii.tolist(),
+            **{name: _grid(getattr(m, name))
+               for name in ('lean', 'steer', 'steer_torque', 'margin')},
+            'is_stable': np.asarray(m.is_stable).tolist(), 'errors': m.errors,
+            'units': {k: _UNITS[k] for k in ('speed', 'radius', 'lean', 'steer',
+                                             'steer_torque', 'margin')}}))
+        return 0
     stable = int(np.count_nonzero(m.is_stable))
     missing = int(np.count_nonzero(np.isnan(m.margin)))
     print(f'{m.margin.size} turns: {stable} stable, {m.margin.size - stable - missing} '
@@ -175,6 +194,17 @@ def cmd_hands_free(args) -> int:
     if not len(b.speed):
         raise common.InputError(f'no hands-free turn found from the capsize speed '
                                 f'{b.capsize_speed:.6f} m/s: {b.stop}; try a smaller --step')
+    if args.format == 'json':
+        sys.stdout.write(common.to_json({
+            'capsize_speed': b.capsize_speed,
+            **{name: _grid(getattr(b, name)) for name in ('speed', 'curvature', 'radius',
+                                                         'lean', 'steer', 'margin')},
+            'is_stable': np.asarray(b.is_stable).tolist(),
+            'stable_speed_ranges': [list(r) for r in b.stable_speed_ranges()],
+            'stop': b.stop,
+            'units': {'capsize_speed': 'm/s', 'speed': 'm/s', 'curvature': '1/m',
+                      'radius': 'm', 'lean': 'rad', 'steer': 'rad', 'margin': '1/s'}}))
+        return 0
     ranges = ', '.join(f'{a:.4f}-{c:.4f} m/s' for a, c in b.stable_speed_ranges())
     print(f'leaves straight running at the capsize speed {b.capsize_speed:.6f} m/s; '
           f'{len(b.speed)} points, speeds {b.speed.min():.4f}-{b.speed.max():.4f} m/s; '
@@ -201,14 +231,21 @@ def register(sub, shared) -> None:
                    help='R1,R2,... or START:STOP:COUNT in m (> 0 turns left)')
     p.add_argument('--plot', metavar='PNG', help='write the map to this PNG')
     p.add_argument('--csv', metavar='FILE', help='write every turn as CSV')
+    p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_turn_map)
 
     p = sub.add_parser('hands-free', parents=[shared],
                        help='hands-free turns (T_delta = 0) from the capsize speed '
                        '(plot, CSV)')
-    p.add_argument('--v-max', type=float, default=12.0, help='highest speed in m/s')
-    p.add_argument('--step', type=float, default=0.05, help='arclength step')
-    p.add_argument('--max-points', type=int, default=400)
+    p.add_argument('--v-max', type=float, default=12.0,
+                   help='highest speed in m/s; the capsize speed is sought below it '
+                   '(default 12)')
+    p.add_argument('--step', type=float, default=0.05,
+                   help='arclength step of the continuation in (lean, steer, curvature, '
+                   'speed) (default 0.05)')
+    p.add_argument('--max-points', type=int, default=400,
+                   help='most points of the branch (default 400)')
     p.add_argument('--plot', metavar='PNG', help='write the branch to this PNG')
     p.add_argument('--csv', metavar='FILE', help='write the branch as CSV')
+    p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_hands_free)
