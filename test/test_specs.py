@@ -151,3 +151,13 @@ def test_sweep_cap_is_the_analysis_limit():
     assert len(analysis.speed_grid(0.0, 1.0, 1.0 / (cap.maximum - 1))) == cap.maximum
     with pytest.raises(analysis.AnalysisError, match='too many speeds'):
         analysis.speed_grid(0.0, 1.0, 1.0 / cap.maximum)
+
+
+def test_defect_30_a_refusal_quotes_a_unit_only_with_a_number():
+    from escooter_stability.parameters import ParameterError, preset
+    with pytest.raises(ParameterError) as err:
+        preset('seat-exs-es2', **{'rear_body.mass': True})
+    assert 'rear_body.mass = true is refused' in str(err.value), err.value
+    with pytest.raises(ParameterError) as err:
+        preset('seat-exs-es2', **{'rear_body.com': [1.0]})
+    assert '(1 number)' in str(err.value) and 'numbers)' not in str(err.value)

@@ -7,7 +7,8 @@ paper's definitions, test/escooter_meijaard.py) and the ranges the paper reports
 """
 
 from escooter_stability.analysis import CAPSIZE, speed_grid, stability, WEAVE
-from escooter_stability.parameters import ALTERNATIVE_RIDER_INERTIA
+from escooter_stability.model import LinearizedModel
+from escooter_stability.parameters import ALTERNATIVE_RIDER_INERTIA, preset
 import numpy as np
 import pytest
 
@@ -87,3 +88,13 @@ def test_alternative_rider_alpha_0_1_range_as_published():
 def test_toroidal_wheels_leave_no_self_stable_range(alpha):
     r = stability(model_of(**dict(TORUS, **{'handlebar.inertia_scale': alpha})))
     assert r.stable_ranges == [] and r.boundaries == []
+
+
+def test_defect_31_one_boundary_one_value():
+    # ES2 with alpha = 0.1: the stable range ends where the capsize mode destabilizes.
+    model = LinearizedModel(preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.1}))
+    r = stability(model, 0.0, 10.0, 0.01)
+    (low, high), = r.stable_ranges
+    assert r.weave_speed == low and r.capsize_speed == high
+    assert [b.speed for b in r.boundaries] == [low, high]
+    assert abs(low - 4.56) < 0.01 and abs(high - 9.18) < 0.01  # paper Sect. 4

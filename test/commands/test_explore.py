@@ -124,3 +124,12 @@ def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, extra):
     assert main(['explore', '--out', str(out), '--quiet'] + extra) == 2
     assert capsys.readouterr().err.startswith('escooter-stability: error: ')
     assert not out.exists()
+
+
+def test_defect_8_explore_set_takes_a_component(capsys, tmp_path):
+    from support.cli_runner import run
+    code, out, err = run(capsys, 'explore', '--vary', 'rider.mass=50:100', '--samples', '4',
+                         '--scheduler', 'serial', '--speeds', '0:10:0.5', '--set',
+                         'rear_body.com[1]=0.9', '--out', str(tmp_path / 'x'), '--quiet')
+    assert code == 0, err
+    assert '4 valid' in out

@@ -31,3 +31,24 @@ def test_modes_text_plot_and_bad_speed(capsys, tmp_path):
     assert path.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     code, _, err = run(capsys, 'modes', '--speed', 'nan')
     assert code == 2 and 'finite' in err
+
+
+def test_defect_24_modes_text_normalises_lean_steer_and_yaw_with_units(capsys):
+    code, out, err = run(capsys, 'modes', '--speed', '6', '--set',
+                         'handlebar.inertia_scale=0.1')
+    assert code == 0, err
+    blocks, current = {}, None
+    for line in out.splitlines()[1:]:
+        if not line.startswith(' '):
+            current = line.split()[0]
+            blocks[current] = []
+        else:
+            blocks[current].append(line.split())
+    assert set(blocks) >= {'weave', 'capsize', 'castering'}
+    for name, rows in blocks.items():
+        assert [r[0] for r in rows] == ['phi_b', 'delta', 'psi_b'], rows
+        assert all(r[1] == '[rad]' for r in rows)
+        amplitudes = [float(r[2].rstrip(',')) for r in rows]
+        assert max(amplitudes) == 1.0 and min(amplitudes) >= 0, (name, amplitudes)
+    # The capsize mode of this vehicle is mostly yaw: yaw 1, lean about 0.72.
+    assert [float(r[2].rstrip(',')) for r in blocks['capsize']][2] == 1.0

@@ -46,3 +46,12 @@ def test_text_and_set_apply_on_top(capsys):
 def test_bad_input_exits_2(capsys, argv, reason):
     code, out, err = run(capsys, 'study', 'rider-population', '--quiet', *argv)
     assert code == 2 and reason in err and len(err.splitlines()) == 1
+
+
+def test_defect_12_a_huge_grid_is_refused_with_an_estimate(capsys):
+    from support.cli_runner import run
+    code, out, err = run(capsys, 'study', 'rider-population', '--grid', '2000x2000')
+    assert code == 2 and out == ''
+    assert '4000000 cells would take about' in err and ' h here' in err, err
+    code, out, err = run(capsys, 'study', 'steer-axis-tilt', '--allow-long')
+    assert code == 2 and 'rider-population study only' in err

@@ -64,3 +64,70 @@ def test_plot(capsys, tmp_path):
                        'steer_torque=step:0.1', '--plot', str(path))
     assert code == 0, err
     assert path.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+# -- issue 25 -------------------------------------------------------------------------
+@pytest.mark.parametrize('argv, message', [
+    (['--initial', 'phi_b=1.1'], 'would start fallen'),
+    (['--initial', 'phi_b=nan'], 'must be finite'),
+    (['--input', 'steer_torque=step:nan'], 'amplitude must be finite'),
+    (['--input', 'steer_torque=step:1@inf'], 'start time must be finite'),
+    (['--input', 'lean_torque=impulse:inf'], 'amplitude must be finite'),
+])
+@pytest.mark.parametrize('model', ['nonlinear', 'linear'])
+def test_defect_11_simulate_leaks_internal_errors(capsys, argv, message, model):
+    if model == 'linear' and 'fallen' in message:
+        return  # the linear model has no fall
+    code, out, err = run(capsys, 'simulate', '--model', model, '--speed', '6',
+                         '--duration', '0.2', *argv)
+    assert code == 2 and out == '', err
+    assert message in err and len(err.strip().splitlines()) == 1, err
+    assert 'f(a) and f(b)' not in err and 'residual' not in err
+
+
+@pytest.mark.parametrize('option', [['--drive', 'front'], ['--fall-lean', '1'],
+                                    ['--drive', 'rear']])
+def test_defect_20_nonlinear_options_silently_accepted_by_the_linear_model(capsys, option):
+    code, out, err = run(capsys, 'simulate', '--model', 'linear', '--speed', '6',
+                         '--duration', '0.2', *option)
+    assert code == 2 and out == ''
+    assert f'{option[0]}: only with --model nonlinear' in err, err
+
+
+def test_defect_20_the_nonlinear_defaults_still_apply(capsys):
+    doc = run_json(capsys, 'simulate', '--speed', '6', '--duration', '0.1', '--initial',
+                   'phi_b=1.0', '--format', 'json')
+    assert doc['fall'] is None  # 1.0 rad < pi/3, the default --fall-lean
+    code, out, err = run(capsys, 'simulate', '--speed', '6', '--duration', '0.1',
+                         '--initial', 'phi_b=1.0', '--fall-lean', '0.9')
+    assert code == 2 and 'would start fallen' in err
+
+
+def test_defect_30_simulate_text_and_csv_carry_units(capsys):
+    code, out, err = run(capsys, 'simulate', '--model', 'linear', '--speed', '6',
+                         '--duration', '0.2', '--initial', 'omega_phi=0.5')
+    assert code == 0, err
+    lines = {line.split()[0]: line for line in out.splitlines()[1:]}
+    assert lines['phi_b'].count(' rad,') == 1 and lines['phi_b'].endswith(' rad')
+    assert lines['omega_phi'].endswith(' rad/s')
+    code, out, err = run(capsys, 'simulate', '--speed', '6', '--duration', '0.1',
+                         '--format', 'csv')
+    header = next(csv.reader(io.StringIO(out)))
+    assert all(h.endswith(']') and ' [' in h for h in header), header
+    for column in ('x_b [m]', 'phi_b [rad]', 'v_xb [m/s]', 'omega_delta [rad/s]',
+                   'energy [J]', 'normal_force.rear [N]', 'coordinates.s [m]',
+                   'motor_torque [N m]', 'rear_y [m]'):
+        assert column in header, column
+
+
+def test_defect_12_simulate_shows_progress_on_a_long_run(capsys, monkeypatch):
+    from escooter_stability.commands import common
+    clock = iter(float(t) for t in range(0, 10 ** 6, 3))  # every call 3 s later
+    monkeypatch.setattr(common.time, 'monotonic', lambda: next(clock))
+    code, out, err = run(capsys, 'simulate', '--speed', '6', '--duration', '0.5')
+    assert code == 0
+    lines = [line for line in err.splitlines() if line.startswith('simulate: ')]
+    assert lines and lines[-1].startswith('simulate: 0.50/0.50 s simulated'), err
+    assert 'left)' in err  # an estimate of the time left
+    code, out, err = run(capsys, 'simulate', '--speed', '6', '--duration', '0.5', '--quiet')
+    assert err == ''

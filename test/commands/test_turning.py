@@ -71,3 +71,55 @@ def test_hands_free_writes_csv_and_plot(capsys, tmp_path):
     assert len(rows) == 5
     assert 'capsize speed 6.024262' in out
     assert png.stat().st_size > 1000
+
+
+# -- issue 25 -------------------------------------------------------------------------
+@pytest.mark.parametrize('speed, radius, message', [
+    ('0', '10', 'speed > 0'),
+    ('-5', '10', 'speed > 0'),
+    ('30', '3', 'no physical turn'),
+    ('5', '1e-300', 'no steady turn'),
+])
+def test_defect_22_turn_reports_what_is_no_physical_turn(capsys, speed, radius, message):
+    code, out, err = run(capsys, 'turn', '--speed', speed, '--radius', radius)
+    assert code == 2 and out == '', out
+    assert message in err and len(err.strip().splitlines()) == 1, err
+    assert max(len(word) for word in err.split()) < 40, err  # no 300-digit number
+
+
+def test_defect_22_the_lean_limit_is_the_fall_lean(capsys):
+    # 30 m/s on 3 m: v^2 / (g R) = 30.6, so tan(lean) ~ 30.6, about 88 degrees (> 60).
+    code, out, err = run(capsys, 'turn', '--speed', '30', '--radius', '3')
+    assert '30.6 g' in err and 'past 60 deg' in err
+    doc = run_json(capsys, 'turn', '--speed', '5', '--radius', '10', '--format', 'json')
+    assert abs(doc['lean']) < 1.0 and doc['yaw_rate'] == pytest.approx(0.5)
+
+
+def test_defect_30_turn_map_and_hands_free_have_json(capsys):
+    doc = run_json(capsys, 'turn-map', '--speeds', '2:3:1', '--radii', '5,-10', '--format',
+                   'json', '--quiet')
+    assert doc['speeds'] == [2.0, 3.0] and doc['radii'] == [5.0, -10.0]
+    assert len(doc['lean']) == 2 and len(doc['lean'][0]) == 2
+    solver = TurnSolver(preset('seat-exs-es2'))
+    # The map continues from the neighbouring cell: the same root to the solver's 1e-12.
+    assert doc['lean'][1][0] == pytest.approx(solver.turn(3.0, radius=5.0).lean, rel=1e-12)
+    assert doc['units']['steer_torque'] == 'N m'
+    doc = run_json(capsys, 'hands-free', '--max-points', '3', '--format', 'json', '--quiet')
+    assert len(doc['speed']) == 3 and doc['units']['curvature'] == '1/m'
+    assert doc['speed'][0] > doc['capsize_speed'] > 9.1
+
+
+def test_defect_30_hands_free_help_gives_the_defaults(capsys):
+    with pytest.raises(SystemExit):
+        run(capsys, 'hands-free', '--help')
+    out = capsys.readouterr().out
+    for default in ('default 12', 'default 0.05', 'default 400'):
+        assert default in ' '.join(out.split()), out
+
+
+@pytest.mark.parametrize('option, value', [('--step', 'nan'), ('--step', '0'),
+                                           ('--step', '-1'), ('--max-points', '0'),
+                                           ('--v-max', 'inf'), ('--step', '1e300')])
+def test_defect_12_hands_free_refuses_what_would_hang_or_crash(capsys, option, value):
+    code, out, err = run(capsys, 'hands-free', option, value)
+    assert code == 2 and len(err.strip().splitlines()) == 1, err

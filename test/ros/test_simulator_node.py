@@ -136,6 +136,25 @@ def test_simulator_drives_the_monitor(tmp_path, start_process):
         client.wait_until(lambda: client.latest('is_stable') is not None
                           and client.latest('is_stable').data is False, 30,
                           'is_stable false below the weave speed')
+        # The docs' session (docs/ros.md; issue 25, defect 3), from a fresh start: below
+        # the range nothing perturbs the upright scooter, so it runs on exactly upright;
+        # a kick makes it fall. (The kick above has left a residual lean: reset first.)
+        assert client.trigger('reset').success
+        client.cmd_vel.publish(msg)
+        client.wait_until(lambda: abs(client.latest('odom').twist.twist.linear.x - 3.0)
+                          < 0.05, 30, 'the simulated speed at the 3 m/s command')
+        still = time.monotonic()
+        time.sleep(2.0)
+        upright = [m.position[m.name.index('lean')]
+                   for _, m in client.since('joint_states', still)]
+        assert len(upright) > 20 and max(abs(x) for x in upright) < 1e-9, max(upright)
+        assert client.trigger('perturb').success
+
+        def fallen():
+            return [kv.value for _, m in client.since('diagnostics', still)
+                    for st in m.status if st.name.startswith('escooter_sim')
+                    for kv in st.values if kv.key == 'fallen']
+        client.wait_until(lambda: 'true' in fallen(), 10, 'a fall after the kick at 3 m/s')
         assert client.trigger('reset').success
         # Bad input is refused with the parameter named; good input is taken.
         refused = client.set_sim_parameter('fall_lean', 3.0)
