@@ -20,6 +20,8 @@ __all__ = ['register']
 
 def cmd_sensitivity(args) -> int:
     """Compute, rank and print (or write as JSON / plot) the sensitivities."""
+    if args.top < 1:
+        raise common.InputError(f'--top must be at least 1, got {args.top}')
     model = common.linearized_model(args)
     speeds = common.parse_speeds(args.speeds)
     result = sensitivities(model, speeds[0], speeds[-1], common.speed_step(args.speeds))
