@@ -82,3 +82,31 @@ def test_runnable_example(name, script, results):
     for expected in EXPECT.findall(script):
         assert ' '.join(expected.split()) in ' '.join(result.stdout.split()), (
             expected, result.stdout)
+
+
+#: A stated speed range, 'A-B m/s', 'A–B m/s' or 'A to B m/s'.
+RANGE = re.compile(r'(\d+\.\d+) ?(?:-|–|to) ?(\d+\.\d+) m/s')
+
+
+def test_defect_2_every_stated_es2_range_at_alpha_0_1_is_the_papers():
+    """
+    The ES2 (hoop, rigid) with alpha = 0.1 is self-stable at 4.56-9.18 m/s (paper, Sect. 4).
+
+    Every range the documents state that is meant as that one (its ends within 0.2 and
+    0.6 m/s of those, in a paragraph that is not about suspensions, tori or another
+    rider) must round to 4.56 and 9.18: '4.5-9.7 m/s' does not.
+    """
+    found = []
+    for path in documents():
+        with open(os.path.join(PACKAGE_ROOT, path), encoding='utf-8') as f:
+            paragraphs = f.read().split('\n\n')
+        for paragraph in paragraphs:
+            if re.search(r'suspension|tori|torus|rider|mu = ', paragraph, re.IGNORECASE):
+                continue
+            for low, high in RANGE.findall(paragraph):
+                if abs(float(low) - 4.56) < 0.2 and abs(float(high) - 9.18) < 0.6:
+                    found.append((path, low, high))
+    assert len(found) >= 4, found
+    for path, low, high in found:
+        assert (round(float(low), 2), round(float(high), 2)) == (4.56, 9.18), (path, low,
+                                                                             high)

@@ -76,3 +76,22 @@ def test_study_help_did_not_list_rider_population(capsys):
     with pytest.raises(SystemExit):
         run(capsys, 'study', '--help')
     assert 'rider-population' in capsys.readouterr().out
+
+
+def test_defect_12_progress_is_by_time_not_by_quarters(capsys, monkeypatch):
+    from escooter_stability.commands import common
+    now = [0.0]
+    monkeypatch.setattr(common.time, 'monotonic', lambda: now[0])
+    quick = common.Progress('quick', quiet=False, always=False)
+    for k in range(1, 101):  # 100 steps in 1 s: nothing
+        now[0] = k / 100
+        quick(k, 100)
+    assert capsys.readouterr().err == ''
+    now[0] = 0.0
+    slow = common.Progress('slow', quiet=False)
+    for k in range(1, 5):  # 4 steps of 30 s each: a line every 10 s at most
+        now[0] = 30.0 * k
+        slow(k, 4)
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0] == 'slow: 1/4 (30.0 s, about 90 s left)', lines
+    assert lines[-1] == 'slow: 4/4 (120.0 s)' and len(lines) == 4
