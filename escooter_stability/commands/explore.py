@@ -24,11 +24,28 @@ from . import common
 from ..exploration.sampling import Design, DesignError, METHODS, parse_vary
 from ..parameters import preset
 
-__all__ = ['register']
+__all__ = ['auto_scheduler', 'register']
 
-_SCHEDULER_HELP = ("'serial' (this process), 'local' (default: a dask.distributed "
-                   'LocalCluster on 127.0.0.1, one worker per core) or the address of a '
-                   'Dask scheduler, tcp://host:8786')
+_SCHEDULER_HELP = ("'auto' (default: serial, or local for at least "
+                   '{AUTO_LOCAL_SAMPLES} samples on {AUTO_LOCAL_CORES} or more cores), '
+                   "'serial' (this process), 'local' (a dask.distributed LocalCluster on "
+                   '127.0.0.1, one worker per core) or the address of a Dask scheduler, '
+                   'tcp://host:8786')
+
+#: When ``--scheduler auto`` starts a LocalCluster. Measured on the 2-core development
+#: machine (docs/exploration.md): a LocalCluster of 2 workers computes no more samples per
+#: second than one process (4 820-5 350 against 5 140-5 590) and costs 1.3-1.9 s to
+#: start, so on 2 cores it never pays (the docs' 2048-sample example: 3.5 s serial,
+#: 15-17 s local). With 4 or more cores it can, once the run is long enough to hide the
+#: start-up: 100 000 samples take about 20 s in one process.
+AUTO_LOCAL_SAMPLES, AUTO_LOCAL_CORES = 100_000, 4
+
+
+def auto_scheduler(samples: int, cores: int) -> str:
+    """Return the scheduler ``--scheduler auto`` picks for ``samples`` on ``cores``."""
+    return 'local' if samples >= AUTO_LOCAL_SAMPLES and cores >= AUTO_LOCAL_CORES \
+        else 'serial'
+
 
 
 def register(sub, shared) -> None:
@@ -48,7 +65,8 @@ def register(sub, shared) -> None:
     p.add_argument('--out', required=True, metavar='DIR', help='Parquet dataset directory')
     p.add_argument('--chunk-size', type=int, default=1000,
                    help='samples per chunk and partition (default 1000)')
-    p.add_argument('--scheduler', default='local', help=_SCHEDULER_HELP)
+    p.add_argument('--scheduler', default='auto', help=_SCHEDULER_HELP.format(
+        AUTO_LOCAL_SAMPLES=AUTO_LOCAL_SAMPLES, AUTO_LOCAL_CORES=AUTO_LOCAL_CORES))
     p.add_argument('--workers', type=int, default=None,
                    help='LocalCluster workers (default: one per core)')
     p.add_argument('--resume', action='store_true',
@@ -74,8 +92,11 @@ def cmd_explore(args) -> int:
     if args.workers is not None and args.workers < 1:
         raise DesignError(f'--workers must be at least 1, got {args.workers}')
     scheduler = args.scheduler
-    if scheduler not in ('serial', 'local') and '://' not in scheduler:
-        raise DesignError(f'--scheduler: {_SCHEDULER_HELP}; got {scheduler!r}')
+    if scheduler not in ('auto', 'serial', 'local') and '://' not in scheduler:
+        raise DesignError(f'--scheduler: {_SCHEDULER_HELP}; got {scheduler!r}'.format(
+            AUTO_LOCAL_SAMPLES=AUTO_LOCAL_SAMPLES, AUTO_LOCAL_CORES=AUTO_LOCAL_CORES))
+    if scheduler == 'auto':
+        scheduler = auto_scheduler(design.size, os.cpu_count() or 1)
     from ..exploration.chunks import RunSpec
     from ..exploration.dataset import DatasetError, read_dataset
     from ..exploration.run import explore, Progress

@@ -16,7 +16,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .figures import pyplot
+from .figures import parameter_label, pyplot
 
 __all__ = ['plot_exploration']
 
@@ -61,9 +61,10 @@ def plot_exploration(frame, names: Sequence[str], path: str, title: str = '') ->
         axes[0, j].plot(centres, _binned_mean(idx, stable, len(centres)), 'o-',
                         color='#2ca02c', ms=3)
         axes[0, j].set_ylim(-0.02, 1.02)
+        axes[0, j].set_xlabel(parameter_label(name), fontsize=8)
         axes[1, j].plot(centres, _binned_mean(idx, width, len(centres)), 's-',
                         color='#1f77b4', ms=3)
-        axes[1, j].set_xlabel(name, fontsize=8)
+        axes[1, j].set_xlabel(parameter_label(name), fontsize=8)
     axes[0, 0].set_ylabel('fraction self-stable')
     axes[1, 0].set_ylabel('mean widest\nstable width [m/s]')
     for r in (0, 1):
@@ -78,8 +79,8 @@ def plot_exploration(frame, names: Sequence[str], path: str, title: str = '') ->
         grid = _binned_mean(ib * len(ca) + ia, width, len(ca) * len(cb))
         image = ax.pcolormesh(*_corners(ca, cb), grid.reshape(len(cb), len(ca)),
                               cmap='viridis', vmin=0.0, vmax=vmax, shading='flat')
-        ax.set_xlabel(names[a], fontsize=8)
-        ax.set_ylabel(names[b], fontsize=8)
+        ax.set_xlabel(parameter_label(names[a]), fontsize=8)
+        ax.set_ylabel(parameter_label(names[b]), fontsize=8)
     for k in range(len(pairs), (rows - 2) * cols):
         axes[2 + k // cols, k % cols].axis('off')
     if image is not None:

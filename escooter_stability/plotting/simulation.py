@@ -52,6 +52,7 @@ def plot_simulation(out, path: str, title: str = None) -> None:
                    label='G_B (linear)')
     track.set_xlabel('x [m]')
     track.set_ylabel('y [m]')
+    track.set_aspect('equal', adjustable='datalim')  # metres the same both ways
     track.set_title('ground track')
     track.legend(fontsize=8)
     track.grid(alpha=0.3)

@@ -12,7 +12,7 @@ from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
-from .figures import MODE_COLOURS, pyplot
+from .figures import MODE_COLOURS, parameter_label, pyplot
 
 __all__ = ['plot_design_map', 'plot_stability', 'plot_study']
 
@@ -157,16 +157,18 @@ def plot_design_map(dmap, path: str,
         data = np.array(getattr(dmap, q), dtype=float)
         if q in ('width', 'total_width'):
             data = np.where(dmap.valid, data, np.nan)
+        # The colours span the data (a speed range of 0-15 m/s would hide a
+        # variation of 4.28-5.00 m/s); widths start at 0.
         mesh = ax.pcolormesh(x, y, np.ma.masked_invalid(data), shading='auto',
-                             cmap='viridis', vmin=dmap.v_min if q != 'width' else 0.0,
-                             vmax=dmap.v_max if q != 'width' else None)
+                             cmap='viridis', vmin=0.0 if q in ('width', 'total_width')
+                             else None)
         fig.colorbar(mesh, ax=ax)
         if np.any(dmap.width > 0) and np.any(dmap.width == 0):
             ax.contour(x, y, (dmap.width > 0).astype(float), levels=[0.5], colors='w',
                        linewidths=1.0)
         ax.set_title(titles.get(q, q), fontsize=9)
-        ax.set_xlabel(dmap.name_x)
-        ax.set_ylabel(dmap.name_y)
+        ax.set_xlabel(parameter_label(dmap.name_x))
+        ax.set_ylabel(parameter_label(dmap.name_y))
     fig.suptitle(f'Self-stable speed interval, {dmap.v_min:g}-{dmap.v_max:g} m/s '
                  '(blank: none; white line: edge of the stable region)', fontsize=10)
     fig.tight_layout()

@@ -133,3 +133,28 @@ def test_defect_8_explore_set_takes_a_component(capsys, tmp_path):
                          'rear_body.com[1]=0.9', '--out', str(tmp_path / 'x'), '--quiet')
     assert code == 0, err
     assert '4 valid' in out
+
+
+def test_defect_23_the_default_scheduler_is_chosen_by_the_work(capsys, tmp_path,
+                                                              monkeypatch):
+    from escooter_stability.commands import explore as command
+    from support.cli_runner import run
+    # The docs' 2048-sample example on 2 cores: one process (a LocalCluster is slower).
+    assert command.auto_scheduler(2048, 2) == 'serial'
+    assert command.auto_scheduler(10 ** 6, 2) == 'serial'
+    assert command.auto_scheduler(2048, 16) == 'serial'
+    assert command.auto_scheduler(10 ** 6, 8) == 'local'
+    used = []
+    real = command.explore if hasattr(command, 'explore') else None
+    assert real is None  # explore is imported when the command runs
+    from escooter_stability.exploration import run as runner
+    original = runner.explore
+
+    def spy(*args, **kwargs):
+        used.append(kwargs['scheduler'])
+        return original(*args, **kwargs)
+    monkeypatch.setattr(runner, 'explore', spy)
+    code, out, err = run(capsys, 'explore', '--vary', 'rider.mass=50:100', '--samples', '4',
+                         '--speeds', '0:10:0.5', '--out', str(tmp_path / 'x'), '--quiet')
+    assert code == 0, err
+    assert used == ['serial']
