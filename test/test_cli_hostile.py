@@ -8,9 +8,8 @@ code 2 (bad input) or 1 (an output that cannot be written), a one-line message o
 and nothing on stdout; argparse's own usage errors (SystemExit 2) count as refusals.
 """
 
-import pytest
-
 from escooter_stability.cli import build_parser, COMMANDS, main
+import pytest
 
 SPEEDS = ['nan:1', '0:inf', '5:1', '0:1:0', '0:1:-1', '', 'a:b', '1:1', '0:10:1e-9', ':']
 FLOATS = ['nan', 'inf', '-inf', '', 'abc']
@@ -101,9 +100,8 @@ NODE_SIDE = [
     ('monitor --once --timeout nan', ['monitor', '--once', '--timeout', 'nan'], (2,)),
     ('monitor --once --timeout -1', ['monitor', '--once', '--timeout', '-1'], (2,)),
     ('monitor --rate 0', ['monitor', '--rate', '0'], (2,)),
-] + [(f'{c} --speed {v}', [c, '--speed', v], (2,)) for c in ('eigenvalues', 'jacobian',
-                                                              'modes')
-     for v in ('1e300', '-1e300', '1e160')] + [
+] + [(f'{c} --speed {v}', [c, '--speed', v], (2,))
+     for c in ('eigenvalues', 'jacobian', 'modes') for v in ('1e300', '-1e300', '1e160')] + [
     ('boundaries --speeds 0:1e300:1e299', ['boundaries', '--speeds', '0:1e300:1e299'], (2,)),
     ('turn --speed 1e300', ['turn', '--speed', '1e300', '--radius', '10'], (2,)),
     ('simulate --model linear --speed 1e300',

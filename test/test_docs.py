@@ -108,5 +108,5 @@ def test_defect_2_every_stated_es2_range_at_alpha_0_1_is_the_papers():
                     found.append((path, low, high))
     assert len(found) >= 4, found
     for path, low, high in found:
-        assert (round(float(low), 2), round(float(high), 2)) == (4.56, 9.18), (path, low,
-                                                                             high)
+        ends = (round(float(low), 2), round(float(high), 2))
+        assert ends == (4.56, 9.18), (path, low, high)

@@ -25,7 +25,8 @@ from ..analysis import speed_grid
 from ..model import LinearizedModel
 from ..parameters import MODEL_SPECS, preset
 
-__all__ = ['branch_labels', 'check_long', 'check_name', 'finite', 'LONG_RUN', 'check_output_paths', 'COMPONENT', 'InputError',
+__all__ = ['branch_labels', 'check_long', 'check_name', 'check_output_paths', 'COMPONENT',
+           'finite', 'InputError', 'LONG_RUN',
            'linearized_model', 'pair', 'parameter_set', 'parse_assignments', 'parse_axis',
            'parse_speeds', 'parse_value', 'plot', 'PLOT_TYPES', 'PROG', 'Progress', 'ranges_text',
            'RunError', 'speed_step', 'SPEEDS_HELP', 'sweep_csv', 'sweep_json', 'title', 'to_json',
@@ -253,13 +254,13 @@ def check_long(args, what: str, cells: int, run_one: Callable[[int], Any]) -> No
     Estimate a grid's run time from one cell; refuse a long one without ``--allow-long``.
 
     ``run_one(n)`` computes an n x n corner of the grid: once with n = 1 (to warm the
-    caches), then the time of 2 x 2 cells gives the cost per cell. Above :data:`LONG_RUN` seconds the
-    run is refused with the estimate (bad input, exit 2) unless ``--allow-long`` is
-    given; above 2 s the estimate is printed on stderr (not with ``--quiet``).
+    caches), then the time of 2 x 2 cells gives the cost per cell. Above
+    :data:`LONG_RUN` seconds the run is refused with the estimate (bad input, exit 2)
+    unless ``--allow-long`` is given; above 2 s the estimate is printed on stderr (not
+    with ``--quiet``).
     """
     if cells <= 16:
         return
-    start = time.monotonic()
     run_one(1)
     one = time.monotonic()
     run_one(2)

@@ -10,8 +10,8 @@ import sys
 
 import numpy as np
 
-from .common import (check_long, parameter_set, parse_axis, parse_speeds, plot, Progress, speed_step,
-                     SPEEDS_HELP, to_json, write)
+from .common import (check_long, parameter_set, parse_axis, parse_speeds, plot, Progress,
+                     speed_step, SPEEDS_HELP, to_json, write)
 from ..analysis import design_map
 
 __all__ = ['register']

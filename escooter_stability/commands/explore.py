@@ -47,7 +47,6 @@ def auto_scheduler(samples: int, cores: int) -> str:
         else 'serial'
 
 
-
 def register(sub, shared) -> None:
     """Add the ``explore`` subcommand to the subparsers ``sub``."""
     p = sub.add_parser('explore', parents=[shared],

@@ -41,9 +41,11 @@ def cmd_study(args) -> int:
     masses, heights = _grid(args.grid)
     speeds = common.parse_speeds(args.speeds)
     changes = common.parse_assignments(args.set)
-    common.check_long(args, f'study {NAME}', len(masses) * len(heights), lambda n: rider_population(
-        masses[:n], heights[:n], speeds[0], speeds[-1], common.speed_step(args.speeds),
-        base_preset=args.preset, base_changes=changes))
+    common.check_long(args, f'study {NAME}', len(masses) * len(heights),
+                      lambda n: rider_population(masses[:n], heights[:n], speeds[0],
+                                                 speeds[-1], common.speed_step(args.speeds),
+                                                 base_preset=args.preset,
+                                                 base_changes=changes))
     progress = common.Progress(f'study {NAME}', args.quiet)
     dmap = rider_population(masses, heights, speeds[0], speeds[-1], common.speed_step(args.speeds),
                             base_preset=args.preset, base_changes=changes,

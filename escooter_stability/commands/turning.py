@@ -197,8 +197,8 @@ def cmd_hands_free(args) -> int:
     if args.format == 'json':
         sys.stdout.write(common.to_json({
             'capsize_speed': b.capsize_speed,
-            **{name: _grid(getattr(b, name)) for name in ('speed', 'curvature', 'radius',
-                                                         'lean', 'steer', 'margin')},
+            **{name: _grid(getattr(b, name))
+               for name in ('speed', 'curvature', 'radius', 'lean', 'steer', 'margin')},
             'is_stable': np.asarray(b.is_stable).tolist(),
             'stable_speed_ranges': [list(r) for r in b.stable_speed_ranges()],
             'stop': b.stop,

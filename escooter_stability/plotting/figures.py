@@ -41,4 +41,3 @@ def parameter_label(name: str) -> str:
     base = name.split('[', 1)[0]
     unit = next((spec.unit for spec in MODEL_SPECS if spec.name == base), '')
     return f'{name} [{unit if unit not in ("", "1") else "-"}]'
-

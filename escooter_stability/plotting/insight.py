@@ -129,11 +129,23 @@ def plot_response(response, path: str,
     return path
 
 
-def _bars(ax, items, xlabel, title):
+#: Bar colours: green where raising the parameter widens the stable range, red where it
+#: narrows it.
+WIDENS, NARROWS = '#2ca02c', '#d62728'
+
+
+def _bars(ax, items, xlabel, title, widens_when_positive=True):
+    """
+    Horizontal bars of ``items`` [(name, value)], coloured by their effect on the range.
+
+    ``widens_when_positive``: a positive value widens the stable range (the width, the
+    upper end); False for a lower end (a stabilizing boundary), where raising the
+    boundary narrows the range.
+    """
     items = items[::-1]
     values = [x for _, x in items]
     ax.barh(range(len(items)), values,
-            color=['#2ca02c' if x > 0 else '#d62728' for x in values])
+            color=[WIDENS if (x > 0) == widens_when_positive else NARROWS for x in values])
     ax.set_yticks(range(len(items)))
     ax.set_yticklabels([n for n, _ in items], fontsize=7)
     ax.axvline(0.0, color='k', lw=0.6)
@@ -150,6 +162,8 @@ def plot_sensitivities(result, path: str, top: int = 12, title: Optional[str] = 
     The first panel ranks the parameters by the change of the width of the widest
     self-stable range per +1 % (when there is one); then one panel per distinct
     boundary speed of :class:`Sensitivities`, the ``top`` largest |elasticities|.
+    Green bars widen the range, red ones narrow it: on a lower end (the weave speed)
+    a positive elasticity raises the end and so narrows the range.
     """
     plt = pyplot()
     rows, seen = [], set()
@@ -178,8 +192,10 @@ def plot_sensitivities(result, path: str, top: int = 12, title: Optional[str] = 
                      if v['elasticity'] is not None]
             items = sorted(items, key=lambda kv: -abs(kv[1]))[:top]
             _bars(ax, sorted(items, key=lambda kv: -kv[1]), 'elasticity [% per %]',
-                  f'{row.mode} {row.direction} at {row.speed:.3f} m/s')
-    fig.suptitle((title + ': ' if title else '') + 'sensitivities of the self-stable range',
+                  f'{row.mode} {row.direction} at {row.speed:.3f} m/s',
+                  widens_when_positive=row.direction != 'stabilizing')
+    fig.suptitle((title + ': ' if title else '') + 'sensitivities of the self-stable range '
+                 '(green: raising the parameter widens the range, red: narrows it)',
                  fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -135,8 +135,7 @@ def test_defect_8_explore_set_takes_a_component(capsys, tmp_path):
     assert '4 valid' in out
 
 
-def test_defect_23_the_default_scheduler_is_chosen_by_the_work(capsys, tmp_path,
-                                                              monkeypatch):
+def test_defect_23_the_default_scheduler_is_chosen_by_the_work(capsys, tmp_path, monkeypatch):
     from escooter_stability.commands import explore as command
     from support.cli_runner import run
     # The docs' 2048-sample example on 2 cores: one process (a LocalCluster is slower).

@@ -38,8 +38,8 @@ def test_csv_and_samples_file(capsys, tmp_path):
                          f'steer_torque=samples:{path}', '--format', 'csv')
     assert code == 0, err
     rows = list(csv.reader(io.StringIO(out)))
-    assert rows[0][0] == 'time [s]' and rows[0][-2:] == ['lean_torque [N m]',
-                                                     'steer_torque [N m]']
+    assert rows[0][0] == 'time [s]'
+    assert rows[0][-2:] == ['lean_torque [N m]', 'steer_torque [N m]']
     assert len(rows) == 12 and float(rows[-1][-1]) == 0.5
 
 

@@ -1,15 +1,13 @@
 """The plots' axes and scales (issue 25, defect 29); the figures are caught at close."""
 
+from escooter_stability.analysis.design import design_map
+from escooter_stability.parameters import preset
 import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
 
 matplotlib.use('Agg')
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from escooter_stability.analysis.design import design_map  # noqa: E402
-from escooter_stability.parameters import preset  # noqa: E402
 
 
 @pytest.fixture
@@ -57,3 +55,20 @@ def test_defect_29_explore_first_row_has_x_labels(figures, tmp_path):
                      str(tmp_path / 'x.png'))
     labels = [ax.get_xlabel() for ax in figures[0].axes[:2]]
     assert labels == ['geometry.steer_axis_tilt [rad]', 'rider.mass [kg]'], labels
+
+
+def test_defect_29_sensitivity_green_means_a_wider_range(figures, tmp_path):
+    from escooter_stability.analysis import sensitivities
+    from escooter_stability.model import LinearizedModel
+    from escooter_stability.plotting.insight import NARROWS, plot_sensitivities, WIDENS
+    from matplotlib.colors import to_hex
+    result = sensitivities(LinearizedModel(preset('seat-exs-es2', **{
+        'handlebar.inertia_scale': 0.1})), 0, 10, 0.1)
+    plot_sensitivities(result, str(tmp_path / 's.png'), top=5)
+    fig = figures[0]
+    panels = {ax.get_title().split()[0]: ax for ax in fig.axes}
+    for name, widen_if_positive in (('weave', False), ('capsize', True)):
+        for bar in panels[name].patches:
+            colour = to_hex(bar.get_facecolor())
+            positive = bar.get_width() > 0
+            assert colour == (WIDENS if positive == widen_if_positive else NARROWS), name
