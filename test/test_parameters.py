@@ -122,7 +122,7 @@ def test_alpha_scales_the_handlebar_inertia():
     ({'front_wheel.torus_aspect_ratio': 0.3}, 'ellipse_aspect_ratio = 0.0 is refused'),
     ({'gravity': float('nan')}, '(not finite)'),
     ({'geometry.wheelbase': float('inf')}, '(not finite)'),
-    ({'rear_body.mass': 'heavy'}, "rear_body.mass = 'heavy' kg is refused (not a number)"),
+    ({'rear_body.mass': 'heavy'}, "rear_body.mass = 'heavy' is refused (not a number)"),
     ({'suspension.enabled': 1}, 'true or false'),
     ({'handlebar.com': [0.95, 0.05]}, 'no contact'),
     ({'rear_body.com': [0.406, -0.2]}, 'above the ground'),

@@ -63,12 +63,14 @@ MAX_LEAN = math.pi / 3
 
 def check_turn_input(speed: float, radius: float) -> None:
     """Refuse a speed or radius that gives no physical turn, with the reason."""
-    if not math.isfinite(speed) or speed <= 0:
-        raise common.InputError(f'--speed must be a finite speed > 0 m/s (a steady turn '
-                                f'needs forward motion), got {speed:g}')
+    if not math.isfinite(speed):
+        raise common.InputError(f'--speed: speed must be finite, got {speed:g}')
+    if speed <= 0:
+        raise common.InputError(f'--speed must be a speed > 0 m/s (a steady turn needs '
+                                f'forward motion), got {speed:g}')
     if not math.isfinite(radius) or radius == 0:
-        raise common.InputError(f'--radius must be finite and nonzero (> 0 turns left), got '
-                                f'{radius:g}')
+        raise common.InputError(f'--radius: radius must be nonzero (> 0 turns left) and '
+                                f'finite, got {radius:g}')
 
 
 def cmd_turn(args) -> int:
