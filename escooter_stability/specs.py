@@ -7,7 +7,7 @@ meaning, and checks a value against them (:meth:`Spec.check`). Everything
 else is derived from the specs: the model's per-parameter validation
 (:mod:`escooter_stability.parameters`), the ROS descriptors
 (:mod:`escooter_stability.ros.parameter_declarations`), the shipped parameter files and
-the README's tables (:mod:`escooter_stability.generate_params`).
+the tables of docs/ros.md (:mod:`escooter_stability.generate_params`).
 
 To add parameters (a rider model, a simulator), write a sequence of specs
 next to the science that uses them and pass it to the same functions: a node

@@ -67,7 +67,7 @@ def test_escooter_alpha_0_1_range_as_published_and_closed_form():
 
 
 def test_escooter_alpha_0_5_range_matches_the_closed_form():
-    # The paper prints 6.22 < v < 9.18; the closed form gives 6.17 (README).
+    # The paper prints 6.22 < v < 9.18; the closed form gives 6.17 (docs/model.md).
     r = stability(model_of(**{'handlebar.inertia_scale': 0.5}))
     weave, capsize = oracle_speeds(0.5, (5.5, 7.5), (8.5, 9.8))
     np.testing.assert_allclose(r.stable_ranges, [(weave, capsize)], rtol=0, atol=1e-8)

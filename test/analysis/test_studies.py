@@ -5,7 +5,7 @@ import numpy as np
 
 
 def test_studies_reproduce_the_paper_ranges():
-    # Paper Sect. 4: alpha = 0.5: 6.22-9.18 (closed form: 6.17, README); alpha = 0.1:
+    # Paper Sect. 4: alpha = 0.5: 6.22-9.18 (closed form: 6.17, docs/model.md); alpha = 0.1:
     # 4.56-9.18; Alt rider alpha = 0.1: 4.53-9.18; every other scenario none.
     published = {('handlebar-inertia', 'alpha = 0.1'): (4.56, 9.18),
                  ('rider-inertia', 'Bm'): (4.56, 9.18),

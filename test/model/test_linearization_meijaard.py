@@ -98,7 +98,7 @@ def test_escooter_alpha_0_1_self_stable_range_as_published():
 
 def test_escooter_alpha_0_5_range_matches_closed_form():
     # The paper prints 6.22 < v < 9.18; the closed form of Meijaard gives 6.17 < v < 9.18
-    # with the conventions the paper states (see README), and so must the model.
+    # with the conventions the paper states (see docs/model.md), and so must the model.
     p = preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.5})
     edges, _ = escooter_ranges(**{'handlebar.inertia_scale': 0.5})
     M, C1, K0, K2 = mj.benchmark_matrices(to_meijaard(p))

@@ -1,9 +1,9 @@
 """
-The result topics (:mod:`escooter_stability.ros.result_publishers`) against the README.
+The result topics (:mod:`escooter_stability.ros.result_publishers`) against docs/ros.md.
 
 A stand-in node records the publishers and what they publish; the messages
 are decoded by hand (``data[2i] + j data[2i+1]``, row-major Jacobian) as the
-README's "Reading the array topics" says, not with the package's helpers.
+"Reading the array topics" of docs/ros.md says, not with the package's helpers.
 """
 
 from types import SimpleNamespace

@@ -1,7 +1,7 @@
 """
 The speed subscription: types, QoS, topic check, (re)creation.
 
-:mod:`escooter_stability.ros.speed_subscription` against the README's "ROS
+:mod:`escooter_stability.ros.speed_subscription` against docs/ros.md's "ROS
 interface" (``speed.*`` parameters) with a stand-in node; no ROS graph.
 """
 
