@@ -85,7 +85,7 @@ def test_jacobian_and_eigenvalue_layouts_name_rows_and_columns():
 
 
 def test_sweep_messages_decode_to_the_sweep():
-    """The docs example (docs/ros.md): ES2, alpha = 0.1, speeds 4 and 5 m/s; weave unstable at 4."""
+    """docs/ros.md's example: ES2, alpha = 0.1, speeds 4 and 5 m/s; weave unstable at 4."""
     model = LinearizedModel(preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.1}))
     sweep = analysis.sweep(model, [4.0, 5.0])
     msg, speeds = sweep_messages(sweep)
