@@ -23,7 +23,16 @@ from .equations import NonlinearEquations
 from .integrator import FallError, sample_times, Simulator, SpeedController
 from ..parameters import ScooterParameters
 
-__all__ = ['NonlinearResponse', 'simulate_nonlinear']
+__all__ = ['ENGINES', 'NonlinearResponse', 'simulate_nonlinear']
+
+
+def _compiled():
+    from .compiled_simulator import CompiledSimulator
+    return CompiledSimulator
+
+
+#: The simulator classes by engine name (the compiled one imported on first use).
+ENGINES = {'compiled': _compiled, 'scipy': lambda: Simulator}
 
 
 @dataclass
@@ -86,9 +95,13 @@ class _Recorder:
         for key in self.worst:
             self.worst[key] = max(self.worst[key], out[key])
         q, normal = out['q'], out['normal']
-        rear, front = eq.contacts(q)
-        self.rows.append((t, q, out['u'], out['forward_speed'], out['energy'],
-                          (rear[0], rear[1], front[0], front[1]), normal, out['inputs']))
+        if 'contacts' in out:
+            track = out['contacts']
+        else:
+            rear, front = eq.contacts(q)
+            track = (rear[0], rear[1], front[0], front[1])
+        self.rows.append((t, q, out['u'], out['forward_speed'], out['energy'], track,
+                          normal, out['inputs']))
         if min(normal) <= 0.0:
             wheel = 'rear' if normal[0] <= 0.0 else 'front'
             return (f'lost contact: the {wheel} wheel lifted off at t = {t:.4f} s '
@@ -141,7 +154,7 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
                        equations: Optional[NonlinearEquations] = None,
                        impulses: Sequence[Tuple[str, float, float]] = (),
                        times: Optional[Sequence[float]] = None,
-                       **options) -> NonlinearResponse:
+                       engine: str = 'compiled', **options) -> NonlinearResponse:
     """
     Integrate the nonlinear model (Eqs. 27-29) from the reference motion.
 
@@ -168,6 +181,10 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
     impulses : sequence of (name, amplitude, time)
         Impulsive inputs (N m s): the speeds jump at that time
         (:meth:`Simulator.impulse`).
+    engine : str
+        'compiled' (:class:`.CompiledSimulator`: numba, inputs numbers or
+        :class:`.InputTable`, lift-off checked at every step) or 'scipy'
+        (:class:`.Simulator`: any function of time, lift-off checked at the samples).
     **options
         ``drive``, ``fall_lean``, ``method``, ``rtol``, ``atol`` of :class:`Simulator`.
 
@@ -186,8 +203,10 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
     if speed_command is not None:
         controller = controller or SpeedController(command=float(speed_command))
         controller.command = float(speed_command)
-    sim = Simulator(parameters, speed, initial=initial, inputs=inputs,
-                    controller=controller, equations=equations, **options)
+    if engine not in ENGINES:
+        raise ValueError(f'unknown engine {engine!r}; known: {", ".join(ENGINES)}')
+    sim = ENGINES[engine]()(parameters, speed, initial=initial, inputs=inputs,
+                            controller=controller, equations=equations, **options)
     pending = sorted(((str(n), float(a), float(t)) for n, a, t in impulses),
                      key=lambda i: i[2])
     for name, amplitude, at in pending:
@@ -213,6 +232,11 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
             fall = str(err)
             break
         fall, t_end = _lean_fall(sim, dense, t_old)
+        lift = getattr(sim, 'lift_off', None)
+        if lift is not None and lift[0] < t_end:
+            t_end = lift[0]
+            fall = (f'lost contact: the {lift[1]} wheel lifted off at t = {t_end:.4f} s '
+                    '(normal force 0 N, found between the steps)')
         before_jump = sim.stopped and fall is None and pending
         while index < len(times) and (times[index] < t_end - 1e-12 if before_jump
                                       else times[index] <= t_end):

@@ -1,0 +1,642 @@
+"""
+The compiled simulator path: Eqs. (27)-(29), the Newton solve and DOP853 in numba.
+
+The same generated equations as :mod:`.equations` (``_generated.py``), compiled with
+numba, and the same coordinate partitioning as :mod:`.integrator`: the integrated state
+is y = (x_f, u_i, z); at every evaluation the dependent coordinates x_d of Eq. (50) are
+solved from C(x) = 0 by Newton's method (warm-started at the last evaluation, with the
+contact-angle prediction xi + theta = const), the dependent speeds from D(x) x' = 0, and
+the independent accelerations from T^T M T u_i' = T^T (Q - M w).
+
+The integrator is the explicit Runge-Kutta pair DOP853 of Hairer, Norsett and Wanner
+(order 8, error estimators of orders 5 and 3, dense output of order 7 from three extra
+stages), step for step as scipy's ``DOP853`` takes it (its coefficients, its error norm,
+its step-size control, its initial step), so that both paths agree to far below their
+tolerance.  After every accepted step the step's end is checked: the lean |phi_b|
+against the fall limit, the normal contact forces -Lambda_1, -Lambda_2 (Eq. 27) for a
+lift-off and the conditioning of D's dependent block for a change of partition; a
+lean or a lift-off is located inside the step on the dense output (bisection to 1e-10 s).
+
+Inputs are piecewise linear in time (:class:`InputTable`, right-continuous at a repeated
+time, so a step is two points): no step straddles a jump.  The hub motor is driven by
+its table, or by the PI speed controller of :class:`~.integrator.SpeedController`.
+
+Every compiled function lives in this module or in ``_generated.py`` and is cached on
+disk (``cache=True``: next to the sources, or numba's user-wide cache directory, or
+``NUMBA_CACHE_DIR``).  numba's cache notices a change of the file of a function but not
+of the functions it calls in another file, so the cache of this module is used only
+while ``_generated.py`` has the hash :data:`GENERATED_SHA256` (a test keeps the two in
+step: regenerating the equations means updating the hash, which invalidates the cache).
+The first compilation takes about a minute on one core (see ``docs/simulation.md``);
+:func:`compile_all` does it ahead, and :func:`is_compiled` tells whether it is needed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import sys
+import time
+
+import numba
+import numpy as np
+from scipy.integrate._ivp import dop853_coefficients as _dc
+
+from . import _generated as gen
+
+__all__ = ['GENERATED_SHA256', 'InputTable', 'compile_all', 'generated_hash',
+           'is_compiled']
+
+#: sha256 of ``_generated.py`` that the on-disk cache of this module was built for.
+GENERATED_SHA256 = 'a07425a691c40f8bbd44bfac49c13eee22b7963716478a0e5a5610857ac2e9fd'
+
+
+def generated_hash() -> str:
+    """Return the sha256 of ``_generated.py``."""
+    with open(gen.__file__, 'rb') as handle:
+        return hashlib.sha256(handle.read()).hexdigest()
+
+
+_CACHE = generated_hash() == GENERATED_SHA256
+_jit = numba.njit(cache=_CACHE, nogil=True)
+# The generated functions are cached against their own file.
+_gen_jit = numba.njit(cache=True, nogil=True)
+
+_hol_r = _gen_jit(gen.holonomic_rigid)
+_hol_s = _gen_jit(gen.holonomic_suspended)
+_non_r = _gen_jit(gen.nonholonomic_rigid)
+_non_s = _gen_jit(gen.nonholonomic_suspended)
+_dyn_r = _gen_jit(gen.dynamics_rigid)
+_dyn_s = _gen_jit(gen.dynamics_suspended)
+_out_r = _gen_jit(gen.outputs_rigid)
+_out_s = _gen_jit(gen.outputs_suspended)
+
+_NEWTON_TOL = 1e-13
+_NEWTON_ITERATIONS = 12
+#: DOP853 of scipy (Hairer's coefficients), with its step-size control constants.
+_A = np.ascontiguousarray(_dc.A)
+_B = np.ascontiguousarray(_dc.B)
+_C = np.ascontiguousarray(_dc.C)
+_E3 = np.ascontiguousarray(_dc.E3)
+_E5 = np.ascontiguousarray(_dc.E5)
+_D = np.ascontiguousarray(_dc.D)
+_NS = _dc.N_STAGES
+_NSE = _dc.N_STAGES_EXTENDED
+_SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
+_ERROR_EXPONENT = -1.0 / 8.0
+#: Step status codes.
+OK, FAILED_CONTACT, TOO_SMALL = 0, 1, 2
+
+
+class InputTable:
+    """
+    A piecewise-linear input u(t): the samples (t_k, u_k), constant outside them.
+
+    At a time given twice the value jumps (right-continuous): ``InputTable.step(a, t0)``
+    is zero before t0 and ``a`` from t0 on.  Callable, so the scipy path takes it too.
+    """
+
+    def __init__(self, times, values):
+        self.times = np.ascontiguousarray(times, dtype=float).ravel()
+        self.values = np.ascontiguousarray(values, dtype=float).ravel()
+        if self.times.shape != self.values.shape or self.times.size == 0:
+            raise ValueError('an input table needs as many values as times (at least one)')
+        if not (np.all(np.isfinite(self.times)) and np.all(np.isfinite(self.values))):
+            raise ValueError('an input table must be finite')
+        if np.any(np.diff(self.times) < 0):
+            raise ValueError('the times of an input table must not decrease')
+
+    @classmethod
+    def constant(cls, value: float) -> 'InputTable':
+        """Return the constant input ``value``."""
+        return cls([0.0], [float(value)])
+
+    @classmethod
+    def step(cls, amplitude: float, start: float = 0.0) -> 'InputTable':
+        """Return ``amplitude`` from ``start`` on, zero before."""
+        return cls([start, start], [0.0, amplitude])
+
+    @property
+    def jumps(self) -> np.ndarray:
+        """Return the times at which the input jumps."""
+        return self.times[1:][np.diff(self.times) == 0]
+
+    def __call__(self, t: float) -> float:
+        """Return u(t)."""
+        return float(_input_value(self.times, self.values, float(t), math.nan))
+
+
+# -- inputs ------------------------------------------------------------------------
+@_jit
+def _input_value(tt, vv, t, left_at):
+    """Piecewise-linear, right-continuous (left-continuous at t == left_at)."""
+    n = tt.shape[0]
+    if n == 0:
+        return 0.0
+    if t < tt[0] or (t == tt[0] and t == left_at):
+        return vv[0]
+    if t > tt[n - 1] or (t == tt[n - 1] and t != left_at):
+        return vv[n - 1]
+    lo, hi = 0, n - 1  # last i with tt[i] <= t (< t at left_at)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if tt[mid] < t or (tt[mid] == t and t != left_at):
+            lo = mid
+        else:
+            hi = mid
+    if tt[hi] == tt[lo]:
+        return vv[hi] if t != left_at else vv[lo]
+    w = (t - tt[lo]) / (tt[hi] - tt[lo])
+    return vv[lo] + w * (vv[hi] - vv[lo])
+
+
+@_jit
+def _inputs(tables, t, left_at):
+    tt, vv, off = tables
+    out = np.zeros(3)
+    for k in range(3):
+        out[k] = _input_value(tt[off[k]:off[k + 1]], vv[off[k]:off[k + 1]], t, left_at)
+    return out
+
+
+# -- the equations -------------------------------------------------------------------
+@_jit
+def _holonomic(model, q):
+    if model[0]:
+        return _hol_r(q, model[1], model[2])
+    return _hol_s(q, model[1], model[2])
+
+
+@_jit
+def _nonholonomic(model, q):
+    if model[0]:
+        return _non_r(q, model[1], model[2])
+    return _non_s(q, model[1], model[2])
+
+
+@_jit
+def _dynamics(model, q, u):
+    if model[0]:
+        return _dyn_r(q, u, model[1], model[2])
+    return _dyn_s(q, u, model[1], model[2])
+
+
+@_jit
+def _outputs(model, q):
+    if model[0]:
+        return _out_r(q, model[1], model[2])
+    return _out_s(q, model[1], model[2])
+
+
+@_jit
+def _solve_configuration(model, q, previous):
+    """Newton on C(x) = 0 from ``previous``'s x_d; return (q, C_x, ok)."""
+    dep, idx = model[4], model[10]
+    q = q.copy()
+    for j in dep:
+        q[j] = previous[j]
+    q[idx[4]] = previous[idx[4]] + previous[idx[5]] - q[idx[5]]
+    q[idx[6]] = previous[idx[6]] + previous[idx[7]] - q[idx[7]]
+    for _ in range(_NEWTON_ITERATIONS):
+        C, Cx = _holonomic(model, q)
+        if np.max(np.abs(C)) < _NEWTON_TOL:
+            return q, Cx, True
+        J = np.ascontiguousarray(Cx[:, dep])
+        if not np.all(np.isfinite(J)) or abs(np.linalg.det(J)) < 1e-300:
+            break
+        step = np.linalg.solve(J, C[:, 0])
+        for k in range(dep.shape[0]):
+            q[dep[k]] -= step[k]
+        if not np.all(np.isfinite(q)):
+            break
+    C, Cx = _holonomic(model, q)
+    ok = np.all(np.isfinite(C)) and np.max(np.abs(C)) < 1e3 * _NEWTON_TOL
+    return q, Cx, ok
+
+
+@_jit
+def _constraint_matrix(model, q, Cx):
+    B = _nonholonomic(model, q)
+    n = q.shape[0]
+    D = np.empty((10, n))
+    D[:6] = Cx
+    D[6:] = B
+    return D
+
+
+@_jit
+def _basis(D, ind, dsp):
+    """T (n x k) with x' = T u_i and D T = 0; the dependent block D_dep."""
+    n = D.shape[1]
+    T = np.zeros((n, ind.shape[0]))
+    for k in range(ind.shape[0]):
+        T[ind[k], k] = 1.0
+    D_dep = np.ascontiguousarray(D[:, dsp])
+    X = np.linalg.solve(D_dep, np.ascontiguousarray(D[:, ind]))
+    for r in range(dsp.shape[0]):
+        T[dsp[r]] = -X[r]
+    return T, D_dep
+
+
+@_jit
+def _state(model, part, y, qprev):
+    """Return (q, u, D, T, D_dep, ok) of y = (x_f, u_i, z), warm-started at qprev."""
+    free = model[3]
+    ind, dsp = part
+    nf = free.shape[0]
+    q = qprev.copy()
+    for k in range(nf):
+        q[free[k]] = y[k]
+    q, Cx, ok = _solve_configuration(model, q, qprev)
+    D = _constraint_matrix(model, q, Cx)
+    if not ok:
+        n = q.shape[0]
+        return q, np.zeros(n), D, np.zeros((n, ind.shape[0])), np.eye(10), False
+    T, D_dep = _basis(D, ind, dsp)
+    u = T @ np.ascontiguousarray(y[nf:nf + ind.shape[0]])
+    return q, u, D, T, D_dep, True
+
+
+@_jit
+def _forward_speed(model, q, u):
+    jac = _outputs(model, q)[2]
+    psi = q[model[10][8]]
+    v = jac @ u
+    return math.cos(psi) * v[0] + math.sin(psi) * v[1]
+
+
+@_jit
+def _motor(model, ctrl, q, u, z, table_value):
+    """Return (motor torque, dz/dt): the table, or the PI controller (ctrl[0] == 1)."""
+    if ctrl[0] != 1.0:
+        return table_value, 0.0
+    command, k_p, k_i, max_torque = ctrl[1], ctrl[2], ctrl[3], ctrl[4]
+    error = command - _forward_speed(model, q, u)
+    tau = k_p * error + k_i * z
+    dz = error
+    if abs(tau) >= max_torque and tau * error > 0:
+        dz = 0.0
+    return max(-max_torque, min(max_torque, tau)), dz
+
+
+@_jit
+def _evaluate(model, q, u, T, D_dep, dsp, inputs):
+    """Return (u_i', x'', M, Q) at a state (:meth:`.NonlinearEquations.evaluate`)."""
+    body_mass, grav, rot_rows, rot_tensors, springs, idx = (
+        model[5], model[6], model[7], model[8], model[9], model[10])
+    V, bias, gamma, E = _dynamics(model, q, u)
+    V = np.ascontiguousarray(V)
+    Vt = np.ascontiguousarray(V.T)
+    M = Vt @ (body_mass @ V)
+    velocity = V @ u
+    force = grav + body_mass @ np.ascontiguousarray(bias[:, 0])
+    for r in range(rot_rows.shape[0]):
+        row = rot_rows[r]
+        w = velocity[row:row + 3].copy()
+        h = rot_tensors[r] @ w
+        force[row] += w[1] * h[2] - w[2] * h[1]
+        force[row + 1] += w[2] * h[0] - w[0] * h[2]
+        force[row + 2] += w[0] * h[1] - w[1] * h[0]
+    Q = -(Vt @ force)
+    if not model[0]:
+        i_s, i_t = idx[0], idx[1]
+        Q[i_s] -= springs[0] * (q[i_s] - springs[1]) + springs[2] * u[i_s]
+        Q[i_t] -= springs[3] * q[i_t] + springs[4] * u[i_t]
+    Q += np.ascontiguousarray(E) @ inputs[:2]
+    Q[idx[2]] += inputs[2]
+    n = q.shape[0]
+    w = np.zeros(n)
+    wd = np.linalg.solve(D_dep, np.ascontiguousarray(gamma[:, 0]))
+    for r in range(dsp.shape[0]):
+        w[dsp[r]] = -wd[r]
+    Tt = np.ascontiguousarray(T.T)
+    du = np.linalg.solve(Tt @ (M @ T), Tt @ (Q - M @ w))
+    return du, T @ du + w, M, Q
+
+
+@_jit
+def _rhs(model, part, tables, ctrl, t, y, qprev, left_at):
+    """Return (y', ok) and leave the solved configuration in ``qprev``."""
+    q, u, D, T, D_dep, ok = _state(model, part, y, qprev)
+    out = np.zeros(y.shape[0])
+    if not ok:
+        return out, False
+    qprev[:] = q
+    ind, dsp = part
+    inputs = _inputs(tables, t, left_at)
+    inputs[2], dz = _motor(model, ctrl, q, u, y[-1], inputs[2])
+    du = _evaluate(model, q, u, T, D_dep, dsp, inputs)[0]
+    free = model[3]
+    nf = free.shape[0]
+    for k in range(nf):
+        out[k] = u[free[k]]
+    out[nf:nf + du.shape[0]] = du
+    out[-1] = dz
+    return out, True
+
+
+@_jit
+def _norm(x):
+    return math.sqrt(np.sum(x * x) / x.shape[0])
+
+
+@_jit
+def _initial_step(model, part, tables, ctrl, t0, y0, f0, t_bound, max_step, rtol, atol,
+                  qprev):
+    """scipy's select_initial_step (Hairer, Norsett and Wanner, Sec. II.4), order 7."""
+    interval = abs(t_bound - t0)
+    if interval == 0.0:
+        return 0.0
+    scale = atol + np.abs(y0) * rtol
+    d0 = _norm(y0 / scale)
+    d1 = _norm(f0 / scale)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    f1, ok = _rhs(model, part, tables, ctrl, t0 + h0, y0 + h0 * f0, qprev, math.nan)
+    if not ok:
+        return min(h0, max_step)
+    d2 = _norm((f1 - f0) / scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100 * h0, h1, interval, max_step)
+
+
+@_jit
+def _dop853_step(model, part, tables, ctrl, t, y, f, h_abs, t_bound, max_step, rtol,
+                 atol, qprev, left_at):
+    """
+    One accepted DOP853 step as scipy takes it.
+
+    Return (status, t_new, y_new, f_new, h_abs_next, F) with F (7 x n) the dense-output
+    coefficients of the step (scipy's ``Dop853DenseOutput``).
+    """
+    ny = y.shape[0]
+    K = np.empty((_NSE, ny))
+    F = np.zeros((7, ny))
+    min_step = 10.0 * max(abs(t), 1e-300) * 2.220446049250313e-16
+    if h_abs > max_step:
+        h_abs = max_step
+    elif h_abs < min_step:
+        h_abs = min_step
+    rejected = False
+    while True:
+        if h_abs < min_step:
+            return TOO_SMALL, t, y, f, h_abs, F
+        t_new = t + h_abs
+        if t_new - t_bound > 0:
+            t_new = t_bound
+        h = t_new - t
+        h_abs = abs(h)
+        K[0] = f
+        ok = True
+        for s in range(1, _NS):
+            dy = np.zeros(ny)
+            for j in range(s):
+                if _A[s, j] != 0.0:
+                    dy += _A[s, j] * K[j]
+            K[s], ok = _rhs(model, part, tables, ctrl, t + _C[s] * h, y + h * dy, qprev,
+                            math.nan)
+            if not ok:
+                break
+        if not ok:
+            return FAILED_CONTACT, t, y, f, h_abs, F
+        acc = np.zeros(ny)
+        for j in range(_NS):
+            acc += _B[j] * K[j]
+        y_new = y + h * acc
+        f_new, ok = _rhs(model, part, tables, ctrl, t_new, y_new, qprev,
+                         t_new if t_new == left_at else math.nan)
+        if not ok:
+            return FAILED_CONTACT, t, y, f, h_abs, F
+        K[_NS] = f_new
+        scale = atol + np.maximum(np.abs(y), np.abs(y_new)) * rtol
+        err5 = np.zeros(ny)
+        err3 = np.zeros(ny)
+        for j in range(_NS + 1):
+            err5 += _E5[j] * K[j]
+            err3 += _E3[j] * K[j]
+        err5 /= scale
+        err3 /= scale
+        e5 = np.sum(err5 * err5)
+        e3 = np.sum(err3 * err3)
+        if e5 == 0.0 and e3 == 0.0:
+            error_norm = 0.0
+        else:
+            error_norm = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * ny)
+        if error_norm < 1:
+            if error_norm == 0:
+                factor = _MAX_FACTOR
+            else:
+                factor = min(_MAX_FACTOR, _SAFETY * error_norm ** _ERROR_EXPONENT)
+            if rejected:
+                factor = min(1.0, factor)
+            h_abs *= factor
+            break
+        h_abs *= max(_MIN_FACTOR, _SAFETY * error_norm ** _ERROR_EXPONENT)
+        rejected = True
+    # Dense output: three extra stages.
+    for s in range(_NS + 1, _NSE):
+        dy = np.zeros(ny)
+        for j in range(s):
+            if _A[s, j] != 0.0:
+                dy += _A[s, j] * K[j]
+        K[s], ok = _rhs(model, part, tables, ctrl, t + _C[s] * h, y + h * dy, qprev,
+                        math.nan)
+        if not ok:
+            return FAILED_CONTACT, t, y, f, h_abs, F
+    delta_y = y_new - y
+    F[0] = delta_y
+    F[1] = h * K[0] - delta_y
+    F[2] = 2 * delta_y - h * (f_new + K[0])
+    for r in range(4):
+        acc = np.zeros(ny)
+        for j in range(_NSE):
+            acc += _D[r, j] * K[j]
+        F[3 + r] = h * acc
+    return OK, t_new, y_new, f_new, h_abs, F
+
+
+@_jit
+def _dense(t_old, t_new, y_old, F, t):
+    """Evaluate the DOP853 dense output of a step at time t."""
+    x = (t - t_old) / (t_new - t_old)
+    out = np.zeros(y_old.shape[0])
+    for i in range(7):
+        out += F[6 - i]
+        if i % 2 == 0:
+            out *= x
+        else:
+            out *= 1 - x
+    return out + y_old
+
+
+@_jit
+def _sample(model, part, tables, ctrl, t, y, qprev, left_at):
+    """
+    Outputs of a state: (q, u, inputs, energy, forward speed, normal forces, contacts,
+    holonomic and nonholonomic residuals, ok).
+    """
+    q, u, D, T, D_dep, ok = _state(model, part, y, qprev)
+    n = q.shape[0]
+    inputs = _inputs(tables, t, left_at)
+    if not ok:
+        return (q, u, inputs, math.nan, math.nan, np.full(2, math.nan), np.zeros(4),
+                math.nan, math.nan, False)
+    body_mass, masses, g, springs, idx = model[5], model[11], model[12], model[9], model[10]
+    ind, dsp = part
+    inputs[2] = _motor(model, ctrl, q, u, y[-1], inputs[2])[0]
+    du, a, M, Q = _evaluate(model, q, u, T, D_dep, dsp, inputs)
+    lam = np.linalg.lstsq(np.ascontiguousarray(D.T), Q - M @ a)[0]
+    V = np.ascontiguousarray(_dynamics(model, q, u)[0])
+    velocity = V @ u
+    kinetic = 0.5 * velocity @ (body_mass @ velocity)
+    heights, points, jac = _outputs(model, q)
+    potential = g * (masses @ np.ascontiguousarray(heights[:, 0]))
+    if not model[0]:
+        i_s, i_t = idx[0], idx[1]
+        potential += 0.5 * (springs[0] * (q[i_s] - springs[1]) ** 2
+                            + springs[3] * q[i_t] ** 2)
+    psi = q[idx[8]]
+    v = jac @ u
+    forward = math.cos(psi) * v[0] + math.sin(psi) * v[1]
+    normal = np.empty(2)
+    normal[0] = -lam[0]
+    normal[1] = -lam[1]
+    contacts = np.empty(4)
+    contacts[0] = points[0, 0]
+    contacts[1] = points[1, 0]
+    contacts[2] = points[3, 0]
+    contacts[3] = points[4, 0]
+    C = _holonomic(model, q)[0]
+    hol = np.max(np.abs(C))
+    non = np.max(np.abs(D[6:] @ u))
+    return q, u, inputs, kinetic + potential, forward, normal, contacts, hol, non, True
+
+
+@_jit
+def _normal_forces(model, part, tables, ctrl, t, y, qprev, left_at):
+    return _sample(model, part, tables, ctrl, t, y, qprev, left_at)[5]
+
+
+@_jit
+def _step_and_check(model, part, tables, ctrl, t, y, f, h_abs, t_bound, max_step, rtol,
+                    atol, qprev, left_at, i_phi, fall_lean):
+    """
+    One step, then the checks at its end.
+
+    Return (status, t_new, y_new, f_new, h_abs, F, cond, t_fall, t_lift, wheel, force):
+    ``cond`` the condition number of D's dependent block at the step's end; ``t_fall``
+    the time the lean reached +-``fall_lean`` in the step (nan if not), ``t_lift`` the
+    time a normal force reached zero (nan if not), ``wheel`` 0 rear, 1 front, ``force``
+    the normal force at the step's end.
+    """
+    status, t_new, y_new, f_new, h_next, F = _dop853_step(
+        model, part, tables, ctrl, t, y, f, h_abs, t_bound, max_step, rtol, atol, qprev,
+        left_at)
+    nan = math.nan
+    if status != OK:
+        return status, t_new, y_new, f_new, h_next, F, nan, nan, nan, -1, nan
+    q, u, D, T, D_dep, ok = _state(model, part, y_new, qprev)
+    if not ok:
+        return FAILED_CONTACT, t, y, f, h_next, F, nan, nan, nan, -1, nan
+    qprev[:] = q
+    cond = np.linalg.cond(D_dep)
+    t_fall = nan
+    phi = y_new[i_phi]
+    if abs(phi) > fall_lean:
+        limit = fall_lean if phi > 0 else -fall_lean
+        lo, hi = t, t_new
+        while hi - lo > 1e-10:
+            mid = 0.5 * (lo + hi)
+            if (_dense(t, t_new, y, F, mid)[i_phi] - limit) * (phi - limit) > 0:
+                hi = mid
+            else:
+                lo = mid
+        t_fall = hi
+    lt = t_new if t_new == left_at else nan
+    normal = _normal_forces(model, part, tables, ctrl, t_new, y_new, qprev.copy(), lt)
+    t_lift, wheel, force = nan, -1, nan
+    if min(normal[0], normal[1]) <= 0.0:
+        wheel = 0 if normal[0] <= normal[1] else 1
+        force = normal[wheel]
+        lo, hi = t, t_new
+        qq = qprev.copy()
+        while hi - lo > 1e-10:
+            mid = 0.5 * (lo + hi)
+            n_mid = _normal_forces(model, part, tables, ctrl, mid,
+                                   _dense(t, t_new, y, F, mid), qq, nan)
+            if n_mid[wheel] <= 0.0:
+                hi = mid
+            else:
+                lo = mid
+        t_lift = hi
+    return status, t_new, y_new, f_new, h_next, F, cond, t_fall, t_lift, wheel, force
+
+
+# -- set-up from Python --------------------------------------------------------------
+def model_tuple(eq) -> tuple:
+    """Return the arrays of a :class:`.NonlinearEquations` that the compiled code reads."""
+    k = eq.index
+    pp = eq.parameters
+    rot_rows = np.array([row for row, _ in eq._rotations], dtype=np.int64)
+    rot_tensors = np.ascontiguousarray(np.array([t for _, t in eq._rotations], dtype=float))
+    springs = np.array([pp.front_suspension_stiffness, pp.geometry.spring_natural_length,
+                        pp.front_suspension_damping, pp.rear_suspension_stiffness,
+                        pp.rear_suspension_damping])
+    motor = eq._motor
+    idx = np.array([k.get('s', -1), k.get('theta_SR', -1), motor, k['phi_b'], k['xi_R'],
+                    k['theta_R'], k['xi_F'], k['theta_F'], k['psi_b']], dtype=np.int64)
+    return (bool(eq.rigid), np.ascontiguousarray(eq.p, dtype=float),
+            np.array(eq.sigma, dtype=float), np.ascontiguousarray(eq.free, dtype=np.int64),
+            np.ascontiguousarray(eq.dependent, dtype=np.int64),
+            np.ascontiguousarray(eq.body_mass), np.ascontiguousarray(eq._gravity),
+            rot_rows, rot_tensors, springs, idx, np.ascontiguousarray(eq.masses, dtype=float),
+            float(eq.gravity))
+
+
+def partition(eq, independent) -> tuple:
+    """Return (independent, dependent) speed indices as the compiled code reads them."""
+    ind = np.ascontiguousarray(independent, dtype=np.int64)
+    return ind, np.ascontiguousarray(eq.dependent_speeds(ind), dtype=np.int64)
+
+
+def tables(inputs) -> tuple:
+    """Pack three :class:`InputTable` (lean, steer, motor) for the compiled code."""
+    times = np.concatenate([i.times for i in inputs])
+    values = np.concatenate([i.values for i in inputs])
+    offsets = np.cumsum([0] + [i.times.size for i in inputs]).astype(np.int64)
+    return times, values, offsets
+
+
+def is_compiled() -> bool:
+    """Tell whether the compiled functions are in memory (or their cache is valid)."""
+    return bool(_step_and_check.signatures)
+
+
+def compile_all(verbose: bool = False) -> float:
+    """
+    Compile (or load from the cache) every function of the compiled path; return seconds.
+
+    Runs one short step of the rigid and the suspended ES2.  With ``verbose`` a line
+    on standard error says that it is happening.
+    """
+    if is_compiled():
+        return 0.0
+    from .integrator import Simulator  # noqa: F401 (import cycle otherwise)
+    from .compiled_simulator import CompiledSimulator
+    from ..parameters import preset
+    start = time.perf_counter()
+    if verbose:
+        print('compiling the simulator, once (cached on disk; about a minute the first '
+              'time on one core)...', file=sys.stderr, flush=True)
+    for changes in ({}, {'suspension.enabled': True}):
+        sim = CompiledSimulator(preset('seat-exs-es2', **changes), 5.0)
+        sim.step()
+        sim.outputs(sim.t, sim.y)
+    elapsed = time.perf_counter() - start
+    if verbose:
+        print(f'compiled in {elapsed:.1f} s', file=sys.stderr, flush=True)
+    return elapsed
+

@@ -1,0 +1,212 @@
+"""
+:class:`CompiledSimulator`: the :class:`~.integrator.Simulator` on the compiled path.
+
+The same interface (``reset``, ``step`` with its dense output, ``perturb``, ``impulse``,
+``stop_at``, ``outputs``, ``set_inputs``, a mutable ``controller``), the same state
+y = (x_f, u_i, z), the same choice of the independent speeds and the same integrator
+(DOP853 step for step as scipy takes it), with every evaluation compiled
+(:mod:`.compiled`).  Beyond the scipy path it checks the normal contact forces at the
+end of every step (``lift_off`` after a step is (time, wheel, force) of a lift-off
+located inside it, else None) and never lets a step straddle a jump of an input.
+
+Inputs are numbers or :class:`~.compiled.InputTable` (piecewise linear); other
+functions of time need the scipy path.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping, Optional
+
+import numpy as np
+
+from . import compiled as cc
+from .equations import ConstraintError, NonlinearEquations
+from .integrator import FallError, MAX_STEP, Simulator, SpeedController
+from ..parameters import ScooterParameters
+
+__all__ = ['CompiledSimulator']
+
+_NAMES = ('lean_torque', 'steer_torque', 'motor_torque')
+
+
+class _Dense:
+    """The dense output of one step: call it at a time of the step."""
+
+    def __init__(self, t_old, t_new, y_old, F):
+        self.t_old, self.t, self._y_old, self._F = t_old, t_new, y_old, F
+
+    def __call__(self, t):
+        return cc._dense(self.t_old, self.t, self._y_old, self._F, float(t))
+
+
+class CompiledSimulator(Simulator):
+    """
+    Integrates the nonlinear model on the compiled path (see :class:`.Simulator`).
+
+    Parameters are those of :class:`.Simulator`; ``method`` must be 'DOP853'.
+    """
+
+    engine = 'compiled'
+
+    def __init__(self, parameters: ScooterParameters, speed: float,
+                 initial: Optional[Mapping[str, float]] = None,
+                 inputs: Optional[Mapping[str, object]] = None,
+                 controller: Optional[SpeedController] = None, drive: str = 'rear',
+                 fall_lean: float = math.pi / 3, method: str = 'DOP853',
+                 rtol: float = 1e-10, atol: float = 1e-10,
+                 equations: Optional[NonlinearEquations] = None):
+        if method != 'DOP853':
+            raise ValueError(f'the compiled engine integrates with DOP853, not {method!r} '
+                             '(use the scipy engine for other methods)')
+        if not (rtol > 0 and atol > 0):
+            raise ValueError('rtol and atol must be > 0')
+        eq = equations if equations is not None else NonlinearEquations(parameters, drive)
+        self._model = cc.model_tuple(eq)
+        self.lift_off = None
+        super().__init__(parameters, speed, initial=initial, inputs=inputs,
+                         controller=controller, drive=drive, fall_lean=fall_lean,
+                         method=method, rtol=rtol, atol=atol, equations=eq)
+
+    # -- set-up --------------------------------------------------------------------
+    def set_inputs(self, inputs):
+        """Set the input torques {name: number or InputTable}."""
+        inputs = dict(inputs or {})
+        super().set_inputs({})  # the checks of names and of the controller
+        unknown = set(inputs) - set(_NAMES)
+        if unknown:
+            raise ValueError(f'unknown inputs {sorted(unknown)}; known: lean_torque, '
+                             'steer_torque, motor_torque')
+        if self.controller is not None and 'motor_torque' in inputs:
+            raise ValueError('motor_torque is set by the speed controller')
+        found = []
+        for name in _NAMES:
+            value = inputs.get(name, 0.0)
+            if isinstance(value, cc.InputTable):
+                found.append(value)
+            elif callable(value):
+                raise ValueError(f'{name}: the compiled engine takes a number or an '
+                                 'InputTable (piecewise linear); use the scipy engine for '
+                                 'other functions of time')
+            else:
+                try:
+                    found.append(cc.InputTable.constant(float(value)))
+                except (TypeError, ValueError):
+                    raise ValueError(f'{name} must be a number or an InputTable') from None
+        self._inputs = found
+        self._tables = cc.tables(found)
+        self._jumps = np.unique(np.concatenate([t.jumps for t in found]))
+        if hasattr(self, '_y'):
+            self._f = self._derivative(self.t, self._y, self._qdep, self._left(self.t))
+
+    def _ctrl(self):
+        c = self.controller
+        if c is None:
+            return np.zeros(5)
+        return np.array([1.0, c.command, c.k_p, c.k_i, c.max_torque], dtype=float)
+
+    def _next_jump(self, t):
+        later = self._jumps[self._jumps > t]
+        return float(later[0]) if later.size else math.inf
+
+    def _left(self, t):
+        return math.nan
+
+    def _derivative(self, t, y, qprev, left_at):
+        f, ok = cc._rhs(self._model, self._part, self._tables, self._ctrl(), float(t),
+                        np.ascontiguousarray(y, dtype=float), qprev, left_at)
+        if not ok:
+            raise ConstraintError('no configuration keeps both wheels on the ground')
+        return f
+
+    def _start(self, t, q, u, z, choose=False):
+        """(Re)start the integrator at (t, q, u, z), as the scipy path does."""
+        if choose:
+            self.independent, self._cond = self._choose(q)
+            names = tuple(self.eq.coordinates[i] for i in self.independent)
+            if not self.partitions or self.partitions[-1][1] != names:
+                self.partitions.append((t, names))
+        self._part = cc.partition(self.eq, self.independent)
+        self._qdep = np.array(q, dtype=float)
+        self.t, self._q, self._u, self._z = t, q, u, z
+        y0 = np.concatenate([q[self.eq.free], u[self.independent], [z]])
+        self._y = np.ascontiguousarray(y0, dtype=float)
+        self._f = self._derivative(t, self._y, self._qdep, math.nan)
+        self._h = cc._initial_step(self._model, self._part, self._tables, self._ctrl(),
+                                   float(t), self._y, self._f, max(self._bound, t),
+                                   MAX_STEP, self.rtol, self.atol, self._qdep.copy())
+
+    @property
+    def stopped(self) -> bool:
+        """Tell whether the steps have reached the time set by :meth:`stop_at`."""
+        return self.t >= self._bound
+
+    @property
+    def y(self):
+        """Return the integrated state (x_f, u_i, z) at the end of the last step."""
+        return self._y.copy()
+
+    def derivative(self, t, y):
+        """Return y' of the integrated state ``y`` = (x_f, u_i, z) at time ``t``."""
+        return self._derivative(t, y, self._qdep.copy(), math.nan)
+
+    def configuration(self, y):
+        """Return (x, x') (all coordinates and their rates) of an integrated state y."""
+        q, u, _, _, _, ok = cc._state(self._model, self._part,
+                                      np.ascontiguousarray(y, dtype=float),
+                                      self._qdep.copy())
+        if not ok:
+            raise ConstraintError('no configuration keeps both wheels on the ground')
+        return q, u
+
+    # -- stepping ------------------------------------------------------------------
+    def step(self):
+        """
+        Take one integrator step; return (t_old, dense output over it).
+
+        Raises ``FallError`` on a lost contact constraint (the state stays at the last
+        good step); sets ``lift_off`` when a normal force reached zero in the step.
+        """
+        if self.stopped:
+            raise RuntimeError('the steps reached the time of stop_at')
+        t_old, y_old = self.t, self._y
+        jump = self._next_jump(t_old)
+        t_bound = min(self._bound, jump)
+        left_at = jump if jump <= self._bound else math.nan
+        i_phi = int(np.flatnonzero(self.eq.free == self.eq.index['phi_b'])[0])
+        (status, t_new, y_new, f_new, h, F, cond, _t_fall, t_lift, wheel,
+         force) = cc._step_and_check(
+            self._model, self._part, self._tables, self._ctrl(), float(t_old), y_old,
+            self._f, self._h, float(t_bound), MAX_STEP, self.rtol, self.atol, self._qdep,
+            left_at, i_phi, self.fall_lean)
+        if status == cc.FAILED_CONTACT:
+            raise FallError(f'lost contact after t = {t_old:.4f} s: no configuration keeps '
+                            'both wheels on the ground')
+        if status != cc.OK:
+            raise FallError(f'integration failed after t = {t_old:.4f} s: the step size '
+                            'fell below the spacing of the times')
+        self._y, self._h, self.t = y_new, h, t_new
+        self._f = (self._derivative(t_new, y_new, self._qdep, math.nan)
+                   if t_new == left_at else f_new)
+        q, u = self.configuration(y_new)
+        self._q, self._u, self._z = q, u, y_new[-1]
+        self.lift_off = None if math.isnan(t_lift) else (
+            t_lift, ('rear', 'front')[wheel], force)
+        dense = _Dense(t_old, t_new, y_old, F)
+        if cond > 10 * self._cond:
+            self._start(self.t, q, u, self._z, choose=True)
+        return t_old, dense
+
+    def outputs(self, t, y):
+        """Return the outputs of a state y (see :meth:`.Simulator.outputs`)."""
+        (q, u, inputs, energy, forward, normal, contacts, hol, non,
+         ok) = cc._sample(self._model, self._part, self._tables, self._ctrl(), float(t),
+                          np.ascontiguousarray(y, dtype=float), self._qdep.copy(),
+                          math.nan)
+        if not ok:
+            raise FallError(f'lost contact at t = {t:.4f} s')
+        return {'q': q, 'u': u, 'z': float(y[-1]), 'inputs': tuple(float(x) for x in inputs),
+                'energy': float(energy), 'forward_speed': float(forward),
+                'normal': (float(normal[0]), float(normal[1])),
+                'contacts': tuple(float(c) for c in contacts),
+                'holonomic': float(hol), 'nonholonomic': float(non)}
