@@ -4,7 +4,7 @@
 ``simulate [--model nonlinear|linear] --speed V --duration T --dt DT
 [--initial NAME=VALUE ...] [--input NAME=KIND:A[@T0] ...] [--format text|json|csv]
 [--plot FILE]``, and for the nonlinear model (the default) ``--speed-command V
-[--gains KP,KI]``, ``--drive rear|front``, ``--fall-lean RAD`` and ``--compare-linear``.
+[--gains KP,KI]``, ``--engine compiled|scipy``, ``--drive rear|front``, ``--fall-lean RAD`` and ``--compare-linear``.
 
 * ``--initial`` takes the state names of ``LinearizedModel.states`` (``phi_b``,
   ``delta``, ``omega_phi``, ``omega_delta``, ``psi_b``, ...), SI units;
@@ -41,7 +41,8 @@ import numpy as np
 
 from . import common
 from ..analysis import Impulse, MAX_TIMES, simulate_linear, Step
-from ..simulation import ConstraintError, simulate_nonlinear, SpeedController
+from ..simulation import ConstraintError, ENGINES, InputTable, simulate_nonlinear
+from ..simulation import SpeedController
 
 __all__ = ['SIMULATORS', 'parse_initial', 'parse_input', 'register', 'time_grid']
 
@@ -133,12 +134,11 @@ def _nonlinear_inputs(args, times):
             raise common.InputError(f'--input {name} given twice')
         seen.add(name)
         if isinstance(spec, Step):
-            functions[name] = (lambda a, t0: lambda t: a if t >= t0 else 0.0)(
-                spec.amplitude, spec.start)
+            functions[name] = InputTable.step(spec.amplitude, spec.start)
         elif isinstance(spec, Impulse):
             impulses.append((name, spec.amplitude, spec.at))
         else:
-            functions[name] = (lambda v: lambda t: float(np.interp(t, times, v)))(spec)
+            functions[name] = InputTable(times, spec)
     return functions, impulses
 
 
@@ -214,7 +214,7 @@ def _nonlinear(args):
         response = simulate_nonlinear(
             params, args.speed, float(times[-1]), args.dt, times=times, initial=initial,
             inputs=functions, impulses=impulses, controller=_controller(args),
-            drive=args.drive, fall_lean=args.fall_lean)
+            drive=args.drive, fall_lean=args.fall_lean, engine=args.engine)
     except (ValueError, ConstraintError) as exc:
         raise common.InputError(str(exc)) from None
     linear = None
@@ -311,6 +311,9 @@ def register(sub, shared) -> None:
                    help='nonlinear: wheel with the hub motor (default rear)')
     p.add_argument('--fall-lean', type=float, default=math.pi / 3,
                    help='nonlinear: |lean| in rad that ends the run as a fall (pi/3)')
+    p.add_argument('--engine', choices=sorted(ENGINES), default='compiled',
+                   help='nonlinear: compiled (numba, default; compiles once, cached) or '
+                   'scipy (solve_ivp): the same equations and integrator (DOP853)')
     p.add_argument('--compare-linear', action='store_true',
                    help='nonlinear: also compute and plot the linear response')
     p.add_argument('--plot', metavar='PNG', help='plot lean, steer, yaw and the inputs '

@@ -43,6 +43,7 @@ import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from . import _generated as gen
+from .inputs import InputTable
 
 __all__ = ['GENERATED_SHA256', 'InputTable', 'compile_all', 'generated_hash',
            'is_compiled']
@@ -86,44 +87,6 @@ _SAFETY, _MIN_FACTOR, _MAX_FACTOR = 0.9, 0.2, 10.0
 _ERROR_EXPONENT = -1.0 / 8.0
 #: Step status codes.
 OK, FAILED_CONTACT, TOO_SMALL = 0, 1, 2
-
-
-class InputTable:
-    """
-    A piecewise-linear input u(t): the samples (t_k, u_k), constant outside them.
-
-    At a time given twice the value jumps (right-continuous): ``InputTable.step(a, t0)``
-    is zero before t0 and ``a`` from t0 on.  Callable, so the scipy path takes it too.
-    """
-
-    def __init__(self, times, values):
-        self.times = np.ascontiguousarray(times, dtype=float).ravel()
-        self.values = np.ascontiguousarray(values, dtype=float).ravel()
-        if self.times.shape != self.values.shape or self.times.size == 0:
-            raise ValueError('an input table needs as many values as times (at least one)')
-        if not (np.all(np.isfinite(self.times)) and np.all(np.isfinite(self.values))):
-            raise ValueError('an input table must be finite')
-        if np.any(np.diff(self.times) < 0):
-            raise ValueError('the times of an input table must not decrease')
-
-    @classmethod
-    def constant(cls, value: float) -> 'InputTable':
-        """Return the constant input ``value``."""
-        return cls([0.0], [float(value)])
-
-    @classmethod
-    def step(cls, amplitude: float, start: float = 0.0) -> 'InputTable':
-        """Return ``amplitude`` from ``start`` on, zero before."""
-        return cls([start, start], [0.0, amplitude])
-
-    @property
-    def jumps(self) -> np.ndarray:
-        """Return the times at which the input jumps."""
-        return self.times[1:][np.diff(self.times) == 0]
-
-    def __call__(self, t: float) -> float:
-        """Return u(t)."""
-        return float(_input_value(self.times, self.values, float(t), math.nan))
 
 
 # -- inputs ------------------------------------------------------------------------

@@ -22,6 +22,7 @@ import numpy as np
 
 from . import compiled as cc
 from .equations import ConstraintError, NonlinearEquations
+from .inputs import InputTable
 from .integrator import FallError, MAX_STEP, Simulator, SpeedController
 from ..parameters import ScooterParameters
 
@@ -82,7 +83,7 @@ class CompiledSimulator(Simulator):
         found = []
         for name in _NAMES:
             value = inputs.get(name, 0.0)
-            if isinstance(value, cc.InputTable):
+            if isinstance(value, InputTable):
                 found.append(value)
             elif callable(value):
                 raise ValueError(f'{name}: the compiled engine takes a number or an '
@@ -90,7 +91,7 @@ class CompiledSimulator(Simulator):
                                  'other functions of time')
             else:
                 try:
-                    found.append(cc.InputTable.constant(float(value)))
+                    found.append(InputTable.constant(float(value)))
                 except (TypeError, ValueError):
                     raise ValueError(f'{name} must be a number or an InputTable') from None
         self._inputs = found

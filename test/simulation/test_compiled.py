@@ -1,0 +1,114 @@
+"""The compiled simulator path against the scipy path, and its checks at every step."""
+
+import math
+
+from escooter_stability.parameters import preset
+from escooter_stability.simulation import compiled, InputTable, simulate_nonlinear
+from escooter_stability.simulation import fall_risk as fr
+import numpy as np
+import pytest
+
+from support.simulation_cases import ALPHA, es2, SUSPENDED, TORUS
+
+CASES = {'bicycle': lambda: preset('meijaard2007-bicycle'),
+         'es2-rigid-hoop-alpha-0.1': lambda: es2(ALPHA),
+         'es2-torus-suspended-alpha-0.1': lambda: es2(ALPHA, TORUS, SUSPENDED)}
+TIGHT = {'rtol': 1e-12, 'atol': 1e-12}
+
+
+@pytest.fixture(scope='module', autouse=True)
+def compiled_once():
+    """Compile (or load from numba's cache) once for the module."""
+    compiled.compile_all()
+
+
+def test_the_cache_is_keyed_to_the_generated_equations():
+    # Regenerating _generated.py must change GENERATED_SHA256 (and so this file, which
+    # invalidates numba's cache of the functions that call the generated ones).
+    assert compiled.GENERATED_SHA256 == compiled.generated_hash()
+
+
+@pytest.mark.parametrize('case', sorted(CASES))
+def test_compiled_trajectories_agree_with_scipy(case):
+    p = CASES[case]()
+    speed = 5.0 if case != 'bicycle' else 4.0
+    runs = {engine: simulate_nonlinear(p, speed, 2.0, dt=0.05, initial={'omega_phi': 0.3},
+                                       engine=engine, **TIGHT)
+            for engine in ('scipy', 'compiled')}
+    a, b = runs['scipy'], runs['compiled']
+    assert a.fall is None and b.fall is None
+    np.testing.assert_array_equal(a.time, b.time)
+    for name in a.states:
+        np.testing.assert_allclose(b.states[name], a.states[name], rtol=0, atol=1e-9,
+                                   err_msg=name)
+    np.testing.assert_allclose(b.energy, a.energy, rtol=1e-12)
+    for wheel in ('rear', 'front'):
+        np.testing.assert_allclose(b.normal_forces[wheel], a.normal_forces[wheel],
+                                   rtol=1e-9)
+    for key in ('rear_x', 'front_y'):
+        np.testing.assert_allclose(b.contacts[key], a.contacts[key], rtol=0, atol=1e-9)
+    assert max(b.residuals.values()) < 1e-9
+
+
+def test_inputs_and_impulses_agree_with_scipy():
+    p = es2(ALPHA)
+    kw = dict(inputs={'steer_torque': InputTable([0.0, 0.5, 1.0], [0.0, 0.4, -0.2])},
+              impulses=[('lean_torque', 0.3, 0.3)], speed_command=5.5, **TIGHT)
+    a = simulate_nonlinear(p, 5.0, 1.5, dt=0.05, engine='scipy', **kw)
+    b = simulate_nonlinear(p, 5.0, 1.5, dt=0.05, engine='compiled', **kw)
+    for name in a.states:
+        np.testing.assert_allclose(b.states[name], a.states[name], rtol=0, atol=1e-8,
+                                   err_msg=name)
+    np.testing.assert_allclose(b.inputs['motor_torque'], a.inputs['motor_torque'],
+                               rtol=0, atol=1e-7)
+
+
+def test_input_tables_are_right_continuous_in_both_paths():
+    table = InputTable([0.2, 0.2, 1.0], [0.0, 2.0, 4.0])
+    for t, expected in ((0.0, 0.0), (0.2, 2.0), (0.6, 3.0), (1.0, 4.0), (3.0, 4.0)):
+        assert table(t) == pytest.approx(expected)
+        assert compiled._input_value(table.times, table.values, t, math.nan) == \
+            pytest.approx(expected)
+    # Left-continuous at the end of a step that stops at the jump.
+    assert compiled._input_value(table.times, table.values, 0.2, 0.2) == 0.0
+    np.testing.assert_array_equal(table.jumps, [0.2])
+
+
+def test_a_lift_off_between_samples_is_found_at_its_time():
+    # A hub-motor torque step far beyond the rear wheel's grip: the front wheel lifts.
+    p = preset('seat-exs-es2')
+    kw = dict(inputs={'motor_torque': InputTable.step(400.0, 0.0)})
+    coarse = simulate_nonlinear(p, 5.0, 1.0, times=[0.0, 1.0], engine='compiled', **kw)
+    assert coarse.fall and 'front wheel lifted off' in coarse.fall
+    t_lift = float(coarse.fall.split('t = ')[1].split(' s')[0])
+    assert 0.0 < t_lift < 1.0
+    # The sampled check of the scipy path, sampled finely, finds it at the next sample.
+    fine = simulate_nonlinear(p, 5.0, 1.0, dt=1e-3, engine='scipy', **kw)
+    assert fine.fall and 'front wheel lifted off' in fine.fall
+    assert 0.0 <= fine.time[-1] - t_lift <= 1e-3 + 1e-4
+
+
+def test_the_critical_kick_recovers_below_and_falls_above():
+    p = es2(ALPHA)
+    v = 6.0
+
+    def fell(a):
+        return fr.falls(p, v, 'omega_phi', a, 5.0)
+    c = fr.critical_amplitude(fell, 1.0, 0.5, 5.0, 1e-3)
+    assert c.amplitude is not None and c.bracket[1] - c.bracket[0] <= 1e-3
+    assert fell(0.99 * c.amplitude) is None
+    assert fell(1.01 * c.amplitude) is not None
+
+
+def test_critical_scans_before_bisecting_a_non_interval_falling_set():
+    # Falls on [2.2, 2.45] only: a bisection on [0, 5] would find 5's boundary.
+    def fell(a):
+        return 'fell' if 2.2 <= a <= 2.45 else None
+    c = fr.critical_amplitude(fell, 1.0, 0.1, 5.0, 1e-4)
+    assert c.amplitude == pytest.approx(2.2, abs=1e-4)
+
+
+def test_wilson_interval():
+    # Wilson's interval of 0 of 10: [0, z^2 / (n + z^2)] = [0, 0.2775].
+    lo, hi = fr.wilson(0, 10)
+    assert lo == 0.0 and hi == pytest.approx(0.27754, abs=1e-4)
