@@ -7,7 +7,9 @@ mu = 0.3 capsizes within 2 s): every case stays upright for the 10 s.  Sampled e
 outputs, energy and normal forces included).  Also the cost of one right-hand-side
 evaluation beside the linear model's ``jacobian()`` in the same run, so the ratios
 survive a noisy machine.  Targets: >= 5x real time for the rigid hoop ES2, >= 2x for
-the full model (torus and suspensions).  Run: ``make bench`` or
+the full model (torus and suspensions) on the scipy path; on the compiled path (the same
+equations and integrator in numba, issue 23) the rhs <= 10 us and <= 10x jacobian(),
+>= 200x real time rigid, >= 100x full; the compiled/scipy ratios are of the same run.  Run: ``make bench`` or
 ``.venv/bin/python benchmarks/bench_simulation.py [--duration 10]``.
 """
 
@@ -21,9 +23,13 @@ os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
 from escooter_stability.model import LinearizedModel  # noqa: E402
 from escooter_stability.parameters import preset, PRESETS  # noqa: E402
+from escooter_stability.simulation import CompiledSimulator  # noqa: E402
 from escooter_stability.simulation import simulate_nonlinear, Simulator  # noqa: E402
+from escooter_stability.simulation.compiled import compile_all  # noqa: E402
 
 TARGETS = {'seat-exs-es2': 5.0, 'seat-exs-es2-full': 2.0}
+#: Issue 23's targets of the compiled path (x real time).
+COMPILED_TARGETS = {'seat-exs-es2': 200.0, 'seat-exs-es2-full': 100.0}
 SPEED, KICK = 5.0, {'omega_phi': 0.3}
 ALPHA = {'handlebar.inertia_scale': 0.1}
 CHANGES = {'seat-exs-es2-full': {
@@ -48,21 +54,29 @@ def main():
     model = LinearizedModel(full)
     jac = per_call(lambda: model.jacobian(SPEED), 20000)
     print(f'yardstick: LinearizedModel.jacobian(v), full model  {jac * 1e6:9.2f} us')
+    print(f'compiled path: compile or load from the cache {compile_all():.1f} s')
     for name in PRESETS:
         p = preset(name, **ALPHA, **CHANGES.get(name, {}))
-        sim = Simulator(p, SPEED, initial=KICK)
-        y = sim.y
-        rhs = per_call(lambda: sim.derivative(0.0, y), 500)
-        start = time.perf_counter()
-        r = simulate_nonlinear(p, SPEED, args.duration, dt=0.01, initial=KICK)
-        elapsed = time.perf_counter() - start
-        factor = r.time[-1] / elapsed
-        target = TARGETS.get(name)
-        verdict = '' if target is None else (
-            f'  target >= {target:g}x: {"met" if factor >= target else "NOT met"}')
-        print(f'{name:22s} rhs {rhs * 1e6:8.1f} us = {rhs / jac:7.1f} x jacobian(); '
-              f'{r.time[-1]:g} s in {elapsed:6.2f} s: {factor:5.2f}x real time'
-              f'{" (fell: " + r.fall + ")" if r.fall else ""}{verdict}')
+        rows = {}
+        for engine, cls, targets in (('scipy', Simulator, TARGETS),
+                                     ('compiled', CompiledSimulator, COMPILED_TARGETS)):
+            sim = cls(p, SPEED, initial=KICK)
+            y = sim.y
+            rhs = per_call(lambda: sim.derivative(0.0, y), 500 if engine == 'scipy' else 5000)
+            start = time.perf_counter()
+            r = simulate_nonlinear(p, SPEED, args.duration, dt=0.01, initial=KICK,
+                                   engine=engine)
+            elapsed = time.perf_counter() - start
+            factor = r.time[-1] / elapsed
+            rows[engine] = (rhs, factor)
+            target = targets.get(name)
+            verdict = '' if target is None else (
+                f'  target >= {target:g}x: {"met" if factor >= target else "NOT met"}')
+            print(f'{name:22s} {engine:8s} rhs {rhs * 1e6:8.1f} us = {rhs / jac:7.1f} x '
+                  f'jacobian(); {r.time[-1]:g} s in {elapsed:6.2f} s: {factor:7.2f}x real '
+                  f'time{" (fell: " + r.fall + ")" if r.fall else ""}{verdict}')
+        print(f'{name:22s} compiled/scipy: rhs {rows["scipy"][0] / rows["compiled"][0]:6.1f}x '
+              f'faster, simulation {rows["compiled"][1] / rows["scipy"][1]:6.1f}x faster')
 
 
 if __name__ == '__main__':
