@@ -9,7 +9,8 @@ evaluation beside the linear model's ``jacobian()`` in the same run, so the rati
 survive a noisy machine.  Targets: >= 5x real time for the rigid hoop ES2, >= 2x for
 the full model (torus and suspensions) on the scipy path; on the compiled path (the same
 equations and integrator in numba, issue 23) the rhs <= 10 us and <= 10x jacobian(),
->= 200x real time rigid, >= 100x full; the compiled/scipy ratios are of the same run.  Run: ``make bench`` or
+>= 200x real time rigid, >= 100x full; the compiled/scipy ratios are of the same run.
+Run: ``make bench`` or
 ``.venv/bin/python benchmarks/bench_simulation.py [--duration 10]``.
 """
 

@@ -4,7 +4,8 @@
 ``simulate [--model nonlinear|linear] --speed V --duration T --dt DT
 [--initial NAME=VALUE ...] [--input NAME=KIND:A[@T0] ...] [--format text|json|csv]
 [--plot FILE]``, and for the nonlinear model (the default) ``--speed-command V
-[--gains KP,KI]``, ``--engine compiled|scipy``, ``--drive rear|front``, ``--fall-lean RAD`` and ``--compare-linear``.
+[--gains KP,KI]``, ``--engine compiled|scipy``, ``--drive rear|front``,
+``--fall-lean RAD`` and ``--compare-linear``.
 
 * ``--initial`` takes the state names of ``LinearizedModel.states`` (``phi_b``,
   ``delta``, ``omega_phi``, ``omega_delta``, ``psi_b``, ...), SI units;
