@@ -312,9 +312,10 @@ def register(sub, shared) -> None:
                    help='nonlinear: wheel with the hub motor (default rear)')
     p.add_argument('--fall-lean', type=float, default=math.pi / 3,
                    help='nonlinear: |lean| in rad that ends the run as a fall (pi/3)')
-    p.add_argument('--engine', choices=sorted(ENGINES), default='compiled',
-                   help='nonlinear: compiled (numba, default; compiles once, cached) or '
-                   'scipy (solve_ivp): the same equations and integrator (DOP853)')
+    p.add_argument('--engine', choices=sorted(ENGINES), default='scipy',
+                   help='nonlinear: scipy (solve_ivp, default) or compiled (numba: '
+                   'about 10x faster once compiled; the first run compiles for a minute '
+                   'or more and caches it): the same equations and integrator (DOP853)')
     p.add_argument('--compare-linear', action='store_true',
                    help='nonlinear: also compute and plot the linear response')
     p.add_argument('--plot', metavar='PNG', help='plot lean, steer, yaw and the inputs '

@@ -154,7 +154,7 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
                        equations: Optional[NonlinearEquations] = None,
                        impulses: Sequence[Tuple[str, float, float]] = (),
                        times: Optional[Sequence[float]] = None,
-                       engine: str = 'compiled', **options) -> NonlinearResponse:
+                       engine: str = 'scipy', **options) -> NonlinearResponse:
     """
     Integrate the nonlinear model (Eqs. 27-29) from the reference motion.
 
