@@ -3,8 +3,15 @@
 
 ``simulate [--model nonlinear|linear] --speed V --duration T --dt DT
 [--initial NAME=VALUE ...] [--input NAME=KIND:A[@T0] ...] [--format text|json|csv]
-[--plot FILE]``, and for the nonlinear model (the default) ``--speed-command V
-[--gains KP,KI]``, ``--drive rear|front``, ``--fall-lean RAD`` and ``--compare-linear``.
+[--plot FILE]``, and for the nonlinear model (the default) ``--speed-hold
+free|pi|ideal``, ``--speed-command V [--gains KP,KI]``, ``--drive rear|front``,
+``--fall-lean RAD`` and ``--compare-linear``.
+
+* ``--speed-hold``: 'free' (the motor torque is an input; the default without
+  ``--speed-command``), 'pi' (the PI controller holds ``--speed-command``, or
+  ``--speed`` when it is not given; the default with it) or 'ideal' (the rear wheel's
+  rate is held at v / r_R, the motor supplying whatever torque that takes; the
+  ``motor_torque`` output is that torque);
 
 * ``--initial`` takes the state names of ``LinearizedModel.states`` (``phi_b``,
   ``delta``, ``omega_phi``, ``omega_delta``, ``psi_b``, ...), SI units;
@@ -142,7 +149,20 @@ def _nonlinear_inputs(args, times):
     return functions, impulses
 
 
+def speed_hold(args) -> str:
+    """Return the --speed-hold of ``args`` ('free', 'pi', 'ideal'), checked."""
+    hold = args.speed_hold
+    if hold is None:
+        return 'free' if args.speed_command is None else 'pi'
+    if hold != 'pi' and (args.speed_command is not None or args.gains):
+        raise common.InputError(f'--speed-command and --gains go with --speed-hold pi, '
+                                f'not {hold}')
+    return hold
+
+
 def _controller(args):
+    if speed_hold(args) == 'pi' and args.speed_command is None:
+        args.speed_command = args.speed
     if args.speed_command is None:
         if args.gains:
             raise common.InputError('--gains needs --speed-command')
@@ -214,7 +234,7 @@ def _nonlinear(args):
         response = simulate_nonlinear(
             params, args.speed, float(times[-1]), args.dt, times=times, initial=initial,
             inputs=functions, impulses=impulses, controller=_controller(args),
-            drive=args.drive, fall_lean=args.fall_lean)
+            speed_hold=speed_hold(args), drive=args.drive, fall_lean=args.fall_lean)
     except (ValueError, ConstraintError) as exc:
         raise common.InputError(str(exc)) from None
     linear = None
@@ -245,7 +265,8 @@ def _csv(response) -> str:
 def _check_options(args):
     """Refuse the nonlinear-only options with the linear model, and bad numbers."""
     if args.model == 'linear':
-        used = [flag for flag, value in (('--speed-command', args.speed_command),
+        used = [flag for flag, value in (('--speed-hold', args.speed_hold),
+                                         ('--speed-command', args.speed_command),
                                          ('--gains', args.gains),
                                          ('--compare-linear', args.compare_linear or None))
                 if value is not None]
@@ -303,6 +324,10 @@ def register(sub, shared) -> None:
     p.add_argument('--input', action='append', metavar='NAME=KIND:A[@T0]',
                    help='lean_torque, steer_torque (or, nonlinear, motor_torque): '
                    'step:A, impulse:A or samples:FILE; repeatable')
+    p.add_argument('--speed-hold', choices=('free', 'pi', 'ideal'),
+                   help='nonlinear: how the forward speed is held: free (motor torque an '
+                   'input; default), pi (PI controller on --speed-command, default '
+                   '--speed) or ideal (rear wheel rate held at v / r_R)')
     p.add_argument('--speed-command', type=float, metavar='V',
                    help='nonlinear: hold this forward speed with the hub motor (PI)')
     p.add_argument('--gains', metavar='KP,KI', help='PI gains of --speed-command '

@@ -8,9 +8,9 @@ suspension equilibrium) plus perturbations named like the linear model's states;
 """
 
 from .equations import ConstraintError, INPUTS, NonlinearEquations
-from .integrator import FallError, Simulator, SpeedController, state_names
+from .integrator import FallError, Simulator, SPEED_HOLDS, SpeedController, state_names
 from .trajectory import NonlinearResponse, simulate_nonlinear
 
 __all__ = ['ConstraintError', 'FallError', 'INPUTS', 'NonlinearEquations',
-           'NonlinearResponse', 'Simulator', 'SpeedController', 'simulate_nonlinear',
-           'state_names']
+           'NonlinearResponse', 'Simulator', 'SPEED_HOLDS', 'SpeedController',
+           'simulate_nonlinear', 'state_names']

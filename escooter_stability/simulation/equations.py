@@ -245,6 +245,34 @@ class NonlinearEquations:
         du_i = np.linalg.solve(T.T @ M @ T, T.T @ (Q - M @ w))
         return du_i, T @ du_i + w, M, Q, V
 
+    def evaluate_held(self, q, u, T, dep, D_dep, inputs=None):
+        """
+        Return (u_i', x'', M, Q, V, tau) with the first independent speed held constant.
+
+        The ideal motor: the hub-motor torque tau is whatever keeps u_i[0] (the rear
+        wheel's rate theta_R' when the partition starts with it) constant.  With
+        A = T^T M T, b = T^T (Q_0 - M w) (the forces without the motor) and
+        c = T^T e_m (the motor's generalized force, on the driven wheel's angle),
+        A u_i' = b + c tau and u_i'[0] = 0 make the square system
+        [A_{:,1:}, -c] (u_i'[1:], tau) = b.  Q includes tau.  The motor torque of
+        ``inputs`` is ignored.
+        """
+        V, bias, gamma, E = self._dynamics(q, u, self.p, self.sigma)
+        M = V.T @ self.body_mass @ V
+        lean, steer = (0.0, 0.0) if inputs is None else inputs[:2]
+        Q = self.generalized_forces(q, u, V, bias, E, (lean, steer, 0.0))
+        w = np.zeros(self.n)
+        w[dep] = -np.linalg.solve(D_dep, gamma[:, 0])
+        du_i, tau = self.held_solve(T.T @ M @ T, T.T @ (Q - M @ w), T[self._motor])
+        Q[self._motor] += tau
+        return du_i, T @ du_i + w, M, Q, V, tau
+
+    @staticmethod
+    def held_solve(A, b, c):
+        """Return (x, tau) of A x = b + c tau with x[0] = 0 (see :meth:`evaluate_held`)."""
+        sol = np.linalg.solve(np.column_stack([A[:, 1:], -c]), b)
+        return np.concatenate([[0.0], sol[:-1]]), float(sol[-1])
+
     def input_matrix(self, q, u) -> np.ndarray:
         """Return the generalized forces (n x 3) of unit lean, steer and motor torques."""
         E = np.zeros((self.n, len(INPUTS)))

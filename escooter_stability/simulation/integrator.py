@@ -32,7 +32,12 @@ from .equations import ConstraintError, NonlinearEquations
 from ..model.linearization import reference_motion
 from ..parameters import ScooterParameters
 
-__all__ = ['FallError', 'SpeedController', 'Simulator', 'state_names']
+__all__ = ['FallError', 'SPEED_HOLDS', 'SpeedController', 'Simulator', 'state_names']
+
+#: How the forward speed is held: by nothing (the motor torque is an input), by the PI
+#: :class:`SpeedController`, or by an ideal motor that keeps the rear wheel's rate
+#: theta_R' = v / r_R exactly, supplying whatever torque that takes.
+SPEED_HOLDS = ('free', 'pi', 'ideal')
 
 #: Largest step (s): a bound on how far the contact-angle prediction must reach.
 MAX_STEP = 0.1
@@ -115,6 +120,13 @@ class Simulator:
         {'lean_torque' | 'steer_torque' | 'motor_torque': float or callable of t}.
     controller : SpeedController, optional
         Drives the motor torque (then ``motor_torque`` may not be given).
+    speed_hold : str, optional
+        One of :data:`SPEED_HOLDS`: 'pi' (the default when ``controller`` is given),
+        'free' (the default otherwise) or 'ideal': the rear wheel's rate theta_R' is
+        held at its value of the reference motion, v / r_R, by the hub-motor torque
+        (:meth:`NonlinearEquations.evaluate_held`, reported as ``motor_torque``); the
+        independent speeds are then (theta_R', phi_b', delta'[, s', theta_SR']) and
+        ``v_xb`` is no state to perturb.
     drive : str
         Wheel of the hub motor, 'rear' or 'front'.
     fall_lean : float
@@ -130,7 +142,16 @@ class Simulator:
                  controller: Optional[SpeedController] = None, drive: str = 'rear',
                  fall_lean: float = math.pi / 3, method: str = 'DOP853',
                  rtol: float = 1e-10, atol: float = 1e-10,
-                 equations: Optional[NonlinearEquations] = None):
+                 equations: Optional[NonlinearEquations] = None,
+                 speed_hold: Optional[str] = None):
+        if speed_hold is None:
+            speed_hold = 'pi' if controller is not None else 'free'
+        if speed_hold not in SPEED_HOLDS:
+            raise ValueError(f'speed_hold must be one of {", ".join(SPEED_HOLDS)}, not '
+                             f'{speed_hold!r}')
+        if (speed_hold == 'pi') != (controller is not None):
+            raise ValueError("speed_hold 'pi' goes with a SpeedController, and only it")
+        self.speed_hold = speed_hold
         if method not in _METHODS:
             raise ValueError(f'unknown method {method!r}; known: {", ".join(_METHODS)}')
         if not fall_lean > 0:
@@ -156,6 +177,8 @@ class Simulator:
                              'steer_torque, motor_torque')
         if self.controller is not None and 'motor_torque' in inputs:
             raise ValueError('motor_torque is set by the speed controller')
+        if self.speed_hold == 'ideal' and 'motor_torque' in inputs:
+            raise ValueError('motor_torque is set by the ideal motor (speed_hold ideal)')
         self._inputs = [self._as_function(inputs.get(name, 0.0), name)
                         for name in ('lean_torque', 'steer_torque', 'motor_torque')]
 
@@ -191,9 +214,14 @@ class Simulator:
         if unknown:
             raise ValueError(f'unknown state names {sorted(unknown)}; known: '
                              f'{", ".join(self.states)}')
+        if self.speed_hold == 'ideal' and 'v_xb' in initial:
+            raise ValueError('v_xb is held by the ideal motor (speed_hold ideal); '
+                             'perturb the other speeds')
         q, u = self.reference_state(speed)
         k = self.eq.index
         eq50 = [k[n] for n in _AI if n in k]
+        if self.speed_hold == 'ideal':  # theta_R' = v / r_R instead of x_b' = v
+            eq50[0] = k['theta_R']
         u_i = u[eq50].copy()
         for name, value in initial.items():
             if not math.isfinite(float(value)):
@@ -223,10 +251,14 @@ class Simulator:
         """Add {speed name: value} (e.g. omega_phi=0.5) to the current speeds."""
         k = self.eq.index
         eq50 = [k[n] for n in _AI if n in k]
+        if self.speed_hold == 'ideal':
+            eq50 = [k['theta_R']] + eq50[1:]
         u_i = self._u[eq50].copy()
         for name, value in changes.items():
             coordinate = next((c for c, s in SPEED_NAMES.items() if s == name), None)
             if coordinate is None or k.get(coordinate) not in eq50:
+                if self.speed_hold == 'ideal' and name == 'v_xb':
+                    raise ValueError('v_xb is held by the ideal motor (speed_hold ideal)')
                 names = [SPEED_NAMES[self.eq.coordinates[i]] for i in eq50]
                 raise ValueError(f'can only kick the speeds {", ".join(names)}')
             u_i[eq50.index(k[coordinate])] += float(value)
@@ -261,7 +293,15 @@ class Simulator:
         T, dep, D_dep = eq.velocity_basis(D, self.independent)
         M = eq.evaluate(q, u, T, dep, D_dep, None)[2]
         force = eq.input_matrix(q, u)[:, column]
-        jump = np.linalg.solve(T.T @ M @ T, T.T @ force) * float(amplitude)
+        if self.speed_hold == 'ideal':
+            if name == 'motor_torque':
+                raise ValueError('motor_torque is set by the ideal motor '
+                                 '(speed_hold ideal)')
+            # The motor's impulse keeps theta_R' (the first independent speed).
+            jump = eq.held_solve(T.T @ M @ T, T.T @ force, T[eq._motor])[0]
+        else:
+            jump = np.linalg.solve(T.T @ M @ T, T.T @ force)
+        jump = jump * float(amplitude)
         self._start(self.t, q, T @ (u[self.independent] + jump), self._z)
 
     # -- the ODE -------------------------------------------------------------------
@@ -270,6 +310,9 @@ class Simulator:
         D = self.eq.constraint_matrix(q)
         k = self.eq.index
         rest = [k[n] for n in ('phi_b', 'delta', 's', 'theta_SR') if n in k]
+        if self.speed_hold == 'ideal':  # the held rate is an independent speed
+            ind = [k['theta_R']] + rest
+            return np.array(ind), np.linalg.cond(D[:, self.eq.dependent_speeds(ind)])
         conds = []
         for name in _FORWARD:
             ind = [k[name]] + rest
@@ -294,6 +337,11 @@ class Simulator:
                               atol=self.atol, max_step=MAX_STEP)
 
     def _motor(self, t, q, u, z):
+        if self.speed_hold == 'ideal':
+            *_, T, dep, D_dep = self._partition(q)
+            tau = self.eq.evaluate_held(q, u, T, dep, D_dep,
+                                        (self._inputs[0](t), self._inputs[1](t)))[5]
+            return tau, 0.0
         if self.controller is None:
             return self._inputs[2](t), 0.0
         error = self.controller.command - self.eq.forward_speed(q, u)
@@ -309,6 +357,12 @@ class Simulator:
         T, dep, D_dep = eq.velocity_basis(D, self.independent)
         u = T @ y[len(eq.free):-1]
         return q, u, D, T, dep, D_dep
+
+    def _partition(self, q):
+        """Return (D, T, dep, D_dep) of the current partition at q."""
+        D = self.eq.constraint_matrix(q)
+        T, dep, D_dep = self.eq.velocity_basis(D, self.independent)
+        return D, T, dep, D_dep
 
     @property
     def y(self):
@@ -327,6 +381,10 @@ class Simulator:
     def _rhs(self, t, y):
         q, u, _, T, dep, D_dep = self._state(y)
         self._qdep = q
+        if self.speed_hold == 'ideal':
+            du_i = self.eq.evaluate_held(q, u, T, dep, D_dep,
+                                         (self._inputs[0](t), self._inputs[1](t)))[0]
+            return np.concatenate([u[self.eq.free], du_i, [0.0]])
         motor, dz = self._motor(t, q, u, y[-1])
         inputs = (self._inputs[0](t), self._inputs[1](t), motor)
         du_i = self.eq.accelerations(q, u, T, dep, D_dep, inputs)[0]
@@ -382,8 +440,13 @@ class Simulator:
         eq = self.eq
         q, u, D, T, dep, D_dep = self._state(y)
         z = y[-1]
-        inputs = self.inputs_at(t, q, u, z)
-        _, a, M, Q, V = eq.evaluate(q, u, T, dep, D_dep, inputs)
+        if self.speed_hold == 'ideal':
+            _, a, M, Q, V, tau = eq.evaluate_held(q, u, T, dep, D_dep,
+                                                  (self._inputs[0](t), self._inputs[1](t)))
+            inputs = (self._inputs[0](t), self._inputs[1](t), tau)
+        else:
+            inputs = self.inputs_at(t, q, u, z)
+            _, a, M, Q, V = eq.evaluate(q, u, T, dep, D_dep, inputs)
         lam = eq.multipliers(D, M, Q, a)
         return {'q': q, 'u': u, 'z': z, 'inputs': inputs, 'energy': eq.energy(q, u, V),
                 'forward_speed': eq.forward_speed(q, u), 'normal': (-lam[0], -lam[1]),

@@ -141,6 +141,7 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
                        equations: Optional[NonlinearEquations] = None,
                        impulses: Sequence[Tuple[str, float, float]] = (),
                        times: Optional[Sequence[float]] = None,
+                       speed_hold: Optional[str] = None,
                        **options) -> NonlinearResponse:
     """
     Integrate the nonlinear model (Eqs. 27-29) from the reference motion.
@@ -161,6 +162,10 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
         Forward speed held by the PI motor controller.
     controller : SpeedController, optional
         Gains of that controller (the defaults of :class:`SpeedController` if None).
+    speed_hold : str, optional
+        'free', 'pi' or 'ideal' (:data:`~.integrator.SPEED_HOLDS`); by default 'pi'
+        with ``speed_command`` or ``controller``, else 'free'.  'ideal' holds the rear
+        wheel's rate at v / r_R with whatever motor torque that takes.
     equations : NonlinearEquations, optional
         Reuse generated equations already set up for ``parameters``.
     times : sequence of float, optional
@@ -187,7 +192,8 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
         controller = controller or SpeedController(command=float(speed_command))
         controller.command = float(speed_command)
     sim = Simulator(parameters, speed, initial=initial, inputs=inputs,
-                    controller=controller, equations=equations, **options)
+                    controller=controller, equations=equations, speed_hold=speed_hold,
+                    **options)
     pending = sorted(((str(n), float(a), float(t)) for n, a, t in impulses),
                      key=lambda i: i[2])
     for name, amplitude, at in pending:

@@ -70,6 +70,24 @@ def test_speed_command_and_plot(capsys, tmp_path):
     assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
 
 
+def test_speed_hold_ideal_holds_the_rear_wheel_rate_and_reports_its_torque(capsys):
+    doc = run_json(capsys, 'simulate', '--speed', '6', '--duration', '0.5', '--dt', '0.05',
+                   '--initial', 'omega_phi=0.3', '--speed-hold', 'ideal', '--format',
+                   'json', *ALPHA)
+    radius = preset('seat-exs-es2').rear_wheel_radius
+    rate = np.diff(doc['coordinates']['theta_R']) / 0.05
+    np.testing.assert_allclose(rate, 6.0 / radius, rtol=1e-9)
+    assert 'v_xb' in doc['states'] and max(np.abs(doc['inputs']['motor_torque'])) > 0
+    free = run_json(capsys, 'simulate', '--speed', '6', '--duration', '0.5', '--dt', '0.05',
+                    '--initial', 'omega_phi=0.3', '--speed-hold', 'free', '--format',
+                    'json', *ALPHA)
+    assert free['inputs']['motor_torque'] == [0.0] * 11
+    pi = run_json(capsys, 'simulate', '--speed', '6', '--duration', '0.5', '--dt', '0.05',
+                  '--speed-hold', 'pi', '--input', 'steer_torque=step:0.3', '--format',
+                  'json', *ALPHA)
+    assert max(np.abs(pi['inputs']['motor_torque'])) > 0  # commands --speed
+
+
 def test_a_fall_is_reported_not_raised(capsys):
     code, out, _ = run(capsys, 'simulate', '--speed', '3', '--duration', '5',
                        '--initial', 'omega_phi=0.5', '--fall-lean', '0.8')
@@ -84,6 +102,10 @@ def test_a_fall_is_reported_not_raised(capsys):
     (['--gains', '1,2'], 'needs --speed-command'),
     (['--fall-lean', '2'], 'fall-lean'),
     (['--input', 'motor_torque=step:1', '--speed-command', '5'], 'speed controller'),
+    (['--input', 'motor_torque=step:1', '--speed-hold', 'ideal'], 'ideal motor'),
+    (['--speed-hold', 'ideal', '--speed-command', '5'], 'go with --speed-hold pi'),
+    (['--speed-hold', 'ideal', '--initial', 'v_xb=0.1'], 'ideal motor'),
+    (['--model', 'linear', '--speed-hold', 'ideal'], 'only with --model nonlinear'),
 ])
 def test_bad_input_exits_2_with_a_reason(capsys, argv, message):
     code, out, err = run(capsys, 'simulate', '--speed', '5', *argv)
