@@ -365,7 +365,7 @@ class Shooter:
                                 res, it, autonomous=True),
                             f'limit cycle of lean amplitude {amplitude:g} rad')
 
-    def _newton(self, z, residual_of, newton_matrix, _, tol, max_iterations, jacobian,
+    def _newton(self, z, residual_of, newton_matrix, _unused, tol, max_iterations, jacobian,
                 multipliers, build, what):
         """Chord-Newton iteration on z; see :meth:`forced`."""
         K = None
@@ -448,3 +448,97 @@ def hopf_guess(eigenvector: Mapping[str, complex], names: Sequence[str],
     """Return r_0 of the linear mode x = Re(c w e^{i w t}) with phi_b(0) = A real."""
     c = amplitude / eigenvector['phi_b']
     return np.array([(c * eigenvector[n]).real for n in names])
+
+
+@dataclass
+class HopfPoint:
+    """The weave (or capsize) crossing of the linear model: v_H, omega, eigenvector."""
+
+    speed: float
+    omega: float
+    eigenvector: Dict[str, complex]
+
+
+def hopf_point(parameters: ScooterParameters, mode: str = 'weave') -> HopfPoint:
+    """
+    Return the Hopf point of the straight motion: the weave speed and its pair.
+
+    The weave speed of :func:`~..analysis.stability` (the lowest speed where the weave
+    pair crosses into the left half-plane), the pair's frequency omega there and its
+    eigenvector (states of the linear model) normalised to phi_b = 1.
+    """
+    from ..analysis import stability
+    from ..model import LinearizedModel
+    if mode != 'weave':
+        raise ValueError(f'no Hopf point for {mode!r}: the capsize mode crosses zero as '
+                         'a real eigenvalue (a pitchfork of the steady turns, not a Hopf '
+                         'bifurcation); only weave has periodic orbits')
+    model = LinearizedModel(parameters)
+    result = stability(model)
+    v = result.weave_speed
+    if v is None:
+        raise ValueError('the weave mode does not cross the imaginary axis in 0-10 m/s')
+    lam, vec = np.linalg.eig(model.jacobian(v))
+    k = int(np.argmax(lam.imag))
+    w = vec[:, k] / vec[list(model.states).index('phi_b'), k]
+    return HopfPoint(speed=float(v), omega=float(lam[k].imag),
+                     eigenvector={n: complex(x) for n, x in zip(model.states, w)})
+
+
+def limit_cycle_branch(parameters: ScooterParameters, amplitudes: Sequence[float],
+                       hopf: Optional[HopfPoint] = None, progress=None):
+    """
+    Return [PeriodicOrbit] of the weave limit cycles at lean amplitudes A (rad).
+
+    The branch is followed from the Hopf point in the lean amplitude A = phi_b(0) (a
+    natural parameter near a Hopf point, where v - v_H ~ c A^2 and T -> 2 pi / omega):
+    the first orbit starts from the linear mode at v_H, each next from a quadratic (in
+    A) extrapolation of the previous ones.  A branch that ends (a fall, no
+    convergence) raises :class:`PeriodicError` saying how far it got; the orbits found
+    so far are in its ``orbits`` attribute.
+    """
+    hopf = hopf or hopf_point(parameters)
+    shooter = Shooter(parameters, hopf.speed)
+    orbits = []
+    for A in amplitudes:
+        if not orbits:
+            z = hopf_guess(hopf.eigenvector, shooter.names, A)
+            v, T = hopf.speed, 2 * math.pi / hopf.omega
+        else:
+            prev = orbits[-1]
+            scale = A / prev.initial_state['phi_b']
+            z = np.array([prev.initial_state[n] for n in shooter.names]) * scale
+            if len(orbits) >= 2:  # v and T linear in A^2
+                a1, a2 = (o.initial_state['phi_b'] ** 2 for o in orbits[-2:])
+                w = (A ** 2 - a2) / (a2 - a1)
+                v = orbits[-1].speed + w * (orbits[-1].speed - orbits[-2].speed)
+                T = orbits[-1].period + w * (orbits[-1].period - orbits[-2].period)
+            else:
+                v, T = prev.speed, prev.period
+        try:
+            orbit = shooter.autonomous(A, v, T, z)
+        except PeriodicError as err:
+            done = (f'; the branch reached A = {orbits[-1].initial_state["phi_b"]:g} rad '
+                    f'at v = {orbits[-1].speed:.6g} m/s' if orbits else '')
+            error = PeriodicError(f'{err}{done}')
+            error.orbits = orbits
+            raise error from None
+        orbits.append(orbit)
+        if progress:
+            progress(orbit)
+    return orbits
+
+
+def hopf_fit(orbits: Sequence[PeriodicOrbit], v_hopf: float):
+    """
+    Return (c, exponent) of the branch near the Hopf point.
+
+    c = d v / d(A^2) from the smallest two amplitudes (the branch's curvature: > 0
+    means the orbits exist above v_H), and the exponent p of A ~ |v - v_H|^p fitted by
+    least squares on log A against log |v - v_H| (0.5 for a Hopf bifurcation).
+    """
+    A = np.array([o.initial_state['phi_b'] for o in orbits])
+    dv = np.array([o.speed - v_hopf for o in orbits])
+    c = float((dv[1] - dv[0]) / (A[1] ** 2 - A[0] ** 2))
+    p = float(np.polyfit(np.log(np.abs(dv)), np.log(A), 1)[0])
+    return c, p
