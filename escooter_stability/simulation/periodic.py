@@ -378,9 +378,8 @@ class Shooter:
         residual = float(np.max(np.abs(F)))
         for iteration in range(1, max_iterations + 1):
             if residual <= tol:
-                if multipliers:
-                    F, phi = residual_of(z, True)
-                    residual = float(np.max(np.abs(F)))
+                if multipliers:  # Phi at the orbit; the residual stays the plain flow's
+                    phi = residual_of(z, True)[1]
                 return build(z, phi, residual, iteration)
             try:
                 z = z - np.linalg.solve(K, F)
