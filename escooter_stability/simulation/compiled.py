@@ -306,7 +306,7 @@ def _norm(x):
 @_jit
 def _initial_step(model, part, tables, ctrl, t0, y0, f0, t_bound, max_step, rtol, atol,
                   qprev):
-    """scipy's select_initial_step (Hairer, Norsett and Wanner, Sec. II.4), order 7."""
+    """Return the first step as scipy's select_initial_step does (Hairer et al., II.4)."""
     interval = abs(t_bound - t0)
     if interval == 0.0:
         return 0.0
@@ -438,8 +438,10 @@ def _dense(t_old, t_new, y_old, F, t):
 @_jit
 def _sample(model, part, tables, ctrl, t, y, qprev, left_at):
     """
-    Outputs of a state: (q, u, inputs, energy, forward speed, normal forces, contacts,
-    holonomic and nonholonomic residuals, ok).
+    Return the outputs of a state.
+
+    (q, u, inputs, energy, forward speed, normal forces, contacts, holonomic and
+    nonholonomic residuals, ok).
     """
     q, u, D, T, D_dep, ok = _state(model, part, y, qprev)
     n = q.shape[0]
