@@ -444,7 +444,6 @@ def _sample(model, part, tables, ctrl, t, y, qprev, left_at):
     nonholonomic residuals, ok).
     """
     q, u, D, T, D_dep, ok = _state(model, part, y, qprev)
-    n = q.shape[0]
     inputs = _inputs(tables, t, left_at)
     if not ok:
         return (q, u, inputs, math.nan, math.nan, np.full(2, math.nan), np.zeros(4),
@@ -604,4 +603,3 @@ def compile_all(verbose: bool = False) -> float:
     if verbose:
         print(f'compiled in {elapsed:.1f} s', file=sys.stderr, flush=True)
     return elapsed
-

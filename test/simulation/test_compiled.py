@@ -77,7 +77,7 @@ def test_input_tables_are_right_continuous_in_both_paths():
 def test_a_lift_off_between_samples_is_found_at_its_time():
     # A hub-motor torque ramped far beyond a wheelie's: the front wheel lifts.
     p = preset('seat-exs-es2')
-    kw = dict(inputs={'motor_torque': InputTable([0.0, 1.0], [0.0, 1000.0])})
+    kw = {'inputs': {'motor_torque': InputTable([0.0, 1.0], [0.0, 1000.0])}}
     coarse = simulate_nonlinear(p, 5.0, 1.0, times=[0.0, 1.0], engine='compiled', **kw)
     assert coarse.fall and 'front wheel lifted off' in coarse.fall
     t_lift = float(coarse.fall.split('t = ')[1].split(' s')[0])
