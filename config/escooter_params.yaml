@@ -80,6 +80,7 @@ escooter_stability:
     speed.topic: speed
     speed.message_type: TwistStamped
     speed.reliability: best_effort
+    speed.max: 100.0  # m/s
     speed.timeout: 0.0  # s
 
     publish.max_rate: 0.0  # Hz

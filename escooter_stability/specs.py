@@ -51,6 +51,9 @@ def format_value(value: Any) -> str:
 
 
 def _number(x: float, digits: int = 17) -> str:
+    """Return a bound as text: whole numbers in full (1000001, not 1e+06)."""
+    if x == round(x) and abs(x) < 1e15:
+        return '%d' % x
     return '%.*g' % (digits, x) if x != round(x, 6) else '%g' % x
 
 

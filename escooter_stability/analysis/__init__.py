@@ -15,14 +15,14 @@ from .results import (AnalysisError, Boundary, CAPSIZE, CASTERING, EigenResult,
                       FRONT_SUSPENSION, MODES, REAR_SUSPENSION, StabilityResult, Sweep,
                       TRIVIAL, WEAVE)
 from .sensitivities import BoundarySensitivity, Sensitivities, sensitivities
-from .speeds import MAX_SPEEDS, speed_grid, speed_grid_size
+from .speeds import check_speed, MAX_SPEED, MAX_SPEEDS, speed_grid, speed_grid_size
 from .studies import Curve, Panel, run_study, STUDIES, Study
 from .sweeps import eigenvalues, stability_margin, sweep
 
 __all__ = [
     'AnalysisError', 'Boundary', 'BoundarySensitivity', 'CAPSIZE', 'CASTERING', 'Curve',
-    'DesignMap', 'EigenResult', 'FRONT_SUSPENSION', 'Impulse', 'LinearResponse',
-    'MAX_SPEEDS', 'MAX_TIMES', 'MODES', 'Mode', 'ModeShapes', 'Panel',
+    'DesignMap', 'EigenResult', 'check_speed', 'FRONT_SUSPENSION', 'Impulse', 'LinearResponse',
+    'MAX_SPEED', 'MAX_SPEEDS', 'MAX_TIMES', 'MODES', 'Mode', 'ModeShapes', 'Panel',
     'REAR_SUSPENSION', 'STUDIES', 'Sensitivities', 'StabilityResult', 'Step', 'Study',
     'Sweep', 'TRIVIAL', 'WEAVE', 'design_map', 'eigenvalues', 'mode_shapes',
     'run_study', 'sensitivities', 'simulate_linear', 'speed_grid', 'speed_grid_size',

@@ -23,11 +23,16 @@ import numpy as np
 
 from .polynomials import charpoly, hurwitz, quartic_roots, real_roots, trim
 from .results import AnalysisError, WEAVE
-from .tracking import (greedy_match, interp_columns, MAX_TRACK_POINTS, name_suspension,
+from .speeds import MAX_SPEED
+from .tracking import (greedy_match, interp_columns, name_suspension,
                        names_itself, NAMING_RANGE, PERMS, REFERENCE_STEP, track,
                        vote_names)
 
-__all__ = ['Blocks', 'blocks_of', 'check_model']
+__all__ = ['Blocks', 'REFERENCE_CHUNK', 'blocks_of', 'check_model']
+
+#: The naming reference grows by whole chunks of this many m/s (a multiple of
+#: REFERENCE_STEP), so its lattice of speeds does not depend on the speeds asked.
+REFERENCE_CHUNK = 10.0
 
 
 def check_model(model):
@@ -139,36 +144,43 @@ class Blocks:
         """
         Return the tracked, named lateral sweep covering [lo, hi] and 0-10 m/s (cached).
 
-        The cache is one tuple (speeds, tracked, names, lo, hi, uniform, step), replaced
-        whole, so threads that share a model always see a consistent reference.
+        The reference is a function of the model alone, never of the speeds asked
+        before: its speeds are the fixed lattice k REFERENCE_STEP, its ends whole
+        multiples of :data:`REFERENCE_CHUNK` (0-10 m/s, extended chunk by chunk to
+        cover the speed asked). The tracking matches neighbouring speeds only and the
+        names are voted on 0-10 m/s, so an extension leaves the names and the rows of
+        the lattice it already had as they were. The cache is one tuple (speeds,
+        tracked, names, lo, hi, uniform, step), replaced whole, so threads that share
+        a model always see a consistent reference.
+
+        :raises AnalysisError: beyond the speed bound (:data:`.speeds.MAX_SPEED`).
         """
         ref = self.reference
-        lo, hi = min(lo, NAMING_RANGE[0]), max(hi, NAMING_RANGE[1])
         if ref is not None and ref[3] <= lo and ref[4] >= hi:
             return ref
+        if not (abs(lo) <= MAX_SPEED and abs(hi) <= MAX_SPEED):
+            raise AnalysisError(f'speeds must be within +-{MAX_SPEED:g} m/s (the speed bound '
+                                f'of the analysis), got {max(abs(lo), abs(hi)):g}')
+        lo, hi = min(lo, NAMING_RANGE[0]), max(hi, NAMING_RANGE[1])
         if ref is not None:
             lo, hi = min(lo, ref[3]), max(hi, ref[4])
-        count = int(math.ceil((hi - lo) / REFERENCE_STEP)) + 1
-        speeds = np.linspace(lo, hi, min(max(count, 2), MAX_TRACK_POINTS))
+        per_chunk = int(round(REFERENCE_CHUNK / REFERENCE_STEP))
+        k_lo = int(math.floor(lo / REFERENCE_CHUNK + 1e-9)) * per_chunk
+        k_hi = int(math.ceil(hi / REFERENCE_CHUNK - 1e-9)) * per_chunk
+        speeds = np.arange(k_lo, k_hi + 1) * REFERENCE_STEP
         tracked = track(self.lateral_values(speeds))
         return self._set_reference(speeds, tracked, vote_names(speeds, tracked))
 
     def _set_reference(self, speeds, tracked, names):
-        uniform = len(speeds) > 1 and bool(
-            np.allclose(np.diff(speeds), speeds[1] - speeds[0], rtol=1e-9, atol=0.0))
-        h = float(speeds[1] - speeds[0]) if len(speeds) > 1 else 1.0
-        ref = (speeds, tracked, tuple(names), float(speeds[0]), float(speeds[-1]), uniform,
-               h)
+        ref = (speeds, tracked, tuple(names), float(speeds[0]), float(speeds[-1]), True,
+               REFERENCE_STEP)
         self.reference = ref
         return ref
 
     def names_for_columns(self, speeds, tracked):
         """Name tracked lateral columns: by votes if they cover 0-10 m/s, else by ref."""
         if names_itself(speeds):
-            names = vote_names(speeds, tracked)
-            if self.reference is None:
-                self._set_reference(speeds, tracked, names)
-            return names
+            return vote_names(speeds, tracked)
         ref_speeds, ref_tracked, ref_names = self.reference_for(speeds[0], speeds[-1])[:3]
         R = interp_columns(ref_speeds, ref_tracked, speeds)
         cost = (np.abs(tracked[:, :, None] - R[:, None, :]) ** 2).sum(axis=0)  # col x ref

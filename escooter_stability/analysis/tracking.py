@@ -15,7 +15,7 @@ splits into two real, inverted-pendulum-like branches: both are 'weave'), and th
 weave pair shares one name (two other branches that meet only briefly keep their own:
 with toroidal wheels castering and a weave branch form a pair near 0.5 m/s).  If no
 speed of 0-10 m/s has one complex pair, the branches are named at the highest speed
-from the largest real part down: weave, weave, capsize, castering.  The suspension
+of 0-10 m/s from the largest real part down: weave, weave, capsize, castering.  The suspension
 eigenvalues are named by their participation factors: the two with the larger share in (s, v_s) are
 **front_suspension**, the others **rear_suspension**.  The ignorable and kinematic
 states give **trivial** zeros.
@@ -118,8 +118,8 @@ def vote_names(speeds, tracked):
         votes[:, 2] = np.bincount(order[:, 0], minlength=4)
         votes[:, 1] = np.bincount(order[:, 1], minlength=4)
         votes[:, 0] = np.bincount(order[:, 2:].ravel(), minlength=4)
-    if not np.any(votes):
-        order = np.argsort(-tracked[-1].real, kind='stable')
+    if not np.any(votes):  # at the highest speed of 0-10 m/s: a property of the model
+        order = np.argsort(-T[-1].real, kind='stable')
         names = [None] * 4
         for rank, col in enumerate(order):
             names[col] = _LATERAL_NAMES[rank]

@@ -8,6 +8,7 @@ them, and the science layers' own errors, into exit codes.
 
 from __future__ import annotations
 
+import argparse
 import csv
 import difflib
 import io
@@ -21,21 +22,24 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from ..analysis import speed_grid
+from ..analysis import AnalysisError, check_speed, MAX_SPEED, speed_grid
 from ..model import LinearizedModel
 from ..parameters import MODEL_SPECS, preset
 
 __all__ = ['branch_labels', 'check_name', 'check_output_paths', 'COMPONENT', 'InputError',
            'linearized_model', 'pair', 'parameter_set', 'parse_assignments', 'parse_axis',
            'parse_speeds', 'parse_value', 'plot', 'PLOT_TYPES', 'PROG', 'Progress', 'ranges_text',
-           'RunError', 'speed_step', 'SPEEDS_HELP', 'sweep_csv', 'sweep_json', 'title', 'to_json',
+           'RunError', 'speed_arg', 'SPEED_HELP', 'speed_step', 'SPEEDS_HELP', 'sweep_csv',
+           'sweep_json', 'title', 'to_json',
            'UNITS', 'with_components', 'write']
 
 PROG = 'escooter-stability'
 UNITS = {'speed': 'm/s', 'eigenvalues': '1/s', 'margin': '1/s'}
 #: A component of a vector parameter: ``name[k]``.
 COMPONENT = re.compile(r'^([A-Za-z_][\w.]*)\[(\d+)\]$')
-SPEEDS_HELP = 'speed range v_min:v_max[:step] in m/s (default 0:10:0.01)'
+SPEEDS_HELP = ('speed range v_min:v_max[:step] in m/s (default 0:10:0.01), within '
+               f'+-{MAX_SPEED:g}')
+SPEED_HELP = f'forward speed in m/s, |v| <= {MAX_SPEED:g} (the speed bound of the analysis)'
 
 
 class InputError(Exception):
@@ -47,6 +51,14 @@ class RunError(Exception):
 
 
 # -- parsing helpers ----------------------------------------------------------------------
+def speed_arg(text: str) -> float:
+    """Argparse type of ``--speed``: a finite speed within the analysis bound, m/s."""
+    try:
+        return check_speed(text)
+    except AnalysisError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
 def parse_value(text: str) -> Any:
     """Parse a --set value: JSON numbers, true/false and [lists] (also True/False)."""
     text = text.strip()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 
+from . import common
 from .common import linearized_model, pair, to_json, UNITS
 from ..analysis import eigenvalues
 
@@ -30,6 +31,7 @@ def cmd_eigenvalues(args) -> int:
 def register(sub, shared) -> None:
     """Add the ``eigenvalues`` subcommand to the subparsers ``sub``."""
     p = sub.add_parser('eigenvalues', parents=[shared], help='eigenvalues at one speed')
-    p.add_argument('--speed', type=float, required=True, help='forward speed in m/s')
+    p.add_argument('--speed', type=common.speed_arg, required=True,
+                   help=common.SPEED_HELP)
     p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_eigenvalues)

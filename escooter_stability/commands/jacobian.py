@@ -3,21 +3,20 @@
 from __future__ import annotations
 
 import csv
-import math
 import sys
 
 import numpy as np
 
-from .common import InputError, linearized_model, to_json
+from . import common
+from .common import linearized_model, to_json
+from ..analysis import check_speed
 
 __all__ = ['register']
 
 
 def cmd_jacobian(args) -> int:
     model = linearized_model(args)
-    v = float(args.speed)
-    if not math.isfinite(v):
-        raise InputError(f'speed must be finite, got {v}')
+    v = check_speed(args.speed)  # the analysis bound, also for callers without argparse
     J = model.jacobian(v)
     if args.format == 'json':
         sys.stdout.write(to_json({'speed': v, 'states': list(model.states),
@@ -42,6 +41,7 @@ def cmd_jacobian(args) -> int:
 def register(sub, shared) -> None:
     """Add the ``jacobian`` subcommand to the subparsers ``sub``."""
     p = sub.add_parser('jacobian', parents=[shared], help='the Jacobian J(v)')
-    p.add_argument('--speed', type=float, required=True, help='forward speed in m/s')
+    p.add_argument('--speed', type=common.speed_arg, required=True,
+                   help=common.SPEED_HELP)
     p.add_argument('--format', choices=('text', 'json', 'csv'), default='text')
     p.set_defaults(func=cmd_jacobian)

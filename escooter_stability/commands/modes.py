@@ -58,7 +58,8 @@ def register(sub, shared) -> None:
     p = sub.add_parser('modes', parents=[shared],
                        help='mode shapes at one speed: eigenvalue, frequency, damping, '
                        'eigenvector')
-    p.add_argument('--speed', type=float, required=True, help='forward speed in m/s')
+    p.add_argument('--speed', type=common.speed_arg, required=True,
+                   help=common.SPEED_HELP)
     p.add_argument('--plot', metavar='PNG', help='write phasor diagrams and mode time '
                    'histories to this PNG')
     p.add_argument('--format', choices=('text', 'json'), default='text')

@@ -8,7 +8,11 @@ frequency in Hz (|Im lambda| / 2 pi) and damping ratio (-Re lambda / |lambda|).
 It redraws in place whenever something new arrives (at most
 ``--rate`` times a second) and exits cleanly on Ctrl-C. ``--once`` prints one
 table when the results are there and exits (1 if they do not come within
-``--timeout`` seconds).
+``--timeout`` seconds). When the node's diagnostics (1 Hz while it runs) have not
+come for ``--stale`` seconds, the view says the results are STALE and how old;
+in a steady turn (the node's ``turning`` diagnostics say so) it shows ``~/turn``:
+lean, steer, steer torque and curvature. A bad ``--node``, ``--timeout``,
+``--stale`` or ``--rate`` is refused with exit code 2 before rclpy starts.
 
 The table (:func:`modes_rows`, :func:`render`) needs no ROS. The topics, QoS,
 status name and decoders are the node's contract
@@ -18,7 +22,9 @@ command runs, so the other subcommands do not need it.
 
 from __future__ import annotations
 
+import argparse
 import math
+import re
 import sys
 import threading
 import time
@@ -26,9 +32,12 @@ import time
 from . import common
 from ..ros.core.status import format_ranges
 
-__all__ = ['Snapshot', 'modes_rows', 'register', 'render']
+__all__ = ['Snapshot', 'check_node_name', 'modes_rows', 'register', 'render']
 
 _CLEAR = '\x1b[H\x1b[2J'
+#: A full node name: /name or /namespace/.../name, each token letters, digits, _ and
+#: not starting with a digit (rcl's rules, checked without rclpy).
+_NODE_NAME = re.compile(r'^(/[A-Za-z_][A-Za-z0-9_]*)+$')
 
 
 class Snapshot:
@@ -41,6 +50,8 @@ class Snapshot:
         self.is_stable = None
         self.ranges = None  # [(low, high)]
         self.status = None  # (level, message, {key: value})
+        self.status_time = None  # time.monotonic() when the status came
+        self.turn = None  # {quantity: value} of ~/turn
         self.updated = 0
 
     def complete(self):
@@ -67,11 +78,45 @@ def modes_rows(eigenvalues, include_trivial=False):
     return rows
 
 
-def render(snapshot, node):
-    """Return the monitor's text for ``snapshot`` of ``node``."""
+def check_node_name(text):
+    """Return the full node name of ``--node`` (a leading / added), or raise InputError."""
+    name = '/' + text.strip().strip('/')
+    if not _NODE_NAME.match(name):
+        raise common.InputError(
+            '--node %r is not a valid node name: use letters, digits and _ (not first), '
+            'in namespaces separated by /, e.g. /escooter_stability' % (text,))
+    return name
+
+
+def _number(kind, minimum, strict):
+    """Return an argparse type: a finite number >= (or > with ``strict``) ``minimum``."""
+    def convert(text):
+        try:
+            x = float(text)
+        except ValueError:
+            x = math.nan
+        if not math.isfinite(x) or x < minimum or (strict and x == minimum):
+            raise argparse.ArgumentTypeError('%s must be a finite number %s %g, got %r' % (
+                kind, '>' if strict else '>=', minimum, text))
+        return x
+    return convert
+
+
+def render(snapshot, node, stale=math.inf, now=None):
+    """
+    Return the monitor's text for ``snapshot`` of ``node``.
+
+    :param stale: age (s) of the last diagnostics after which the results are marked
+        STALE; ``now`` is ``time.monotonic()`` (by default the current one).
+    """
     lines = ['escooter_stability monitor: %s' % node]
     status = snapshot.status
     kv = status[2] if status else {}
+    now = time.monotonic() if now is None else now
+    if status is not None and snapshot.status_time is not None \
+            and now - snapshot.status_time > stale:
+        lines.append('STALE          no diagnostics from %s for %.0f s: the results below '
+                     'are old (is the node running?)' % (node, now - snapshot.status_time))
     speed = kv.get('speed', 'none')
     lines.append('speed          %s' % (speed + ' m/s' if speed != 'none' else 'none yet'))
     if snapshot.is_stable is None:
@@ -90,6 +135,11 @@ def render(snapshot, node):
         lines.append('diagnostics    %s: %s' % (level, status[1]))
         if kv.get('model_error'):
             lines.append('model error    %s' % kv['model_error'])
+    if kv.get('turning') == 'steady turn' and snapshot.turn:
+        turn = snapshot.turn
+        lines.append('steady turn    lean %.4g rad, steer %.4g rad, steer torque %.4g N m, '
+                     'curvature %.4g 1/m' % tuple(turn.get(q, math.nan) for q in (
+                         'lean', 'steer', 'steer_torque', 'curvature')))
     lines.append('')
     lines.append('%-18s %-28s %10s %10s' % (
         'mode', 'eigenvalue (1/s)', 'freq (Hz)', 'damping'))
@@ -118,12 +168,14 @@ def _watch(node_name, snapshot, changed, context):
                 changed.notify_all()
         return set_value
 
-    set_status = setter('status', contract.status_of)
-
     def on_diagnostics(msg):
         status = contract.find_status(msg, node_name)
         if status is not None:
-            set_status(status)
+            with changed:
+                snapshot.status = contract.status_of(status)
+                snapshot.status_time = time.monotonic()
+                snapshot.updated += 1
+                changed.notify_all()
 
     def subscribe(topic, attribute, convert):
         node.create_subscription(contract.RESULT_TOPICS[topic],
@@ -134,6 +186,7 @@ def _watch(node_name, snapshot, changed, context):
     subscribe('stability_margin', 'margin', lambda m: m.data)
     subscribe('is_stable', 'is_stable', lambda m: m.data)
     subscribe('stable_speed_ranges', 'ranges', contract.ranges_of)
+    subscribe('turn', 'turn', contract.turn_of)
     node.create_subscription(contract.DIAGNOSTICS_TYPE, contract.DIAGNOSTICS_TOPIC,
                              on_diagnostics, contract.DIAGNOSTICS_DEPTH)
     return node
@@ -145,7 +198,7 @@ def cmd_monitor(args) -> int:
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
-    node_name = '/' + args.node.strip('/')
+    node_name = check_node_name(args.node)
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     snapshot, changed = Snapshot(), threading.Condition()
@@ -161,7 +214,7 @@ def cmd_monitor(args) -> int:
             with changed:
                 while not snapshot.complete() and time.monotonic() < deadline:
                     changed.wait(0.1)
-                text = render(snapshot, node_name)
+                text = render(snapshot, node_name, args.stale)
                 complete = snapshot.complete()
             sys.stdout.write(text)
             if not complete:
@@ -174,7 +227,7 @@ def cmd_monitor(args) -> int:
                 if snapshot.updated == shown:
                     changed.wait(1.0)
                 shown = snapshot.updated
-                text = render(snapshot, node_name)
+                text = render(snapshot, node_name, args.stale)
             sys.stdout.write(_CLEAR + text)
             sys.stdout.flush()
             time.sleep(1.0 / args.rate)
@@ -208,8 +261,11 @@ def register(sub, shared) -> None:
                    help='full name of the node (default /escooter_stability)')
     p.add_argument('--once', action='store_true',
                    help='print one table when the results are there, then exit')
-    p.add_argument('--timeout', type=float, default=10.0,
-                   help='with --once: seconds to wait for the results (default 10)')
-    p.add_argument('--rate', type=float, default=5.0,
-                   help='most redraws per second (default 5)')
+    p.add_argument('--timeout', type=_number('--timeout', 0.0, False), default=10.0,
+                   help='with --once: seconds to wait for the results, >= 0 (default 10)')
+    p.add_argument('--rate', type=_number('--rate', 0.0, True), default=5.0,
+                   help='most redraws per second, > 0 (default 5)')
+    p.add_argument('--stale', type=_number('--stale', 0.0, True), default=3.0,
+                   help="seconds without the node's diagnostics (1 Hz) after which the "
+                   'results are marked STALE (default 3)')
     p.set_defaults(func=cmd_monitor)

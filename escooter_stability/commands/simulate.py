@@ -293,7 +293,7 @@ def register(sub, shared) -> None:
     p.add_argument('--model', choices=sorted(SIMULATORS), default='nonlinear',
                    help='nonlinear equations (27)-(29) (default) or the linear model '
                    '(exact)')
-    p.add_argument('--speed', type=float, required=True,
+    p.add_argument('--speed', type=common.speed_arg, required=True,
                    help='forward speed of the reference motion at t = 0, m/s')
     p.add_argument('--duration', type=float, default=5.0, help='end time in s (default 5)')
     p.add_argument('--dt', type=float, default=0.01, help='output step in s (default 0.01)')

@@ -157,7 +157,7 @@ def register(sub, shared) -> None:
     p = sub.add_parser('turn', parents=[shared],
                        help='steady turn at one speed and radius: lean, steer, torque, '
                        'stability')
-    p.add_argument('--speed', type=float, required=True,
+    p.add_argument('--speed', type=common.speed_arg, required=True,
                    help='speed of the rear contact point in m/s')
     p.add_argument('--radius', type=float, required=True,
                    help='signed radius of its path in m (> 0 turns left)')

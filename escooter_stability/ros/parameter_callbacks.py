@@ -41,17 +41,37 @@ class NodeParameters:
     :param all_specs: the specs checked by ``~/set_parameters`` ({name: spec} of these).
     :ivar values: {name: value} declared at start (the node keeps its current ones).
     :ivar types: {name: ROS parameter type} of every parameter declared.
+    :ivar start_refusals: [(name, reason on one line)] of the values given at start
+        outside their range; those parameters start at their default instead, and
+        the node decides what that means (the stability node starts in ERROR).
     :raises StartupError: a value given at start has the wrong type, or the
         preset is unknown.
+
+    Values given at start for parameters the node does not declare are ignored,
+    with one warning that names them (and the closest declared names).
     """
 
     def __init__(self, node, specs, all_specs):
         """Declare the ``preset`` and ``specs`` on ``node``."""
+        refused = []
         try:
-            self.values, self.types = rp.declare_from_preset(node, nc.PRESET_SPEC, specs)
+            self.values, self.types = rp.declare_from_preset(node, nc.PRESET_SPEC, specs,
+                                                             refused)
         except rp.DeclarationError as e:
             raise StartupError(str(e)) from None
         self.specs = {spec.name: spec for spec in all_specs}
+        self.start_refusals = []
+        for name, value in refused:
+            try:
+                self.specs[name].check(value)
+                reason = '%s = %r is outside its range' % (name, value)
+            except ValueError as e:
+                reason = str(e)
+            self.start_refusals.append((name, 'given at start: ' + ' '.join(reason.split())))
+        unknown = rp.unknown_overrides(node)
+        if unknown:
+            node.get_logger().warning('unknown parameter(s) given at start, ignored: %s'
+                                      % ', '.join(unknown))
         self._node = node
         self._pending = None
 

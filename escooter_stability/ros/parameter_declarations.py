@@ -21,6 +21,7 @@ Conventions:
 """
 
 import array
+import difflib
 import sys
 
 from escooter_stability.parameters import MODEL_SPECS
@@ -98,7 +99,7 @@ def model_declarations(base):
     return declarations(MODEL_SPECS, base.as_dict())
 
 
-def declare(node, declared):
+def declare(node, declared, refused=None):
     """
     Declare ``declared`` ([(name, default, descriptor)]) on ``node``; return {name: value}.
 
@@ -106,7 +107,11 @@ def declare(node, declared):
     :func:`coerce_parameter` does, so that ``80`` for a double and ``[]`` for a
     ``double[]`` work at start as at run time. Arrays come back as tuples.
 
-    :raises DeclarationError: a start-up value has the wrong type or value.
+    :param refused: a list; a start-up value of the right type outside its range
+        is then not fatal: the parameter is declared with its default and
+        (name, the value given) is appended.
+    :raises DeclarationError: a start-up value has the wrong type, or (without
+        ``refused``) a value outside its range.
     """
     overrides = parameter_overrides(node)
     values = {}
@@ -114,6 +119,11 @@ def declare(node, declared):
         given = None
         if name in overrides:
             given = overrides[name] = coerce_parameter(overrides[name], d.type)
+            if refused is not None and given.type_ == Parameter.Type(d.type) \
+                    and not _in_range(given.value, d):
+                refused.append((name, parameter_value(given)))
+                del overrides[name]
+                given = None
         try:
             if d.type == ParameterType.PARAMETER_DOUBLE_ARRAY:
                 if given is not None and given.type_ == Parameter.Type.DOUBLE_ARRAY \
@@ -135,13 +145,40 @@ def declare(node, declared):
     return values
 
 
-def declare_from_preset(node, preset_spec, specs):
+def _in_range(value, d):
+    """Tell whether a value of the right type is within descriptor ``d``'s range."""
+    for r in list(d.floating_point_range) + list(d.integer_range):
+        if not r.from_value <= value <= r.to_value:
+            return False
+    return True
+
+
+def unknown_overrides(node):
+    """
+    Return the start-up values of ``node`` for parameters it does not declare, as text.
+
+    One item per name, with the closest declared names, e.g. ``foo`` or
+    ``rear_body.mas (did you mean rear_body.mass?)``; ``qos_overrides.*`` are
+    rclpy's own and not listed.
+    """
+    known = node.list_parameters([], 0).names
+    out = []
+    for name in sorted(parameter_overrides(node)):
+        if node.has_parameter(name) or name.startswith('qos_overrides.'):
+            continue
+        close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
+        out.append(name + (' (did you mean %s?)' % ' or '.join(close) if close else ''))
+    return out
+
+
+def declare_from_preset(node, preset_spec, specs, refused=None):
     """
     Declare ``preset_spec``, then ``specs`` with the chosen preset's values as defaults.
 
     The preset decides every other default, so it is declared (and its start-up
     value read) first. Shared by the package's nodes.
 
+    :param refused: as for :func:`declare` (values outside their range).
     :returns: ({name: value} of everything declared, the preset included;
         {name: ROS parameter type}).
     :raises DeclarationError: a start-up value has the wrong type, or the preset is
@@ -153,7 +190,7 @@ def declare_from_preset(node, preset_spec, specs):
         raise DeclarationError('unknown preset %r; known: %s' % (chosen, ', '.join(PRESETS)))
     declared = declarations(specs, make_preset(chosen).as_dict())
     values = {preset_spec.name: chosen}
-    values.update(declare(node, declared))
+    values.update(declare(node, declared, refused))
     return values, {name: d.type for name, _, d in preset_declaration + declared}
 
 
@@ -245,7 +282,12 @@ def _triage(node, parameter, specs):
     """
     name = parameter.name
     if not node.has_parameter(name):
-        return 'refused', None
+        known = node.list_parameters([], 0).names
+        close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
+        return 'refused', 'parameter %r is not declared by %s%s' % (
+            name, node.get_fully_qualified_name(),
+            '; did you mean %s?' % ' or '.join(close) if close
+            else " ('ros2 param list' lists them)")
     d = node.describe_parameter(name)
     p = coerce_parameter(parameter, d.type)
     if d.read_only:

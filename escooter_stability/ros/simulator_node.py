@@ -68,6 +68,8 @@ class SimulatorNode(Node):
         self._declared = NodeParameters(self, nc.MODEL_SPECS + sc.SIMULATOR_SPECS,
                                         sc.simulator_specs())
         self._values = self._declared.values
+        for _, reason in self._declared.start_refusals:
+            raise StartupError(reason)
         try:
             self._sim = sc.build_simulator(self._values)
         except _BUILD_ERRORS as e:
@@ -75,7 +77,8 @@ class SimulatorNode(Node):
         self._fall = None
         self._command = self._values['initial_speed']
         self._rebase()
-        self._counts = {'steps': 0, 'resyncs': 0, 'perturbations': 0}
+        self._counts = {'steps': 0, 'resyncs': 0, 'perturbations': 0, 'commands_refused': 0}
+        self._throttle = ns.Throttle(5.0)
         self._lag = 0.0
         self._pub_odom = self.create_publisher(Odometry, 'odom', 10)
         self._pub_joints = self.create_publisher(JointState, 'joint_states', 10)
@@ -118,9 +121,12 @@ class SimulatorNode(Node):
 
     # -- commands -----------------------------------------------------------------------
     def _on_cmd_vel(self, msg):
-        v = msg.linear.x
-        if not math.isfinite(v):
-            self.get_logger().warning('cmd_vel linear.x %r ignored: not finite' % (v,))
+        try:
+            v = sc.check_command(msg.linear.x)
+        except ValueError as e:
+            self._counts['commands_refused'] += 1
+            if self._throttle.due('cmd_vel', time.monotonic()):
+                self.get_logger().warning('%s (%d so far)' % (e, self._counts['commands_refused']))
             return
         self._command = v
         self._sim.controller.command = v

@@ -120,6 +120,15 @@ class StabilityNode(Node):
         self._config = candidate.config
         self._analysis = candidate.analysis
         self._model_error = candidate.model_error
+        refused = self._declared.start_refusals
+        for name, reason in refused:
+            if name not in nc.MODEL_NAMES:
+                raise StartupError(reason)
+        if refused:  # a scooter that is not valid: up in ERROR, as for one without a model
+            self._analysis = None
+            self._model_error = '%s; the node runs with the preset value until a model ' \
+                'parameter is set' % '; '.join(reason for _, reason in refused)
+        self._input.speed_max = self._config.speed_max
         if self._model_error:
             self.get_logger().error('no valid model at start: %s' % self._model_error)
 
@@ -199,6 +208,7 @@ class StabilityNode(Node):
         with self._lock:
             self._values = candidate.values
             self._config = candidate.config
+            self._input.speed_max = candidate.config.speed_max
             model_changed = candidate.analysis is not self._analysis
             self._analysis = candidate.analysis
             self._model_error = candidate.model_error
@@ -315,14 +325,15 @@ class StabilityNode(Node):
         With a yaw rate (Odometry) and ``turning.enabled`` the eigenvalues, verdict and
         margin are those of the steady turn at (v, yaw / v) where the turn table has it
         (``~/turn`` then carries its lean, steer and steer torque), else straight
-        running's.
+        running's. The answer is computed whole before anything is published or
+        kept, so a speed without one changes nothing.
         """
-        self._yaw = yaw
         turn = self._turns.judge(state, self._config, v, yaw)
+        answer = speed_answer.answer(state.model, v, turn)
         if turn is not None:
             self._out.publish_turn(turn)
-        answer = speed_answer.answer(state.model, v, turn)
         self._out.publish_answer(state, answer)
+        self._yaw = yaw
         self._result = answer.result
         self._margin = answer.margin
 
@@ -399,8 +410,20 @@ class StabilityNode(Node):
 
     @guarded
     def _on_turn_table(self):
-        """Announce a finished turn table in the diagnostics (called by its thread)."""
+        """
+        Re-answer the last speed with its yaw rate on the finished turn table (its thread).
+
+        The speed that started the build was answered as straight running; now it
+        is answered as the turn it is. Then the diagnostics announce the table.
+        """
         with self._lock:
+            state = self._analysis
+            if (state is not None and self._speed is not None and self._yaw is not None
+                    and self._turns.table is not None):
+                try:
+                    self._publish_results(state, self._speed, self._yaw)
+                except speed_answer.ANSWER_ERRORS as e:
+                    self._internal_error('_on_turn_table', e)
             self._publish_diagnostics(force=True)
 
     @guarded

@@ -19,7 +19,12 @@ from escooter_stability.simulation import Simulator
 from escooter_stability.simulation import SpeedController
 from escooter_stability.specs import Spec
 
-__all__ = ['SIMULATOR_NAMES', 'SIMULATOR_SPECS', 'build_simulator', 'simulator_specs']
+__all__ = ['MAX_COMMAND_SPEED', 'SIMULATOR_NAMES', 'SIMULATOR_SPECS', 'build_simulator',
+           'check_command', 'simulator_specs']
+
+#: The simulator's speed bound (m/s): ``initial_speed`` and every ``cmd_vel``
+#: command are in [0, MAX_COMMAND_SPEED].
+MAX_COMMAND_SPEED = 30.0
 
 #: The simulator's own parameters.
 SIMULATOR_SPECS = (
@@ -27,7 +32,8 @@ SIMULATOR_SPECS = (
          'the real-time loop).', minimum=1.0, maximum=1000.0, read_only=True),
     Spec('initial_speed', 'double', 5.0, 'm/s', 'Forward speed of the straight running '
          'the simulation starts from and ~/reset returns to; also the first speed '
-         'command.', minimum=0.0, maximum=30.0),
+         'command; cmd_vel commands have the same bounds (others are refused and counted '
+         'as commands_refused).', minimum=0.0, maximum=MAX_COMMAND_SPEED),
     Spec('perturbation.lean_rate', 'double', 0.5, 'rad/s', 'Lean-rate kick of '
          '~/perturb.', minimum=-10.0, maximum=10.0),
     Spec('speed_controller.k_p', 'double', SpeedController.k_p, 'N m s/m',
@@ -76,3 +82,17 @@ def build_simulator(values):
     return Simulator(parameters, checked['initial_speed'], controller=controller,
                      drive=checked['motor.drive'], fall_lean=checked['fall_lean'],
                      inputs={'steer_torque': checked['steer_torque']})
+
+
+def check_command(v):
+    """
+    Return the ``cmd_vel`` speed command ``v`` (m/s) as a float, or raise ValueError.
+
+    A command obeys the bounds of ``initial_speed``: finite, in [0, MAX_COMMAND_SPEED]
+    (-0 is 0).
+    """
+    v = float(v)
+    if not (math.isfinite(v) and 0.0 <= v <= MAX_COMMAND_SPEED):
+        raise ValueError('cmd_vel linear.x = %.6g m/s refused: it must be a finite speed in '
+                         '[0, %g] m/s, as initial_speed' % (v, MAX_COMMAND_SPEED))
+    return v + 0.0

@@ -2,7 +2,11 @@
 The stability node's speed input, without ROS: reading, counting, coalescing, rate limit.
 
 Every speed message is counted (``speed_messages``); one without a usable or
-finite speed is dropped and counted (``dropped_unusable``, ``dropped_non_finite``).
+finite speed (or yaw rate) is dropped and counted (``dropped_unusable``,
+``dropped_non_finite``), and so is one whose speed is outside [0, ``speed.max``]
+(``dropped_out_of_range``; -0 is answered as 0). So only speeds the analysis
+answers reach the node's answer path, and a refused one changes nothing but
+its counter.
 Of the messages read in one callback (the one it was called for and those
 queued behind it) only the newest usable speed is answered; the others count as
 ``speeds_superseded``. With ``publish.max_rate`` a speed that comes sooner than
@@ -29,12 +33,14 @@ class SpeedInput:
     :param counts: the node's counters ({name: count}, see
         :data:`escooter_stability.ros.core.status.COUNTERS`), updated in place.
     :param drop: ``drop(counter, text)`` counts a dropped message and warns.
+    :param speed_max: ``speed.max`` (m/s); the node updates :attr:`speed_max` on a change.
     """
 
-    def __init__(self, counts, drop):
+    def __init__(self, counts, drop, speed_max=math.inf):
         """Hold no speed; nothing answered yet."""
         self.counts = counts
         self._drop = drop
+        self.speed_max = speed_max
         self.held = None
         self.answered_at = -math.inf
 
@@ -56,7 +62,14 @@ class SpeedInput:
         if not math.isfinite(v):
             self._drop('dropped_non_finite', 'non-finite speed %r dropped' % v)
             return None
-        return v, yaw
+        if yaw is not None and not math.isfinite(yaw):
+            self._drop('dropped_non_finite', 'speed with a non-finite yaw rate %r dropped' % yaw)
+            return None
+        if not 0.0 <= v <= self.speed_max:
+            self._drop('dropped_out_of_range', 'speed %.6g m/s dropped: outside [0, %g] m/s '
+                       '(speed.max)' % (v, self.speed_max))
+            return None
+        return v + 0.0, yaw  # -0.0 is 0.0
 
     def newest(self, extract, msg, take, drain=SPEED_DRAIN):
         """

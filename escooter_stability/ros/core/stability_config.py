@@ -59,9 +59,11 @@ PRESET_SPEC = Spec(
 #: Analysis and interface parameters of the node.
 ANALYSIS_SPECS = (
     Spec('sweep.v_min', 'double', 0.0, 'm/s', 'Lowest speed of the ~/sweep service and of '
-         'the stable speed ranges.', constraints='below sweep.v_max'),
+         'the stable speed ranges.', minimum=-analysis.MAX_SPEED, maximum=analysis.MAX_SPEED,
+         constraints='below sweep.v_max'),
     Spec('sweep.v_max', 'double', 10.0, 'm/s', 'Highest speed of the ~/sweep service and '
-         'of the stable speed ranges.', constraints='above sweep.v_min'),
+         'of the stable speed ranges.', minimum=-analysis.MAX_SPEED,
+         maximum=analysis.MAX_SPEED, constraints='above sweep.v_min'),
     Spec('sweep.step', 'double', 0.01, 'm/s', 'Speed step of the ~/sweep service. The '
          'stable speed ranges use the same grid, coarsened to at most %d speeds, and refine '
          'every boundary by root finding.' % RANGE_GRID_POINTS, minimum=0.0,
@@ -77,6 +79,11 @@ ANALYSIS_SPECS = (
     Spec('speed.reliability', 'string', 'best_effort', '-', 'QoS reliability of the speed '
          'subscription: best_effort matches every publisher (sensor data and reliable '
          'ones); reliable matches only reliable publishers.', choices=SPEED_RELIABILITIES),
+    Spec('speed.max', 'double', analysis.MAX_SPEED, 'm/s', 'Highest speed answered: a '
+         'speed above it, or below 0 (running backwards is not the forward running the '
+         'model is linearized about; -0 counts as 0), is refused and counted '
+         '(dropped_out_of_range), as a non-finite one is. At most the analysis bound.',
+         minimum=0.0, maximum=analysis.MAX_SPEED, minimum_exclusive=True),
     Spec('speed.timeout', 'double', 0.0, 's', 'Age after which the last speed counts as '
          'stale (diagnostics ERROR); 0 disables the check.', minimum=0.0),
     Spec('publish.max_rate', 'double', 0.0, 'Hz', 'Most answers per second: a speed that '
@@ -113,6 +120,7 @@ def node_specs():
 
 
 _ANALYSIS = {s.name: s for s in ANALYSIS_SPECS + TURNING_SPECS}
+_OPTIONAL = TURNING_NAMES | {'speed.max'}
 
 
 class Config:
@@ -122,24 +130,27 @@ class Config:
     :param values: {name: value} holding every name of :data:`ANALYSIS_SPECS`.
     :param topic_check: optional callable that raises :class:`ValueError` for a
         ``speed.topic`` that is not a valid topic name (the node passes rclpy's check).
+    :param changed: the names a request changes: a rule between two parameters
+        blames the one changed (``sweep.v_min`` when only it is).
     :raises ParameterError: with a reason naming the parameter.
     """
 
     __slots__ = ('v_min', 'v_max', 'step', 'max_points', 'topic', 'message_type',
-                 'reliability', 'timeout', 'max_rate', 'turning', 'min_curvature',
+                 'reliability', 'speed_max', 'timeout', 'max_rate', 'turning', 'min_curvature',
                  'turn_min_speed', 'turn_speed_step', 'turn_max_acceleration')
 
-    def __init__(self, values, topic_check=None):
+    def __init__(self, values, topic_check=None, changed=()):
         """Check ``values`` and keep them."""
-        # The turn parameters are optional here (their defaults), for callers that
-        # predate them.
+        # The turn parameters and speed.max are optional here (their defaults), for
+        # callers that predate them.
         checked = {name: spec.check(values[name] if name in values or name not in
-                                    TURNING_NAMES else spec.default)
+                                    _OPTIONAL else spec.default)
                    for name, spec in _ANALYSIS.items()}
         self.v_min = checked['sweep.v_min']
         self.v_max = checked['sweep.v_max']
         self.step = checked['sweep.step']
         self.max_points = checked['sweep.max_points']
+        self.speed_max = checked['speed.max']
         self.timeout = checked['speed.timeout']
         self.max_rate = checked['publish.max_rate']
         self.message_type = checked['speed.message_type']
@@ -150,6 +161,11 @@ class Config:
         self.turn_min_speed = checked['turning.min_speed']
         self.turn_speed_step = checked['turning.speed_step']
         self.turn_max_acceleration = checked['turning.max_lateral_acceleration']
+        if not self.v_max > self.v_min and 'sweep.v_min' in changed \
+                and 'sweep.v_max' not in changed:
+            raise ParameterError(
+                'sweep.v_min = %r m/s is refused: it must be below sweep.v_max = %r m/s; '
+                'lower sweep.v_min or raise sweep.v_max' % (self.v_min, self.v_max))
         if not self.v_max > self.v_min:
             raise ParameterError(
                 'sweep.v_max = %r m/s is refused: it must be above sweep.v_min = %r m/s; '
@@ -255,7 +271,7 @@ def candidate(values, changes, current=None, model_error=None, topic_check=None,
     """
     values = dict(values)
     values.update(changes)
-    config = Config(values, topic_check)
+    config = Config(values, topic_check, changes)
     if start or any(name in MODEL_NAMES for name in changes):
         try:
             parts = build_analysis(values, config)

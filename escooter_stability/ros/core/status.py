@@ -19,7 +19,8 @@ __all__ = ['COUNTERS', 'Throttle', 'format_ranges', 'format_speed', 'new_counts'
 
 #: The node's counters, each a key of its diagnostics.
 COUNTERS = ('speed_messages', 'speeds_superseded', 'dropped_non_finite', 'dropped_unusable',
-            'dropped_no_model', 'parameter_updates', 'parameters_refused', 'sweeps',
+            'dropped_out_of_range', 'dropped_no_model', 'parameter_updates',
+            'parameters_refused', 'sweeps',
             'internal_errors')
 
 

@@ -78,7 +78,7 @@ def test_newest_reads_at_most_drain_more():
     counts = new_counts()
     s = SpeedInput(counts, lambda counter, text: None)
     take = queue(*[msg(float(k)) for k in range(10)])
-    assert s.newest(extract, msg(-1.0), take, drain=4) == (3.0, None)
+    assert s.newest(extract, msg(0.5), take, drain=4) == (3.0, None)
     assert take.calls == 4 and counts['speed_messages'] == 5
     assert counts['speeds_superseded'] == 4
     assert SPEED_DRAIN == 1000

@@ -66,7 +66,7 @@ def test_topic_check_is_the_callers_and_its_reason_is_kept():
 
 
 @pytest.mark.parametrize('v_min, v_max, step', [
-    (0.0, 10.0, 0.01), (0.0, 10.0, 1e-5), (2.0, 3.0, 0.5), (0.0, 1000.0, 0.001)])
+    (0.0, 10.0, 0.01), (0.0, 10.0, 1e-5), (2.0, 3.0, 0.5), (0.0, 100.0, 0.0001)])
 def test_range_grid_has_at_most_range_grid_points_speeds(v_min, v_max, step):
     """The stable ranges use the sweep grid, coarsened to <= RANGE_GRID_POINTS speeds."""
     c = config(sweep__v_min=v_min, sweep__v_max=v_max, sweep__step=step)

@@ -21,7 +21,7 @@ def test_the_counters_are_the_documented_ones_and_start_at_zero():
     row = next(line for line in ROS_DOCS.splitlines()
                if line.startswith('| `/diagnostics`'))
     listed = re.findall(r'`(\w+)`', row[row.index('the counters'):row.index('(speeds read')])
-    assert set(ns.COUNTERS) == set(listed) and len(ns.COUNTERS) == 9
+    assert set(ns.COUNTERS) == set(listed) and len(ns.COUNTERS) == 10
     assert ns.new_counts() == {name: 0 for name in listed}
     a, b = ns.new_counts(), ns.new_counts()
     a['sweeps'] += 1
