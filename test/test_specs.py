@@ -151,3 +151,13 @@ def test_sweep_cap_is_the_analysis_limit():
     assert len(analysis.speed_grid(0.0, 1.0, 1.0 / (cap.maximum - 1))) == cap.maximum
     with pytest.raises(analysis.AnalysisError, match='too many speeds'):
         analysis.speed_grid(0.0, 1.0, 1.0 / cap.maximum)
+
+
+def test_defect27_max_points_description_said_1e06_for_1000001():
+    """Bounds in descriptions come from the spec in full: [2, 1000001], not [2, 1e+06]."""
+    from escooter_stability import analysis
+    from escooter_stability.ros.core.stability_config import ANALYSIS_SPECS
+    spec = next(s for s in ANALYSIS_SPECS if s.name == 'sweep.max_points')
+    assert spec.maximum == analysis.MAX_SPEEDS == 1000001
+    assert spec.bounds_text() == '[2, 1000001]'
+    assert spec.allowed() == 'an integer in [2, 1000001]'

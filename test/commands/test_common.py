@@ -76,3 +76,38 @@ def test_study_help_did_not_list_rider_population(capsys):
     with pytest.raises(SystemExit):
         run(capsys, 'study', '--help')
     assert 'rider-population' in capsys.readouterr().out
+
+
+def _exit_code(capsys, *argv):
+    """Return (exit code, stdout, stderr) of the command line, argparse's exits included."""
+    try:
+        code, out, err = run(capsys, *argv)
+    except SystemExit as e:
+        out, err = capsys.readouterr()
+        code = e.code
+    return code, out, err
+
+
+@pytest.mark.parametrize('argv', [
+    ('eigenvalues', '--speed', '1e160'), ('modes', '--speed', '1e160'),
+    ('turn', '--speed', '1e300', '--radius', '10'),
+    ('boundaries', '--speeds', '0:1e300:1e299'), ('jacobian', '--speed', '1e300'),
+    ('simulate', '--model', 'linear', '--speed', '1e300'),
+    ('eigenvalues', '--speed=-100.000001'), ('sweep', '--speeds', '0:100.5:0.5')])
+def test_defect5_huge_speeds_gave_a_traceback_or_nan(capsys, argv):
+    """Above the one speed bound (analysis.MAX_SPEED) every command exits 2, one line."""
+    code, out, err = _exit_code(capsys, *argv)
+    assert code == 2, (code, out, err)
+    assert err.strip().splitlines()[-1].endswith(
+        'must be within +-100 m/s (the speed bound of the analysis), got %s'
+        % ('1e+300' if '1e300' in ' '.join(argv) else
+           '1e+160' if '1e160' in ' '.join(argv) else
+           '-100.000001' if '-100.000001' in argv[-1] else '100.5')), err
+    assert 'Traceback' not in err and 'nan' not in out
+
+
+def test_defect5_the_bound_itself_is_answered(capsys):
+    code, out, err = run(capsys, 'eigenvalues', '--speed', '100', '--format', 'json')
+    assert code == 0, err
+    code, out, err = run(capsys, 'jacobian', '--speed=-100', '--format', 'json')
+    assert code == 0 and 'NaN' not in out, err

@@ -122,3 +122,37 @@ def test_once_without_a_node_fails_with_a_reason():
                              '--timeout', '1'], capture_output=True, text=True, timeout=60)
     assert result.returncode == 1
     assert 'no complete results from /nobody_here within 1 s' in result.stderr, result.stderr
+
+
+@pytest.mark.parametrize('argv', [('--node', 'bad name'), ('--node', '/9lives'),
+                                  ('--timeout', '-1'), ('--timeout', 'nan'),
+                                  ('--rate', '0'), ('--rate', 'inf'), ('--stale', '-2')])
+def test_defect7_defect14_bad_monitor_arguments_gave_a_traceback_or_were_accepted(
+        capsys, argv):
+    """A bad --node gave InvalidTopicNameException's traceback; bad numbers ran."""
+    from escooter_stability.cli import main
+    try:
+        code = main(['monitor', '--once', '--timeout', '0.1'] + list(argv))
+    except SystemExit as e:  # argparse's exit
+        code = e.code
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert 'Traceback' not in err and 'expand_topic_name.c' not in err
+    assert argv[0] in err.strip().splitlines()[-1], err
+
+
+def test_defect13_the_monitor_never_noticed_the_node_was_gone():
+    """After --stale seconds without diagnostics the view says STALE; a turn shows ~/turn."""
+    snapshot = Snapshot()
+    snapshot.status = (0, 'self-stable at the measured speed',
+                       {'speed': '6.000000', 'turning': 'steady turn'})
+    snapshot.status_time = 100.0
+    snapshot.turn = {'lean': -0.2, 'steer': 0.01, 'steer_torque': 0.5, 'curvature': 0.05}
+    fresh = render(snapshot, '/escooter_stability', stale=3.0, now=102.0)
+    assert 'STALE' not in fresh
+    assert ('steady turn    lean -0.2 rad, steer 0.01 rad, steer torque 0.5 N m, '
+            'curvature 0.05 1/m') in fresh
+    old = render(snapshot, '/escooter_stability', stale=3.0, now=111.5)
+    assert 'STALE          no diagnostics from /escooter_stability for 12 s' in old
+    snapshot.status[2]['turning'] = 'straight running'
+    assert 'steady turn' not in render(snapshot, '/n', stale=3.0, now=101.0)

@@ -506,7 +506,7 @@ def test_survives_a_storm_of_bad_parameters_and_messages(node):
     model = model_for({'handlebar.inertia_scale': 0.1})
     publisher = node.speed_publisher()
     counters = ('speed_messages', 'speeds_superseded', 'dropped_non_finite',
-                'dropped_unusable', 'dropped_no_model')
+                'dropped_unusable', 'dropped_out_of_range', 'dropped_no_model')
 
     def settle(v):
         """Publish sentinel ``v`` until answered; return (counters shown at v, sent)."""
@@ -541,29 +541,29 @@ def test_survives_a_storm_of_bad_parameters_and_messages(node):
     d = {key: after[key] - before[key] for key in counters}
     sentinels_read = d['speed_messages'] - d['dropped_non_finite']
     assert 1 <= sentinels_read <= sent_before + sent, d
-    assert d['dropped_unusable'] == d['dropped_no_model'] == 0, d
+    assert d['dropped_unusable'] == d['dropped_no_model'] == d['dropped_out_of_range'] == 0, d
     assert 1 <= d['dropped_non_finite'] <= 2250, d
     assert d['speeds_superseded'] <= sentinels_read - 1, d
-    # Phase 2: 750 finite speeds the model cannot answer (1e300 m/s); each one read is
-    # dropped as unusable or superseded by a newer one, and at least one is dropped.
+    # Phase 2: 750 finite speeds above speed.max (1e300 m/s); each one read is dropped as
+    # out of range (before it could be superseded), and at least one is dropped.
     storm((1e300,), 750)
     diagnostics = node.count('diagnostics')
     deadline = time.monotonic() + 10.0
     while True:
         publisher.publish(node.speed_message(1e300))
         try:
-            node.wait_for_diagnostics(lambda s: int(diagnostic_values(s)['dropped_unusable'])
-                                      > after['dropped_unusable'], timeout=0.2,
-                                      after=diagnostics)
+            node.wait_for_diagnostics(
+                lambda s: int(diagnostic_values(s)['dropped_out_of_range'])
+                > after['dropped_out_of_range'], timeout=0.2, after=diagnostics)
             break
         except AssertionError:
-            assert time.monotonic() < deadline, 'no 1e300 m/s speed dropped as unusable'
+            assert time.monotonic() < deadline, 'no 1e300 m/s speed dropped as out of range'
     final, sent_final, status = settle(5.25)
     d = {key: final[key] - after[key] for key in counters}
-    answered = d['speed_messages'] - d['dropped_unusable'] - d['speeds_superseded']
+    answered = d['speed_messages'] - d['dropped_out_of_range'] - d['speeds_superseded']
     assert 1 <= answered <= sent + sent_final, d
-    assert d['dropped_non_finite'] == d['dropped_no_model'] == 0, d
-    assert d['dropped_unusable'] >= 1, d
+    assert d['dropped_non_finite'] == d['dropped_no_model'] == d['dropped_unusable'] == 0, d
+    assert d['dropped_out_of_range'] >= 1, d
     kv = diagnostic_values(status)
     assert status.level == b'\x00', kv  # self-stable at 5.25 m/s, as before the storm
     assert int(kv['parameters_refused']) >= 40, kv

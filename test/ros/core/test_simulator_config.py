@@ -32,3 +32,18 @@ def test_build_simulator_starts_at_straight_running():
 def test_bad_values_are_refused_with_the_parameter_named(name, value):
     with pytest.raises(ParameterError, match=name.replace('.', r'\.')):
         build_simulator(values(**{name: value}))
+
+
+def test_defect21_cmd_vel_had_no_bound():
+    """cmd_vel takes the bounds of initial_speed: [0, 30] m/s, finite; -0 is 0."""
+    import math
+    from escooter_stability.ros.core.simulator_config import check_command, MAX_COMMAND_SPEED
+    from escooter_stability.ros.core.simulator_config import SIMULATOR_SPECS
+    initial = next(s for s in SIMULATOR_SPECS if s.name == 'initial_speed')
+    assert (initial.minimum, initial.maximum) == (0.0, MAX_COMMAND_SPEED) == (0.0, 30.0)
+    for v in (1e6, 63.0, math.nextafter(30.0, 31.0), -0.5, math.nan, math.inf, -math.inf,
+              1e300, -1e300):
+        with pytest.raises(ValueError, match=r'cmd_vel linear.x = .* refused: .*\[0, 30\]'):
+            check_command(v)
+    assert check_command(30.0) == 30.0 and check_command(3) == 3.0
+    assert math.copysign(1.0, check_command(-0.0)) == 1.0

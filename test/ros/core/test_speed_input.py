@@ -111,3 +111,26 @@ def test_release_hands_back_the_held_speed_once(speeds):
     assert speeds.offer((7.0, 0.2), 0.01, 2.0) is None
     assert speeds.release() == (7.0, 0.2)
     assert speeds.release() is None
+
+
+def test_defect1_negative_and_huge_speeds_were_answered():
+    """Outside [0, speed.max] a speed is dropped and counted; -0 is answered as +0."""
+    import math
+    counts, dropped = new_counts(), []
+
+    def drop(counter, text):
+        counts[counter] += 1
+        dropped.append((counter, text))
+    s = SpeedInput(counts, drop, 100.0)
+    for v in (-5.0, -1e-300, 1e80, 1e100, math.nextafter(100.0, 200.0), -1e300):
+        assert s.read(extract, msg(v)) is None, v
+    assert counts['dropped_out_of_range'] == 6 and counts['dropped_non_finite'] == 0
+    assert dropped[2] == ('dropped_out_of_range',
+                          'speed 1e+80 m/s dropped: outside [0, 100] m/s (speed.max)')
+    zero = s.read(extract, msg(-0.0))
+    assert zero == (0.0, None) and math.copysign(1.0, zero[0]) == 1.0
+    assert s.read(extract, msg(100.0)) == (100.0, None)
+    s.speed_max = 20.0
+    assert s.read(extract, msg(20.5)) is None and counts['dropped_out_of_range'] == 7
+    assert s.read(extract, msg(3.0, float('nan'))) is None
+    assert counts['dropped_non_finite'] == 1
