@@ -254,7 +254,7 @@ INVALID = [
     ('sweep.max_points', 5, 'read-only'),
     ('rider.model', 'mannequin', 'rider.model must be one of table, yeadon'),
     ('rider.measurements', 3.0, 'Wrong parameter type'),
-    ('no.such.parameter', 1.0, 'undeclared'),
+    ('no.such.parameter', 1.0, "'no.such.parameter' is not declared by /escooter_stability"),
 ]
 
 
