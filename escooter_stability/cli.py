@@ -36,7 +36,8 @@ from .analysis import AnalysisError
 from .commands import (boundaries, coefficients, design_map, draw, eigenvalues, explore,
                        fall_risk, jacobian, modes, monitor, parameters, periodic,
                        rider_population, sensitivity, simulate, study, sweep, turning)
-from .commands.common import check_output_paths, InputError, PROG, RunError
+from .commands.common import check_output_paths, check_speed_options, InputError, PROG
+from .commands.common import RunError
 from .model import ModelError
 from .parameters import ParameterError, PRESETS
 
@@ -96,6 +97,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)  # exits 2 on a usage error
     try:
         check_output_paths(args)
+        check_speed_options(args)
         return args.func(args)
     except (InputError, ParameterError, ModelError, AnalysisError) as exc:
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__

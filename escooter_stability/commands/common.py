@@ -8,7 +8,6 @@ them, and the science layers' own errors, into exit codes.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import difflib
 import io
@@ -52,11 +51,27 @@ class RunError(Exception):
 
 # -- parsing helpers ----------------------------------------------------------------------
 def speed_arg(text: str) -> float:
-    """Argparse type of ``--speed``: a finite speed within the analysis bound, m/s."""
+    """
+    Argparse type of ``--speed``: a number, m/s.
+
+    Whether it is a finite speed within the analysis bound is checked by
+    :func:`check_speed_options` after parsing, so that a refusal is the commands'
+    one-line error (exit code 2), as for every other bad value.
+    """
+    return float(text)
+
+
+speed_arg.__name__ = 'speed'  # argparse's "invalid speed value: 'fast'"
+
+
+def check_speed_options(args) -> None:
+    """Refuse a ``--speed`` that is not finite or beyond the analysis bound (InputError)."""
+    if getattr(args, 'speed', None) is None:
+        return
     try:
-        return check_speed(text)
+        args.speed = check_speed(args.speed)
     except AnalysisError as e:
-        raise argparse.ArgumentTypeError(str(e)) from None
+        raise InputError(str(e)) from None
 
 
 def parse_value(text: str) -> Any:
