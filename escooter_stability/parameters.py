@@ -136,6 +136,13 @@ class ScooterParameters:
         1.0, 'handlebar.inertia_scale', '1', 'Scale alpha of the handlebar inertia tensor, '
         "I'_H = alpha I_H (Eq. 72), with G_H kept in place.", minimum=0.0,
         minimum_exclusive=True)
+    arms_stiffness: float = _field(
+        0.0, 'arms.stiffness', 'N m/rad', "Steer stiffness k_a of the rider's arms: a torque "
+        '-k_a delta - c_a delta\' about the steer axis on the handlebar H, reacted by the '
+        'body that holds it (B); 0: hands off the steer dynamics (the paper).', minimum=0.0)
+    arms_damping: float = _field(
+        0.0, 'arms.damping', 'N m s/rad', "Steer damping c_a of the rider's arms (see "
+        'arms.stiffness).', minimum=0.0)
     rear_wheel_radius: float = _field(
         0.096, 'rear_wheel.radius', 'm', 'Rear wheel radius R_R = rho_R + a_R (Eq. 6).',
         minimum=0.0, minimum_exclusive=True)

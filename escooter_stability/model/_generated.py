@@ -13,7 +13,7 @@ from math import cos, pi, sin, sqrt
 
 import numpy as np
 
-PARAMETERS = ('m_B', 'm_H', 'm_SR', 'm_SF', 'm_R', 'm_F', 'IB_xx', 'IB_yy', 'IB_zz', 'IB_xz', 'IH_xx', 'IH_yy', 'IH_zz', 'IH_xz', 'IR_ax', 'IR_sp', 'IF_ax', 'IF_sp', 'x_B', 'z_B', 'd', 'e', 'x_I', 'b', 'p_H', 'f_o', 'nu', 'rho_R', 'a_R', 'kappa_R', 'rho_F', 'a_F', 'kappa_F', 'k_r', 'k_f', 'd_r', 'd_f', 's_star', 'g')
+PARAMETERS = ('m_B', 'm_H', 'm_SR', 'm_SF', 'm_R', 'm_F', 'IB_xx', 'IB_yy', 'IB_zz', 'IB_xz', 'IH_xx', 'IH_yy', 'IH_zz', 'IH_xz', 'IR_ax', 'IR_sp', 'IF_ax', 'IF_sp', 'x_B', 'z_B', 'd', 'e', 'x_I', 'b', 'p_H', 'f_o', 'nu', 'rho_R', 'a_R', 'kappa_R', 'rho_F', 'a_F', 'kappa_F', 'k_r', 'k_f', 'd_r', 'd_f', 's_star', 'g', 'k_a', 'c_a')
 
 INPUTS = ('lean_torque', 'steer_torque')
 
@@ -22,7 +22,7 @@ RIGID_COORDINATES = ('x_b', 'y_b', 'z_b', 'psi_b', 'phi_b', 'theta_b', 'delta', 
 
 def constraint_terms_rigid(p, r):
     """Return F0, Cx, B on the reference motion (rigid case)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, s_0, v, = r
     t0 = g*m_F
     t1 = g*m_H
@@ -79,7 +79,7 @@ def constraint_terms_rigid(p, r):
 
 def dynamic_terms_rigid(p, r, lam):
     """Return M, C, K, N on the reference motion (rigid case)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, s_0, v, = r
     Lambda_1, Lambda_2, Lambda_3, Lambda_4, Lambda_5, Lambda_6, = lam
     t0 = m_B + m_F + m_H + m_R
@@ -181,6 +181,7 @@ def dynamic_terms_rigid(p, r, lam):
     C[4, 6] = -t49
     C[6, 3] = t47
     C[6, 4] = t49
+    C[6, 6] = c_a
     K = np.zeros((13, 13))
     K[4, 4] = t51
     K[4, 6] = t54
@@ -194,7 +195,7 @@ def dynamic_terms_rigid(p, r, lam):
     K[5, 10] = t59
     K[6, 4] = t54
     K[6, 5] = t57
-    K[6, 6] = Lambda_2*(-t2 - t50) - g*m_F*t2 - g*m_H*p_H*t1 + t52*t53
+    K[6, 6] = Lambda_2*(-t2 - t50) - g*m_F*t2 - g*m_H*p_H*t1 + k_a + t52*t53
     K[6, 12] = t60
     K[7, 5] = t58
     K[7, 7] = t58
@@ -222,7 +223,7 @@ def dynamic_terms_rigid(p, r, lam):
 
 def input_terms_rigid(p, r):
     """Return E, the generalized forces E u of the inputs INPUTS (rigid case)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, s_0, v, = r
     E = np.zeros((13, 2))
     E[4, 0] = 1
@@ -234,7 +235,7 @@ SUSPENDED_COORDINATES = ('x_b', 'y_b', 'z_b', 'psi_b', 'phi_b', 'theta_b', 'delt
 
 def constraint_terms_suspended(p, r):
     """Return F0, Cx, B on the reference motion (suspended case)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, s_0, v, = r
     t0 = g*m_F
     t1 = g*m_H
@@ -344,7 +345,7 @@ def constraint_terms_suspended(p, r):
 
 def dynamic_terms_suspended(p, r, lam):
     """Return M, C, K, N on the reference motion (suspended case)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, s_0, v, = r
     Lambda_1, Lambda_2, Lambda_3, Lambda_4, Lambda_5, Lambda_6, = lam
     t0 = m_B + m_F + m_H + m_R + m_SF + m_SR
@@ -599,6 +600,7 @@ def dynamic_terms_suspended(p, r, lam):
     C[4, 6] = t121
     C[6, 3] = t135
     C[6, 4] = t120
+    C[6, 6] = c_a
     C[7, 7] = d_f
     C[8, 8] = d_r
     K = np.zeros((15, 15))
@@ -618,7 +620,7 @@ def dynamic_terms_suspended(p, r, lam):
     K[5, 14] = t178
     K[6, 4] = t156
     K[6, 5] = t159
-    K[6, 6] = Lambda_2*t149 - Lambda_5*t153 + g*m_H*t55 + m_F*t179 + m_SF*t179
+    K[6, 6] = Lambda_2*t149 - Lambda_5*t153 + g*m_H*t55 + k_a + m_F*t179 + m_SF*t179
     K[6, 14] = t180
     K[7, 5] = t161
     K[7, 7] = k_f
@@ -675,7 +677,7 @@ def dynamic_terms_suspended(p, r, lam):
 
 def input_terms_suspended(p, r):
     """Return E, the generalized forces E u of the inputs INPUTS (suspended case)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, s_0, v, = r
     E = np.zeros((15, 2))
     E[4, 0] = 1
@@ -685,7 +687,7 @@ def input_terms_suspended(p, r):
 
 def equilibrium_terms(p, th):
     """Return (z_0, s_0), grad V, Hessian V at (theta_0, theta_SR0) (App. B)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, = th
     t0 = cos(theta_0)
     t1 = theta_0 + theta_SR0

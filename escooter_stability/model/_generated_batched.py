@@ -13,7 +13,7 @@ output has shape ``broadcast shape + (rows, cols)``.
 import numpy as np
 from numpy import cos, pi, sin, sqrt
 
-PARAMETERS = ('m_B', 'm_H', 'm_SR', 'm_SF', 'm_R', 'm_F', 'IB_xx', 'IB_yy', 'IB_zz', 'IB_xz', 'IH_xx', 'IH_yy', 'IH_zz', 'IH_xz', 'IR_ax', 'IR_sp', 'IF_ax', 'IF_sp', 'x_B', 'z_B', 'd', 'e', 'x_I', 'b', 'p_H', 'f_o', 'nu', 'rho_R', 'a_R', 'kappa_R', 'rho_F', 'a_F', 'kappa_F', 'k_r', 'k_f', 'd_r', 'd_f', 's_star', 'g')
+PARAMETERS = ('m_B', 'm_H', 'm_SR', 'm_SF', 'm_R', 'm_F', 'IB_xx', 'IB_yy', 'IB_zz', 'IB_xz', 'IH_xx', 'IH_yy', 'IH_zz', 'IH_xz', 'IR_ax', 'IR_sp', 'IF_ax', 'IF_sp', 'x_B', 'z_B', 'd', 'e', 'x_I', 'b', 'p_H', 'f_o', 'nu', 'rho_R', 'a_R', 'kappa_R', 'rho_F', 'a_F', 'kappa_F', 'k_r', 'k_f', 'd_r', 'd_f', 's_star', 'g', 'k_a', 'c_a')
 
 INPUTS = ('lean_torque', 'steer_torque')
 
@@ -22,7 +22,7 @@ RIGID_COORDINATES = ('x_b', 'y_b', 'z_b', 'psi_b', 'phi_b', 'theta_b', 'delta', 
 
 def constraint_terms_rigid(p, r):
     """Return F0, Cx, B on the reference motion (rigid case)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, s_0, v, = r
     t0 = g*m_F
     t1 = g*m_H
@@ -41,7 +41,7 @@ def constraint_terms_rigid(p, r):
     t14 = t11 + t13
     t15 = kappa_F - 1
     t16 = f_o*t5 - t11 - t13 + t3*t4
-    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, theta_0, theta_SR0, s_0, v,)))
+    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, theta_0, theta_SR0, s_0, v,)))
     F0 = np.zeros(shape + (13, 1))
     F0[..., 2, 0] = g*m_B + t0 + t1 + t2
     F0[..., 5, 0] = t0*t7 + t1*(-b*t5 - p_H*t3 - x_I) + t2*x_B
@@ -80,7 +80,7 @@ def constraint_terms_rigid(p, r):
 
 def dynamic_terms_rigid(p, r, lam):
     """Return M, C, K, N on the reference motion (rigid case)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, s_0, v, = r
     Lambda_1, Lambda_2, Lambda_3, Lambda_4, Lambda_5, Lambda_6, = lam
     t0 = m_B + m_F + m_H + m_R
@@ -145,7 +145,7 @@ def dynamic_terms_rigid(p, r, lam):
     t59 = Lambda_2*(t34*t43 + t35*t43)
     t60 = -t1*t56
     t61 = a_F*kappa_F - a_F
-    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, theta_0, theta_SR0, s_0, v, Lambda_1, Lambda_2, Lambda_3, Lambda_4, Lambda_5, Lambda_6,)))
+    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, theta_0, theta_SR0, s_0, v, Lambda_1, Lambda_2, Lambda_3, Lambda_4, Lambda_5, Lambda_6,)))
     M = np.zeros(shape + (13, 13))
     M[..., 0, 0] = t0
     M[..., 0, 5] = t10
@@ -183,6 +183,7 @@ def dynamic_terms_rigid(p, r, lam):
     C[..., 4, 6] = -t49
     C[..., 6, 3] = t47
     C[..., 6, 4] = t49
+    C[..., 6, 6] = c_a
     K = np.zeros(shape + (13, 13))
     K[..., 4, 4] = t51
     K[..., 4, 6] = t54
@@ -196,7 +197,7 @@ def dynamic_terms_rigid(p, r, lam):
     K[..., 5, 10] = t59
     K[..., 6, 4] = t54
     K[..., 6, 5] = t57
-    K[..., 6, 6] = Lambda_2*(-t2 - t50) - g*m_F*t2 - g*m_H*p_H*t1 + t52*t53
+    K[..., 6, 6] = Lambda_2*(-t2 - t50) - g*m_F*t2 - g*m_H*p_H*t1 + k_a + t52*t53
     K[..., 6, 12] = t60
     K[..., 7, 5] = t58
     K[..., 7, 7] = t58
@@ -224,9 +225,9 @@ def dynamic_terms_rigid(p, r, lam):
 
 def input_terms_rigid(p, r):
     """Return E, the generalized forces E u of the inputs INPUTS (rigid case)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, s_0, v, = r
-    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, theta_0, theta_SR0, s_0, v,)))
+    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, theta_0, theta_SR0, s_0, v,)))
     E = np.zeros(shape + (13, 2))
     E[..., 4, 0] = 1
     E[..., 6, 1] = 1
@@ -237,7 +238,7 @@ SUSPENDED_COORDINATES = ('x_b', 'y_b', 'z_b', 'psi_b', 'phi_b', 'theta_b', 'delt
 
 def constraint_terms_suspended(p, r):
     """Return F0, Cx, B on the reference motion (suspended case)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, s_0, v, = r
     t0 = g*m_F
     t1 = g*m_H
@@ -298,7 +299,7 @@ def constraint_terms_suspended(p, r):
     t56 = t8*x_I
     t57 = t42*t51
     t58 = t50 - t57
-    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, theta_0, theta_SR0, s_0, v,)))
+    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, theta_0, theta_SR0, s_0, v,)))
     F0 = np.zeros(shape + (15, 1))
     F0[..., 2, 0] = g*m_B + t0 + t1 + t2 + t3 + t4
     F0[..., 5, 0] = t0*t14 + t1*(-b*t12 + p_H*t10 - t13) - t2*t23 + t3*(e*t12 + t14) + t4*(-t22 - t24)
@@ -348,7 +349,7 @@ def constraint_terms_suspended(p, r):
 
 def dynamic_terms_suspended(p, r, lam):
     """Return M, C, K, N on the reference motion (suspended case)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, s_0, v, = r
     Lambda_1, Lambda_2, Lambda_3, Lambda_4, Lambda_5, Lambda_6, = lam
     t0 = m_B + m_F + m_H + m_R + m_SF + m_SR
@@ -548,7 +549,7 @@ def dynamic_terms_suspended(p, r, lam):
     t194 = t143*v
     t195 = t193 - t194*t5
     t196 = t194*t34
-    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, theta_0, theta_SR0, s_0, v, Lambda_1, Lambda_2, Lambda_3, Lambda_4, Lambda_5, Lambda_6,)))
+    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, theta_0, theta_SR0, s_0, v, Lambda_1, Lambda_2, Lambda_3, Lambda_4, Lambda_5, Lambda_6,)))
     M = np.zeros(shape + (15, 15))
     M[..., 0, 0] = t0
     M[..., 0, 5] = t30
@@ -604,6 +605,7 @@ def dynamic_terms_suspended(p, r, lam):
     C[..., 4, 6] = t121
     C[..., 6, 3] = t135
     C[..., 6, 4] = t120
+    C[..., 6, 6] = c_a
     C[..., 7, 7] = d_f
     C[..., 8, 8] = d_r
     K = np.zeros(shape + (15, 15))
@@ -623,7 +625,7 @@ def dynamic_terms_suspended(p, r, lam):
     K[..., 5, 14] = t178
     K[..., 6, 4] = t156
     K[..., 6, 5] = t159
-    K[..., 6, 6] = Lambda_2*t149 - Lambda_5*t153 + g*m_H*t55 + m_F*t179 + m_SF*t179
+    K[..., 6, 6] = Lambda_2*t149 - Lambda_5*t153 + g*m_H*t55 + k_a + m_F*t179 + m_SF*t179
     K[..., 6, 14] = t180
     K[..., 7, 5] = t161
     K[..., 7, 7] = k_f
@@ -680,9 +682,9 @@ def dynamic_terms_suspended(p, r, lam):
 
 def input_terms_suspended(p, r):
     """Return E, the generalized forces E u of the inputs INPUTS (suspended case)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, s_0, v, = r
-    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, theta_0, theta_SR0, s_0, v,)))
+    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, theta_0, theta_SR0, s_0, v,)))
     E = np.zeros(shape + (15, 2))
     E[..., 4, 0] = 1
     E[..., 6, 1] = 1
@@ -691,7 +693,7 @@ def input_terms_suspended(p, r):
 
 def equilibrium_terms(p, th):
     """Return (z_0, s_0), grad V, Hessian V at (theta_0, theta_SR0) (App. B)."""
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     theta_0, theta_SR0, = th
     t0 = cos(theta_0)
     t1 = theta_0 + theta_SR0
@@ -767,7 +769,7 @@ def equilibrium_terms(p, th):
     t71 = d*t14*t26*t8 - t23*t66 - t70
     t72 = t51*t65 + t69
     t73 = -t70
-    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, theta_0, theta_SR0,)))
+    shape = np.broadcast_shapes(*(np.shape(x) for x in (m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, theta_0, theta_SR0,)))
     config = np.zeros(shape + (2, 1))
     config[..., 0, 0] = -t5
     config[..., 1, 0] = t13

@@ -89,6 +89,7 @@ def numeric_parameters(p: ScooterParameters) -> Tuple[float, ...]:
         'k_r': p.rear_suspension_stiffness, 'k_f': p.front_suspension_stiffness,
         'd_r': p.rear_suspension_damping, 'd_f': p.front_suspension_damping,
         's_star': g.spring_natural_length, 'g': p.gravity,
+        'k_a': p.arms_stiffness, 'c_a': p.arms_damping,
     }
     return _IN_GENERATED_ORDER(values)
 

@@ -11,7 +11,7 @@ from math import cos, pi, sin, sqrt
 
 import numpy as np
 
-PARAMETERS = ('m_B', 'm_H', 'm_SR', 'm_SF', 'm_R', 'm_F', 'IB_xx', 'IB_yy', 'IB_zz', 'IB_xz', 'IH_xx', 'IH_yy', 'IH_zz', 'IH_xz', 'IR_ax', 'IR_sp', 'IF_ax', 'IF_sp', 'x_B', 'z_B', 'd', 'e', 'x_I', 'b', 'p_H', 'f_o', 'nu', 'rho_R', 'a_R', 'kappa_R', 'rho_F', 'a_F', 'kappa_F', 'k_r', 'k_f', 'd_r', 'd_f', 's_star', 'g')
+PARAMETERS = ('m_B', 'm_H', 'm_SR', 'm_SF', 'm_R', 'm_F', 'IB_xx', 'IB_yy', 'IB_zz', 'IB_xz', 'IH_xx', 'IH_yy', 'IH_zz', 'IH_xz', 'IR_ax', 'IR_sp', 'IF_ax', 'IF_sp', 'x_B', 'z_B', 'd', 'e', 'x_I', 'b', 'p_H', 'f_o', 'nu', 'rho_R', 'a_R', 'kappa_R', 'rho_F', 'a_F', 'kappa_F', 'k_r', 'k_f', 'd_r', 'd_f', 's_star', 'g', 'k_a', 'c_a')
 
 RIGID_COORDINATES = ('x_b', 'y_b', 'z_b', 'psi_b', 'phi_b', 'theta_b', 'delta', 'theta_R', 'theta_F', 'xi_R', 'xi_F', 'eta_R', 'eta_F')
 RIGID_BODIES = (('B', True), ('H', True), ('R', True), ('F', True))
@@ -20,7 +20,7 @@ RIGID_BODIES = (('B', True), ('H', True), ('R', True), ('F', True))
 def holonomic_rigid(q, p, sig):
     """Return C, C_x (Eq. 11) (rigid case)."""
     x_b, y_b, z_b, psi_b, phi_b, theta_b, delta, theta_R, theta_F, xi_R, xi_F, eta_R, eta_F, = q
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     sigma_R, sigma_F, = sig
     t0 = cos(phi_b)
     t1 = sin(theta_b)
@@ -201,7 +201,7 @@ def holonomic_rigid(q, p, sig):
 def nonholonomic_rigid(q, p, sig):
     """Return B of the contact velocities B u (Eq. 14) (rigid case)."""
     x_b, y_b, z_b, psi_b, phi_b, theta_b, delta, theta_R, theta_F, xi_R, xi_F, eta_R, eta_F, = q
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     sigma_R, sigma_F, = sig
     t0 = d - x_B
     t1 = cos(theta_b)
@@ -353,10 +353,10 @@ def nonholonomic_rigid(q, p, sig):
 
 
 def dynamics_rigid(q, u, p, sig):
-    """Return V = [H; G], d(V u)/dx u, d(D u)/dx u, E (rigid case)."""
+    """Return V = [H; G], d(V u)/dx u, d(D u)/dx u, E, Qe (rigid case)."""
     x_b, y_b, z_b, psi_b, phi_b, theta_b, delta, theta_R, theta_F, xi_R, xi_F, eta_R, eta_F, = q
     x_b_d, y_b_d, z_b_d, psi_b_d, phi_b_d, theta_b_d, delta_d, theta_R_d, theta_F_d, xi_R_d, xi_F_d, eta_R_d, eta_F_d, = u
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     sigma_R, sigma_F, = sig
     t0 = cos(phi_b)
     t1 = sin(theta_b)
@@ -1156,13 +1156,15 @@ def dynamics_rigid(q, u, p, sig):
     E = np.zeros((13, 2))
     E[4, 0] = 1
     E[6, 1] = 1
-    return V, bias, gamma, E
+    Qe = np.zeros((13, 1))
+    Qe[6, 0] = -c_a*delta_d - delta*k_a
+    return V, bias, gamma, E, Qe
 
 
 def outputs_rigid(q, p, sig):
-    """Return the heights of the centres of mass, r_P, r_Q and d(x_P, y_P)/dx (rigid case)."""
+    """Return the heights of the centres of mass, r_P, r_Q, d(x_P, y_P)/dx and the elements' potential (rigid case)."""
     x_b, y_b, z_b, psi_b, phi_b, theta_b, delta, theta_R, theta_F, xi_R, xi_F, eta_R, eta_F, = q
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     sigma_R, sigma_F, = sig
     t0 = cos(nu)
     t1 = cos(theta_b)
@@ -1281,7 +1283,9 @@ def outputs_rigid(q, p, sig):
     rear_contact_jacobian[1, 7] = -t40*t56 - t89
     rear_contact_jacobian[1, 9] = -t40*t56 - t89
     rear_contact_jacobian[1, 11] = t37*t57 + t39*t54*t86 - t56*t87 + t57*t88
-    return heights, contacts, rear_contact_jacobian
+    potential = np.zeros((1, 1))
+    potential[0, 0] = (1/2)*(delta*delta)*k_a
+    return heights, contacts, rear_contact_jacobian, potential
 
 SUSPENDED_COORDINATES = ('x_b', 'y_b', 'z_b', 'psi_b', 'phi_b', 'theta_b', 'delta', 's', 'theta_SR', 'theta_R', 'theta_F', 'xi_R', 'xi_F', 'eta_R', 'eta_F')
 SUSPENDED_BODIES = (('B', True), ('H', True), ('R', True), ('F', True), ('SR', False), ('SF', False))
@@ -1290,7 +1294,7 @@ SUSPENDED_BODIES = (('B', True), ('H', True), ('R', True), ('F', True), ('SR', F
 def holonomic_suspended(q, p, sig):
     """Return C, C_x (Eq. 11) (suspended case)."""
     x_b, y_b, z_b, psi_b, phi_b, theta_b, delta, s, theta_SR, theta_R, theta_F, xi_R, xi_F, eta_R, eta_F, = q
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     sigma_R, sigma_F, = sig
     t0 = sin(theta_b)
     t1 = cos(phi_b)
@@ -1487,7 +1491,7 @@ def holonomic_suspended(q, p, sig):
 def nonholonomic_suspended(q, p, sig):
     """Return B of the contact velocities B u (Eq. 14) (suspended case)."""
     x_b, y_b, z_b, psi_b, phi_b, theta_b, delta, s, theta_SR, theta_R, theta_F, xi_R, xi_F, eta_R, eta_F, = q
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     sigma_R, sigma_F, = sig
     t0 = d - x_B
     t1 = cos(theta_b)
@@ -1656,10 +1660,10 @@ def nonholonomic_suspended(q, p, sig):
 
 
 def dynamics_suspended(q, u, p, sig):
-    """Return V = [H; G], d(V u)/dx u, d(D u)/dx u, E (suspended case)."""
+    """Return V = [H; G], d(V u)/dx u, d(D u)/dx u, E, Qe (suspended case)."""
     x_b, y_b, z_b, psi_b, phi_b, theta_b, delta, s, theta_SR, theta_R, theta_F, xi_R, xi_F, eta_R, eta_F, = q
     x_b_d, y_b_d, z_b_d, psi_b_d, phi_b_d, theta_b_d, delta_d, s_d, theta_SR_d, theta_R_d, theta_F_d, xi_R_d, xi_F_d, eta_R_d, eta_F_d, = u
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     sigma_R, sigma_F, = sig
     t0 = cos(phi_b)
     t1 = sin(theta_b)
@@ -2698,13 +2702,17 @@ def dynamics_suspended(q, u, p, sig):
     E = np.zeros((15, 2))
     E[4, 0] = 1
     E[6, 1] = 1
-    return V, bias, gamma, E
+    Qe = np.zeros((15, 1))
+    Qe[6, 0] = -c_a*delta_d - delta*k_a
+    Qe[7, 0] = -d_f*s_d - k_f*(s - s_star)
+    Qe[8, 0] = -d_r*theta_SR_d - k_r*theta_SR
+    return V, bias, gamma, E, Qe
 
 
 def outputs_suspended(q, p, sig):
-    """Return the heights of the centres of mass, r_P, r_Q and d(x_P, y_P)/dx (suspended case)."""
+    """Return the heights of the centres of mass, r_P, r_Q, d(x_P, y_P)/dx and the elements' potential (suspended case)."""
     x_b, y_b, z_b, psi_b, phi_b, theta_b, delta, s, theta_SR, theta_R, theta_F, xi_R, xi_F, eta_R, eta_F, = q
-    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, = p
+    m_B, m_H, m_SR, m_SF, m_R, m_F, IB_xx, IB_yy, IB_zz, IB_xz, IH_xx, IH_yy, IH_zz, IH_xz, IR_ax, IR_sp, IF_ax, IF_sp, x_B, z_B, d, e, x_I, b, p_H, f_o, nu, rho_R, a_R, kappa_R, rho_F, a_F, kappa_F, k_r, k_f, d_r, d_f, s_star, g, k_a, c_a, = p
     sigma_R, sigma_F, = sig
     t0 = -z_b
     t1 = cos(nu)
@@ -2851,4 +2859,6 @@ def outputs_suspended(q, p, sig):
     rear_contact_jacobian[1, 9] = -t113 - t47*t48*t68
     rear_contact_jacobian[1, 11] = -t113 - t49*t68
     rear_contact_jacobian[1, 13] = t105*t48*t66 - t106*t68 + t107*t69 + t46*t69
-    return heights, contacts, rear_contact_jacobian
+    potential = np.zeros((1, 1))
+    potential[0, 0] = (1/2)*(delta*delta)*k_a + (1/2)*k_f*((s - s_star)*(s - s_star)) + (1/2)*k_r*(theta_SR*theta_SR)
+    return heights, contacts, rear_contact_jacobian, potential

@@ -119,8 +119,6 @@ class NonlinearEquations:
         self._gravity = self.body_mass @ np.concatenate(gravity_rows)
         self.masses = np.array(self.masses)
         self.gravity = g
-        k = self.index
-        self._spring_rows = None if self.rigid else (k['s'], k['theta_SR'])
 
     # -- configuration -------------------------------------------------------------
     def holonomic(self, q: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
@@ -197,13 +195,14 @@ class NonlinearEquations:
         return T @ np.asarray(u_independent, dtype=float)
 
     # -- dynamics ------------------------------------------------------------------
-    def generalized_forces(self, q, u, V, bias, E, inputs) -> np.ndarray:
+    def generalized_forces(self, q, u, V, bias, E, inputs, Qe) -> np.ndarray:
         """
-        Return Q(x, x', inputs): gravity, gyroscopic, suspension and input forces.
+        Return Q(x, x', inputs): gravity, gyroscopic, force-element and input forces.
 
-        ``inputs`` = (T_phi, T_delta, motor torque); E(x) maps the first two (the
-        derivation's ``input_forces``), the motor torque acts on the driven wheel's
-        angle, reacted by its carrier (S_R or H).
+        ``Qe`` is the generalized force of the derivation's FORCE_ELEMENTS (suspensions,
+        the arms' steer impedance).  ``inputs`` = (T_phi, T_delta, motor torque); E(x)
+        maps the first two (the lean torque and the steer pair), the motor torque acts on
+        the driven wheel's angle, reacted by its carrier (S_R or H).
         """
         velocity = V @ u
         force = self._gravity + self.body_mass @ bias[:, 0]
@@ -212,15 +211,7 @@ class NonlinearEquations:
             h = tensor @ w
             force[row:row + 3] += (w[1] * h[2] - w[2] * h[1], w[2] * h[0] - w[0] * h[2],
                                    w[0] * h[1] - w[1] * h[0])
-        Q = -V.T @ force
-        if self._spring_rows is not None:
-            i_s, i_t = self._spring_rows
-            pp = self.parameters
-            Q[i_s] -= (pp.front_suspension_stiffness
-                       * (q[i_s] - self.parameters.geometry.spring_natural_length)
-                       + pp.front_suspension_damping * u[i_s])
-            Q[i_t] -= (pp.rear_suspension_stiffness * q[i_t]
-                       + pp.rear_suspension_damping * u[i_t])
+        Q = -V.T @ force + Qe[:, 0]
         if inputs is not None:
             Q += E @ np.asarray(inputs[:2], dtype=float)
             Q[self._motor] += inputs[2]
@@ -237,9 +228,9 @@ class NonlinearEquations:
 
     def evaluate(self, q, u, T, dep, D_dep, inputs=None):
         """Return (u_i', x'', M, Q, V) at a state (see :meth:`accelerations`)."""
-        V, bias, gamma, E = self._dynamics(q, u, self.p, self.sigma)
+        V, bias, gamma, E, Qe = self._dynamics(q, u, self.p, self.sigma)
         M = V.T @ self.body_mass @ V
-        Q = self.generalized_forces(q, u, V, bias, E, inputs)
+        Q = self.generalized_forces(q, u, V, bias, E, inputs, Qe)
         w = np.zeros(self.n)
         w[dep] = -np.linalg.solve(D_dep, gamma[:, 0])
         du_i = np.linalg.solve(T.T @ M @ T, T.T @ (Q - M @ w))
@@ -259,19 +250,13 @@ class NonlinearEquations:
 
     # -- outputs -------------------------------------------------------------------
     def energy(self, q, u, V=None) -> float:
-        """Return the total mechanical energy: kinetic, gravity and springs."""
+        """Return the total mechanical energy: kinetic, gravity and the force elements."""
         if V is None:
             V = self._dynamics(q, u, self.p, self.sigma)[0]
         velocity = V @ u
         kinetic = 0.5 * velocity @ self.body_mass @ velocity
-        heights = self._outputs(q, self.p, self.sigma)[0][:, 0]
-        potential = self.gravity * self.masses @ heights
-        if self._spring_rows is not None:
-            i_s, i_t = self._spring_rows
-            pp = self.parameters
-            potential += 0.5 * (pp.front_suspension_stiffness
-                                * (q[i_s] - pp.geometry.spring_natural_length) ** 2
-                                + pp.rear_suspension_stiffness * q[i_t] ** 2)
+        outputs = self._outputs(q, self.p, self.sigma)
+        potential = self.gravity * self.masses @ outputs[0][:, 0] + outputs[3][0, 0]
         return float(kinetic + potential)
 
     def contacts(self, q) -> Tuple[np.ndarray, np.ndarray]:

@@ -30,19 +30,21 @@ the hoop (a = 0) a regular case.  ``exact_profile=True`` uses Eq. (7) itself.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, List
+from typing import Callable, Dict, List, Tuple
 
 import sympy as sm
 
-__all__ = ['COORDINATES', 'INPUTS', 'PARAMETERS', 'REFERENCE', 'Kinematics',
-           'build_kinematics', 'input_forces', 'linear_terms', 'pitch_plane_terms']
+__all__ = ['COORDINATES', 'FORCE_ELEMENTS', 'ForceContext', 'ForceElement', 'INPUTS',
+           'PARAMETERS', 'REFERENCE', 'Kinematics', 'build_kinematics', 'linear_terms',
+           'pitch_plane_terms', 'torque_pair']
 
 #: Coordinates of Eq. (1) in the paper's order.
 COORDINATES = ('x_b', 'y_b', 'z_b', 'psi_b', 'phi_b', 'theta_b', 'delta', 's',
                'theta_SR', 'theta_R', 'theta_F', 'xi_R', 'xi_F', 'eta_R', 'eta_F')
 
-#: Numeric inputs of the generated code, in order (see ``model.numeric_parameters``).
-PARAMETERS = ('m_B', 'm_H', 'm_SR', 'm_SF', 'm_R', 'm_F',
+#: Parameters of the vehicle of the paper (Table 1, Appendix A); the force elements of
+#: FORCE_ELEMENTS append theirs to form PARAMETERS.
+BASE_PARAMETERS = ('m_B', 'm_H', 'm_SR', 'm_SF', 'm_R', 'm_F',
               'IB_xx', 'IB_yy', 'IB_zz', 'IB_xz', 'IH_xx', 'IH_yy', 'IH_zz', 'IH_xz',
               'IR_ax', 'IR_sp', 'IF_ax', 'IF_sp',
               'x_B', 'z_B', 'd', 'e', 'x_I', 'b', 'p_H', 'f_o', 'nu',
@@ -54,6 +56,119 @@ INPUTS = ('lean_torque', 'steer_torque')
 
 #: Constants of the reference motion (Eq. 33) that the generated code takes.
 REFERENCE = ('theta_0', 'theta_SR0', 's_0', 'v')
+
+
+@dataclass(frozen=True)
+class ForceContext:
+    """
+    What a force law may use: the coordinates x, rates x', the bodies and the model's q.
+
+    ``x`` and ``xd`` map every name of COORDINATES to its expression (a fixed
+    coordinate of the rigid case is a constant, its rate 0); ``bodies`` maps a body's
+    name to its :class:`Body`; ``q``, ``u`` are the model's coordinates and rates, the
+    order of a generalized force.
+    """
+
+    rigid: bool
+    q: List[sm.Symbol]
+    u: List[sm.Symbol]
+    x: Dict[str, sm.Expr]
+    xd: Dict[str, sm.Expr]
+    bodies: Dict[str, 'Body']
+
+    def on(self, name: str, value: sm.Expr) -> sm.Matrix:
+        """Return the generalized force ``value`` conjugate to the coordinate ``name``."""
+        out = sm.zeros(len(self.q), 1)
+        out[[s.name for s in self.q].index(name)] = value
+        return out
+
+
+@dataclass(frozen=True)
+class ForceElement:
+    """
+    One force law, registered once for the linearization, the simulator and the turns.
+
+    ``force(ctx)`` is its generalized force Q (n x 1, virtual work Q . delta x), a
+    function of x and x' only; ``potential(ctx)`` the potential energy of its
+    conservative part (the simulator's energy). ``parameters`` are the symbols it adds
+    to PARAMETERS; ``applies(rigid)`` says in which case it exists.
+    """
+
+    name: str
+    parameters: Tuple[str, ...]
+    force: Callable[[ForceContext], sm.Matrix]
+    potential: Callable[[ForceContext], sm.Expr]
+    applies: Callable[[bool], bool] = lambda rigid: True
+
+
+def torque_pair(ctx: ForceContext, on: str, against: str, axis_on: sm.Matrix,
+                axis_against: sm.Matrix) -> sm.Matrix:
+    """
+    Return the generalized force of a unit torque pair between two bodies.
+
+    A unit torque about ``axis_on`` (a unit vector in the frame of body ``on``) acts on
+    ``on`` and its reaction on ``against``, where the same axis has the components
+    ``axis_against``; projected with the angular-velocity Jacobians G of Eq. (24):
+    G_on^T axis_on - G_against^T axis_against.
+    """
+    G_on = ctx.bodies[on].angular_velocity.jacobian(ctx.u)
+    G_against = ctx.bodies[against].angular_velocity.jacobian(ctx.u)
+    return (G_on.T * axis_on - G_against.T * axis_against).applyfunc(sm.expand)
+
+
+def _steer_pair(ctx: ForceContext) -> sm.Matrix:
+    """
+    Return the generalized force of a unit steer torque pair (the column of T_delta in E).
+
+    The steer torque T_delta is an action-reaction pair about the steer axis e_z of H:
+    T_delta on the handlebar H, -T_delta on the rear body B, projected with the
+    angular-velocity Jacobians G_H, G_B of Eq. (24); since w_H = R_z(delta)^T R_nu^T w_B
+    + delta' e_z its virtual work is T_delta delta delta.  The lean torque T_phi is the
+    generalized force conjugate to phi_b.
+    """
+    axis_in_B = rot_y(-sm.Symbol('nu', real=True)) * rot_z(ctx.x['delta']) * E_Z
+    return torque_pair(ctx, 'H', 'B', E_Z, axis_in_B)
+
+
+def _suspension_force(ctx: ForceContext) -> sm.Matrix:
+    """Eqs. (16)-(24) projected on their own coordinates (see the module docstring)."""
+    x, xd = ctx.x, ctx.xd
+    p = {n: sm.Symbol(n, real=True) for n in ('k_f', 'd_f', 'k_r', 'd_r', 's_star')}
+    return (ctx.on('s', -p['k_f'] * (x['s'] - p['s_star']) - p['d_f'] * xd['s'])
+            + ctx.on('theta_SR', -p['k_r'] * x['theta_SR'] - p['d_r'] * xd['theta_SR']))
+
+
+def _suspension_potential(ctx: ForceContext) -> sm.Expr:
+    x = ctx.x
+    k_f, k_r, s_star = sm.symbols('k_f k_r s_star', real=True)
+    return k_f * (x['s'] - s_star) ** 2 / 2 + k_r * x['theta_SR'] ** 2 / 2
+
+
+def _arms_torque(ctx: ForceContext) -> sm.Expr:
+    """T_a = -k_a delta - c_a delta', the arms' torque on H about the steer axis."""
+    k_a, c_a = sm.symbols('k_a c_a', real=True)
+    return -k_a * ctx.x['delta'] - c_a * ctx.xd['delta']
+
+
+def _arms_force(ctx: ForceContext) -> sm.Matrix:
+    """The arms' torque pair on H and the body that holds the handlebar (here B)."""
+    return _steer_pair(ctx) * _arms_torque(ctx)
+
+
+def _arms_potential(ctx: ForceContext) -> sm.Expr:
+    return sm.Symbol('k_a', real=True) * ctx.x['delta'] ** 2 / 2
+
+
+#: The registered force laws, in the order their generalized forces are summed.  A new
+#: law (a tyre, a rider's joint) is one entry here; see docs/model.md, "Extending".
+FORCE_ELEMENTS = (
+    ForceElement('suspensions', (), _suspension_force, _suspension_potential,
+                 applies=lambda rigid: not rigid),
+    ForceElement('arms', ('k_a', 'c_a'), _arms_force, _arms_potential),
+)
+
+#: Numeric inputs of the generated code, in order (see ``model.numeric_parameters``).
+PARAMETERS = BASE_PARAMETERS + tuple(n for e in FORCE_ELEMENTS for n in e.parameters)
 
 P = {name: sm.Symbol(name, real=True) for name in PARAMETERS}
 R0 = {name: sm.Symbol(name, real=True) for name in REFERENCE}
@@ -103,8 +218,9 @@ class Kinematics:
     holonomic: sm.Matrix          # C(x), Eq. (11)
     input_force: sm.Matrix        # E(x): generalized forces E u of the inputs u
     contact_velocity: sm.Matrix   # (v_Px, v_Py, v_Qx, v_Qy), Eq. (14)
-    spring_force: sm.Matrix       # Q of the springs and dampers
+    spring_force: sm.Matrix       # Q of the FORCE_ELEMENTS (springs, dampers, arms)
     fixed: Dict[str, sm.Expr]     # coordinates removed in the rigid case
+    potential: sm.Expr            # potential energy of the FORCE_ELEMENTS
 
 
 def _inertia(xx, yy, zz, xz):
@@ -199,39 +315,20 @@ def build_kinematics(rigid: bool, exact_profile: bool = False) -> Kinematics:
     v_Q = velocity(r_GF) + R_F * w_F.cross(r_GFQ)
     contact_velocity = sm.Matrix([v_P[0], v_P[1], v_Q[0], v_Q[1]])
 
-    # Springs and dampers, Eqs. (16)-(24), projected on their own coordinates.
+    # The force laws of FORCE_ELEMENTS: springs and dampers of Eqs. (16)-(24), the arms.
+    ctx = ForceContext(rigid=rigid, q=q, u=u, x=x, xd=xd,
+                       bodies={body.name: body for body in bodies})
+    elements = [e for e in FORCE_ELEMENTS if e.applies(rigid)]
     spring = sm.zeros(len(q), 1)
-    if not rigid:
-        i_s, i_t = names.index('s'), names.index('theta_SR')
-        spring[i_s] = -P['k_f'] * (x['s'] - P['s_star']) - P['d_f'] * xd['s']
-        spring[i_t] = -P['k_r'] * x['theta_SR'] - P['d_r'] * xd['theta_SR']
-    bodies_by_name = {body.name: body for body in bodies}
-    input_force = input_forces(q, u, bodies_by_name['B'].angular_velocity,
-                               bodies_by_name['H'].angular_velocity)
+    potential = sm.Integer(0)
+    for element in elements:
+        spring += element.force(ctx)
+        potential += element.potential(ctx)
+    lean = ctx.on('phi_b', sm.Integer(1))
+    input_force = sm.Matrix.hstack(lean, _steer_pair(ctx))
     return Kinematics(rigid=rigid, q=q, u=u, bodies=bodies, holonomic=holonomic,
                       input_force=input_force, contact_velocity=contact_velocity,
-                      spring_force=spring, fixed=fixed)
-
-
-def input_forces(q, u, w_B, w_H) -> sm.Matrix:
-    """
-    Return E(x), n x 2, with the generalized forces E (T_phi, T_delta) of the inputs.
-
-    The lean torque T_phi is the generalized force conjugate to phi_b (virtual work
-    T_phi delta phi_b).  The steer torque T_delta is an action-reaction pair about the
-    steer axis e_z of H: T_delta on the handlebar H, -T_delta on the rear body B,
-    projected with the angular-velocity Jacobians G_H, G_B of Eq. (24); since
-    w_H = R_z(delta)^T R_nu^T w_B + delta' e_z its virtual work is T_delta delta delta.
-    """
-    names = [s.name for s in q]
-    lean = sm.zeros(len(q), 1)
-    lean[names.index('phi_b')] = 1
-    G_B, G_H = w_B.jacobian(u), w_H.jacobian(u)
-    delta = q[names.index('delta')]
-    # The steer axis e_z of H in the frame of B: R_nu R_z(delta) e_z.
-    axis_in_B = rot_y(-P['nu']) * rot_z(delta) * E_Z
-    steer = G_H.T * E_Z - G_B.T * axis_in_B
-    return sm.Matrix.hstack(lean, steer.applyfunc(sm.expand))
+                      spring_force=spring, fixed=fixed, potential=potential)
 
 
 def reference_substitution(kin: Kinematics) -> Dict[sm.Symbol, sm.Expr]:
@@ -284,7 +381,7 @@ def linear_terms(kin: Kinematics) -> Dict[str, sm.Matrix]:
     and Lambda_1..6 for the holonomic multipliers):
     ``M`` = dF/da, ``C`` = dF/du, ``K`` = dF/dx + d(C_x^T Lambda)/dx, ``F0`` = F,
     ``Cx`` = dC/dx, ``B`` = d(v_contact)/du, ``N`` = d(v_contact)/dx and ``E`` the
-    input forces of :func:`input_forces`, so that the linearized equations read
+    input forces (the lean torque and the steer pair), so that the linearized equations read
     M x'' + C x' + K x + D^T Lambda~ = E u.
     """
     ref = reference_substitution(kin)

@@ -14,10 +14,12 @@ coordinates and their rates in the model's order, ``p`` the parameters of
 * ``nonholonomic_<case>(q, p, sig)``: B(x) of Eq. (14), the contact velocities B u;
 * ``dynamics_<case>(q, u, p, sig)``: the stacked velocity Jacobians V = [H_j; G_j] of
   the bodies (Eqs. 19, 24), the velocity terms d(V u)/dx u of their accelerations,
-  d(D u)/dx u of the constraints D = [C_x; B], and E(x) of the lean and steer torques
-  (``derivation.input_forces``, the same as the linearization's);
+  d(D u)/dx u of the constraints D = [C_x; B], E(x) of the lean and steer torques and
+  Qe(x, x') of the force elements (``derivation.FORCE_ELEMENTS``: suspensions, arms),
+  the same as the linearization's;
 * ``outputs_<case>(q, p, sig)``: heights of the centres of mass and the contact points
-  P, Q, and the Jacobian of the ground position of P (for its forward speed).
+  P, Q, the Jacobian of the ground position of P (for its forward speed) and the
+  potential energy of the force elements.
 
 Masses, inertias, gyroscopic terms and the mass matrix are assembled numerically from
 these (``simulation.equations``): nothing is expanded that numpy multiplies faster.
@@ -77,9 +79,10 @@ def case_terms(rigid: bool):
         'holonomic': {'C': kin.holonomic, 'Cx': kin.holonomic.jacobian(q)},
         'nonholonomic': {'B': kin.contact_velocity.jacobian(kin.u)},
         'dynamics': {'V': V, 'bias': Vu.jacobian(q) * u, 'gamma': Du.jacobian(q) * u,
-                     'E': kin.input_force},
+                     'E': kin.input_force, 'Qe': kin.spring_force},
         'outputs': {'heights': sm.Matrix(heights), 'contacts': sm.Matrix.vstack(r_P, r_Q),
-                    'rear_contact_jacobian': r_P[:2, 0].jacobian(q)},
+                    'rear_contact_jacobian': r_P[:2, 0].jacobian(q),
+                    'potential': sm.Matrix([kin.potential])},
     }
     return kin, bodies, terms
 
@@ -115,9 +118,9 @@ def generate() -> str:
         p, sig = ('p', params), ('sig', list(SIGMA))
         docs = {'holonomic': 'Return C, C_x (Eq. 11)',
                 'nonholonomic': 'Return B of the contact velocities B u (Eq. 14)',
-                'dynamics': 'Return V = [H; G], d(V u)/dx u, d(D u)/dx u, E',
-                'outputs': ('Return the heights of the centres of mass, r_P, r_Q '
-                                'and d(x_P, y_P)/dx')}
+                'dynamics': 'Return V = [H; G], d(V u)/dx u, d(D u)/dx u, E, Qe',
+                'outputs': ('Return the heights of the centres of mass, r_P, r_Q, '
+                            'd(x_P, y_P)/dx and the elements\' potential')}
         inputs = {'holonomic': [q, p, sig], 'nonholonomic': [q, p, sig],
                   'dynamics': [q, u, p, sig], 'outputs': [q, p, sig]}
         for kind, outputs in terms.items():

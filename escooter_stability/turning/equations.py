@@ -162,9 +162,9 @@ class TurnEquations:
         k = self.k
         u = T @ Z[k:]
         _, _, dynamics, _ = self._functions(q)
-        V, bias, gamma, E = dynamics(q, u, self.eq.p, self.eq.sigma)
+        V, bias, gamma, E, Qe = dynamics(q, u, self.eq.p, self.eq.sigma)
         M = V.T @ self.eq.body_mass @ V
-        Q = self.eq.generalized_forces(q, u, V, bias, E, None)
+        Q = self.eq.generalized_forces(q, u, V, bias, E, None, Qe)
         Q = Q + E[:, 1] * steer_torque  # the steer torque pair on H and B, complex-safe
         w = np.zeros(self.eq.n, dtype=M.dtype)
         w[self.dependent] = -np.linalg.solve(D_dep, gamma[:, 0])
