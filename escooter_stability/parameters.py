@@ -138,7 +138,7 @@ class ScooterParameters:
         minimum_exclusive=True)
     arms_stiffness: float = _field(
         0.0, 'arms.stiffness', 'N m/rad', "Steer stiffness k_a of the rider's arms: a torque "
-        '-k_a delta - c_a delta\' about the steer axis on the handlebar H, reacted by the '
+        "-k_a delta - c_a delta' about the steer axis on the handlebar H, reacted by the "
         'body that holds it (B); 0: hands off the steer dynamics (the paper).', minimum=0.0)
     arms_damping: float = _field(
         0.0, 'arms.damping', 'N m s/rad', "Steer damping c_a of the rider's arms (see "

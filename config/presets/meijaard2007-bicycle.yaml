@@ -22,6 +22,9 @@ escooter_stability:
     handlebar.inertia: [0.05841337700152973, 0.06, 0.007586622998470265, -0.009119225261946298]  # kg m^2
     handlebar.inertia_scale: 1.0  # 1
 
+    arms.stiffness: 0.0  # N m/rad
+    arms.damping: 0.0  # N m s/rad
+
     rear_wheel.radius: 0.3  # m
     rear_wheel.mass: 2.0  # kg
     rear_wheel.torus_aspect_ratio: 0.0  # 1

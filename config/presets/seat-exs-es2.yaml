@@ -22,6 +22,9 @@ escooter_stability:
     handlebar.inertia: [0.42, 0.63, 0.23, -0.3]  # kg m^2
     handlebar.inertia_scale: 1.0  # 1
 
+    arms.stiffness: 0.0  # N m/rad
+    arms.damping: 0.0  # N m s/rad
+
     rear_wheel.radius: 0.096  # m
     rear_wheel.mass: 0.65  # kg
     rear_wheel.torus_aspect_ratio: 0.0  # 1

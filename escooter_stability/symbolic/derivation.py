@@ -9,12 +9,14 @@ The model has 15 coordinates x (Eq. 1), 6 holonomic constraints C(x) = 0 (Eq. 11
 in the Newton-Euler (Schiehlen) form whose residual is
 
     F(x, u, a) = sum_j H_j^T m_j (a_Gj + g e_z) + G_j^T (I_j alpha_j + w_j x I_j w_j)
-                 - Q_springs - Q_dampers = M(x) a - Q(x, u),
+                 - Q_e(x, u) = M(x) a - Q(x, u),
 
 with u = xdot, a = xddot, H_j = d v_Gj / d u and G_j = d w_j / d u (Eqs. 19, 24), so
-that Eq. (27) reads F + D^T Lambda = 0.  Linearizing along the steady forward motion
-(Eq. 33) differentiates the kinematic ingredients first and substitutes the reference
-motion straight away, so no large expression is ever formed.
+that Eq. (27) reads F + D^T Lambda = 0.  Q_e sums the force laws registered in
+FORCE_ELEMENTS (the suspensions, the arms' steer impedance): see :class:`ForceElement`.
+Linearizing along the steady forward motion (Eq. 33) differentiates the kinematic
+ingredients first and substitutes the reference motion straight away, so no large
+expression is ever formed.
 
 The suspension forces of Eqs. (16)-(24) are internal: projected with G_B, G_SR (H_H,
 H_SF) they reduce exactly to -k_r (theta_SR - theta*_SR) - d_r theta_SR' on theta_SR and
@@ -45,11 +47,11 @@ COORDINATES = ('x_b', 'y_b', 'z_b', 'psi_b', 'phi_b', 'theta_b', 'delta', 's',
 #: Parameters of the vehicle of the paper (Table 1, Appendix A); the force elements of
 #: FORCE_ELEMENTS append theirs to form PARAMETERS.
 BASE_PARAMETERS = ('m_B', 'm_H', 'm_SR', 'm_SF', 'm_R', 'm_F',
-              'IB_xx', 'IB_yy', 'IB_zz', 'IB_xz', 'IH_xx', 'IH_yy', 'IH_zz', 'IH_xz',
-              'IR_ax', 'IR_sp', 'IF_ax', 'IF_sp',
-              'x_B', 'z_B', 'd', 'e', 'x_I', 'b', 'p_H', 'f_o', 'nu',
-              'rho_R', 'a_R', 'kappa_R', 'rho_F', 'a_F', 'kappa_F',
-              'k_r', 'k_f', 'd_r', 'd_f', 's_star', 'g')
+                   'IB_xx', 'IB_yy', 'IB_zz', 'IB_xz', 'IH_xx', 'IH_yy', 'IH_zz', 'IH_xz',
+                   'IR_ax', 'IR_sp', 'IF_ax', 'IF_sp',
+                   'x_B', 'z_B', 'd', 'e', 'x_I', 'b', 'p_H', 'f_o', 'nu',
+                   'rho_R', 'a_R', 'kappa_R', 'rho_F', 'a_F', 'kappa_F',
+                   'k_r', 'k_f', 'd_r', 'd_f', 's_star', 'g')
 
 #: Inputs u = (T_phi, T_delta): the lean torque and the steer torque (N m).
 INPUTS = ('lean_torque', 'steer_torque')
@@ -151,7 +153,7 @@ def _arms_torque(ctx: ForceContext) -> sm.Expr:
 
 
 def _arms_force(ctx: ForceContext) -> sm.Matrix:
-    """The arms' torque pair on H and the body that holds the handlebar (here B)."""
+    """Return the arms' torque pair on H and the body that holds the handlebar (B)."""
     return _steer_pair(ctx) * _arms_torque(ctx)
 
 

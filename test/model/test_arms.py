@@ -47,8 +47,8 @@ def test_benchmark_bicycle_with_arms_has_meijaards_eigenvalues(k, c):
     for v in (2.0, 5.0, 8.0):
         ours = np.sort_complex(np.linalg.eigvals(model.jacobian(v)[np.ix_(i, i)]))
         theirs = meijaard_arms_eigenvalues(abs(k), c, v)
-        assert np.max(np.abs(ours - theirs)) <= 1e-10 * np.max(np.abs(theirs)), (v, ours,
-                                                                                theirs)
+        scale = np.max(np.abs(theirs))
+        assert np.max(np.abs(ours - theirs)) <= 1e-10 * scale, (v, ours, theirs)
 
 
 @pytest.mark.parametrize('name', ['meijaard2007-bicycle', 'seat-exs-es2'])
