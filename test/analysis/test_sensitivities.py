@@ -26,7 +26,10 @@ def speeds_of(p):
 
 
 def finite_difference(p, name, h):
-    """Richardson-extrapolated central (or one-sided) difference of every boundary."""
+    """
+    Return (difference, noise) of every boundary: Richardson-extrapolated, central or
+    one-sided (at a bound), and the sum of its stencil's |weights| times h.
+    """
     q = parameter_value(p, name)
 
     def at(k):
@@ -38,12 +41,13 @@ def finite_difference(p, name, h):
     plus, minus, plus2, minus2 = at(1), at(-1), at(2), at(-2)
     if minus is not None and minus2 is not None:
         d1, d2 = (plus - minus) / (2 * h), (plus2 - minus2) / (4 * h)
-        return (4 * d1 - d2) / 3
+        return (4 * d1 - d2) / 3, 1.5
     base = np.array(speeds_of(p))
     # One-sided: second-order differences with steps h and 2h, extrapolated.
     d1 = (-3 * base + 4 * plus - plus2) / (2 * h)
     d2 = (-3 * base + 4 * plus2 - at(4)) / (4 * h)
-    return (4 * d1 - d2) / 3
+    # Weights of (base, h, 2h, 4h): -7/4, 8/3, -1, 1/12 (over h): 5.5 in all.
+    return (4 * d1 - d2) / 3, 5.5
 
 
 @pytest.mark.parametrize('name, changes', [
@@ -62,12 +66,14 @@ def test_sensitivities_equal_finite_differences_of_stability(name, changes):
     for param in names:
         q = parameter_value(p, param)
         h = 2e-4 * max(abs(q), 0.01)
-        fd = finite_difference(p, param, h)
+        fd, noise = finite_difference(p, param, h)
         for b, ref in zip(result.boundaries, fd):
             ours = b.sensitivities[param]['derivative']
             # stability() is exact to ~1e-12 m/s (its docstring); the extrapolated
-            # difference amplifies that by 1.5 / h: the difference's own noise.
-            assert abs(ours - ref) <= REL * abs(ref) + 3e-12 / h, (param, b.kind, ours, ref)
+            # difference amplifies that by its stencil's weights / h (1.5 central, 5.5
+            # one-sided, at a bound such as arms.damping = 0): the difference's own noise.
+            assert abs(ours - ref) <= REL * abs(ref) + 2 * noise * 1e-12 / h, (
+                param, b.kind, ours, ref)
             if q != 0:
                 assert b.sensitivities[param]['elasticity'] == pytest.approx(
                     q * ours / b.speed, rel=1e-12)
