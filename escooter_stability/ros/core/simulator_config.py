@@ -5,8 +5,9 @@ The simulator node (:mod:`escooter_stability.ros.simulator_node`) declares
 :func:`simulator_specs`: the ``preset`` and the model parameters exactly as the
 stability node does (:mod:`escooter_stability.ros.core.stability_config`), then its own
 :data:`SIMULATOR_SPECS`.  :func:`build_simulator` turns a set of values into a
-:class:`~escooter_stability.simulation.Simulator` at straight running, or raises with
-the reason; it imports no rclpy, so it is tested without a ROS graph.
+:class:`~escooter_stability.simulation.Simulator` at straight running (the scipy
+engine: the compiled one would make the node's first start wait for numba's
+compilation), or raises with the reason; it imports no rclpy, so it is tested without a ROS graph.
 """
 
 import math
