@@ -154,7 +154,8 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
                        equations: Optional[NonlinearEquations] = None,
                        impulses: Sequence[Tuple[str, float, float]] = (),
                        times: Optional[Sequence[float]] = None,
-                       engine: str = 'scipy', **options) -> NonlinearResponse:
+                       speed_hold: Optional[str] = None, engine: str = 'scipy',
+                       **options) -> NonlinearResponse:
     """
     Integrate the nonlinear model (Eqs. 27-29) from the reference motion.
 
@@ -174,6 +175,10 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
         Forward speed held by the PI motor controller.
     controller : SpeedController, optional
         Gains of that controller (the defaults of :class:`SpeedController` if None).
+    speed_hold : str, optional
+        'free', 'pi' or 'ideal' (:data:`~.integrator.SPEED_HOLDS`); by default 'pi'
+        with ``speed_command`` or ``controller``, else 'free'.  'ideal' holds the rear
+        wheel's rate at v / r_R with whatever motor torque that takes.
     equations : NonlinearEquations, optional
         Reuse generated equations already set up for ``parameters``.
     times : sequence of float, optional
@@ -205,6 +210,12 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
         controller.command = float(speed_command)
     if engine not in ENGINES:
         raise ValueError(f'unknown engine {engine!r}; known: {", ".join(ENGINES)}')
+    if engine == 'scipy':
+        options['speed_hold'] = speed_hold
+    elif speed_hold == 'ideal':
+        raise ValueError('the ideal motor (speed hold ideal) runs on the scipy engine only')
+    elif speed_hold == 'pi' and controller is None:
+        controller = SpeedController(command=float(speed))
     sim = ENGINES[engine]()(parameters, speed, initial=initial, inputs=inputs,
                             controller=controller, equations=equations, **options)
     pending = sorted(((str(n), float(a), float(t)) for n, a, t in impulses),
