@@ -49,7 +49,7 @@ __all__ = ['GENERATED_SHA256', 'InputTable', 'compile_all', 'generated_hash',
            'is_compiled']
 
 #: sha256 of ``_generated.py`` that the on-disk cache of this module was built for.
-GENERATED_SHA256 = 'a07425a691c40f8bbd44bfac49c13eee22b7963716478a0e5a5610857ac2e9fd'
+GENERATED_SHA256 = 'f873cb0670307cc5ae62519edae594e8ff1e4e7a86ae7e21dc40c7f1a661ca26'
 
 
 def generated_hash() -> str:
@@ -245,9 +245,9 @@ def _motor(model, ctrl, q, u, z, table_value):
 @_jit
 def _evaluate(model, q, u, T, D_dep, dsp, inputs):
     """Return (u_i', x'', M, Q) at a state (:meth:`.NonlinearEquations.evaluate`)."""
-    body_mass, grav, rot_rows, rot_tensors, springs, idx = (
-        model[5], model[6], model[7], model[8], model[9], model[10])
-    V, bias, gamma, E = _dynamics(model, q, u)
+    body_mass, grav, rot_rows, rot_tensors, idx = (
+        model[5], model[6], model[7], model[8], model[10])
+    V, bias, gamma, E, Qe = _dynamics(model, q, u)
     V = np.ascontiguousarray(V)
     Vt = np.ascontiguousarray(V.T)
     M = Vt @ (body_mass @ V)
@@ -260,11 +260,8 @@ def _evaluate(model, q, u, T, D_dep, dsp, inputs):
         force[row] += w[1] * h[2] - w[2] * h[1]
         force[row + 1] += w[2] * h[0] - w[0] * h[2]
         force[row + 2] += w[0] * h[1] - w[1] * h[0]
-    Q = -(Vt @ force)
-    if not model[0]:
-        i_s, i_t = idx[0], idx[1]
-        Q[i_s] -= springs[0] * (q[i_s] - springs[1]) + springs[2] * u[i_s]
-        Q[i_t] -= springs[3] * q[i_t] + springs[4] * u[i_t]
+    # The force elements of the derivation (suspensions, arms), as equations.py adds them.
+    Q = -(Vt @ force) + np.ascontiguousarray(Qe[:, 0])
     Q += np.ascontiguousarray(E) @ inputs[:2]
     Q[idx[2]] += inputs[2]
     n = q.shape[0]
@@ -448,7 +445,7 @@ def _sample(model, part, tables, ctrl, t, y, qprev, left_at):
     if not ok:
         return (q, u, inputs, math.nan, math.nan, np.full(2, math.nan), np.zeros(4),
                 math.nan, math.nan, False)
-    body_mass, masses, g, springs, idx = model[5], model[11], model[12], model[9], model[10]
+    body_mass, masses, g, idx = model[5], model[11], model[12], model[10]
     ind, dsp = part
     inputs[2] = _motor(model, ctrl, q, u, y[-1], inputs[2])[0]
     du, a, M, Q = _evaluate(model, q, u, T, D_dep, dsp, inputs)
@@ -456,12 +453,8 @@ def _sample(model, part, tables, ctrl, t, y, qprev, left_at):
     V = np.ascontiguousarray(_dynamics(model, q, u)[0])
     velocity = V @ u
     kinetic = 0.5 * velocity @ (body_mass @ velocity)
-    heights, points, jac = _outputs(model, q)
-    potential = g * (masses @ np.ascontiguousarray(heights[:, 0]))
-    if not model[0]:
-        i_s, i_t = idx[0], idx[1]
-        potential += 0.5 * (springs[0] * (q[i_s] - springs[1]) ** 2
-                            + springs[3] * q[i_t] ** 2)
+    heights, points, jac, elements = _outputs(model, q)
+    potential = g * (masses @ np.ascontiguousarray(heights[:, 0])) + elements[0, 0]
     psi = q[idx[8]]
     v = jac @ u
     forward = math.cos(psi) * v[0] + math.sin(psi) * v[1]

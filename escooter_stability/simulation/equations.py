@@ -248,10 +248,10 @@ class NonlinearEquations:
         [A_{:,1:}, -c] (u_i'[1:], tau) = b.  Q includes tau.  The motor torque of
         ``inputs`` is ignored.
         """
-        V, bias, gamma, E = self._dynamics(q, u, self.p, self.sigma)
+        V, bias, gamma, E, Qe = self._dynamics(q, u, self.p, self.sigma)
         M = V.T @ self.body_mass @ V
         lean, steer = (0.0, 0.0) if inputs is None else inputs[:2]
-        Q = self.generalized_forces(q, u, V, bias, E, (lean, steer, 0.0))
+        Q = self.generalized_forces(q, u, V, bias, E, (lean, steer, 0.0), Qe)
         w = np.zeros(self.n)
         w[dep] = -np.linalg.solve(D_dep, gamma[:, 0])
         du_i, tau = self.held_solve(T.T @ M @ T, T.T @ (Q - M @ w), T[self._motor])

@@ -27,8 +27,9 @@ def speeds_of(p):
 
 def finite_difference(p, name, h):
     """
-    Return (difference, noise) of every boundary: Richardson-extrapolated, central or
-    one-sided (at a bound), and the sum of its stencil's |weights| times h.
+    Return (difference, noise) of every boundary, Richardson-extrapolated.
+
+    Central, or one-sided at a bound; noise is the sum of the stencil's |weights| times h.
     """
     q = parameter_value(p, name)
 

@@ -20,10 +20,10 @@ def stacked(p):
 
 
 # Values on or within 2h of a bound of their spec, which the central difference crosses:
-# rider.height 0 (no body model), arms.stiffness and arms.damping 0 (no arms), an ellipse aspect ratio 0 (a hoop wheel), and the
-# handlebar inertia [0.42, 0.63, 0.23, -0.3]: its principal moments 0.6397 and 0.0103
-# obey the triangle inequality 0.6397 <= 0.63 + 0.0103 by 6e-4, less than 2h = 1.3e-3
-# of Iyy or Ixz.
+# rider.height 0 (no body model), arms.stiffness and arms.damping 0 (no arms), an
+# ellipse aspect ratio 0 (a hoop wheel), and the handlebar inertia [0.42, 0.63, 0.23,
+# -0.3]: its principal moments 0.6397 and 0.0103 obey the triangle inequality 0.6397 <=
+# 0.63 + 0.0103 by 6e-4, less than 2h = 1.3e-3 of Iyy or Ixz.
 _ON_A_BOUND = {'rider.height', 'arms.stiffness', 'arms.damping', 'handlebar.inertia[1]',
                'handlebar.inertia[3]'}
 
