@@ -11,6 +11,7 @@ message is in :mod:`escooter_stability.ros.core.speed_input`.
 import functools
 import time
 
+from escooter_stability.ros.core.speed_input import EXTRACT
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.exceptions import InvalidTopicNameException
@@ -26,11 +27,12 @@ __all__ = ['SPEED_QUEUE_DEPTH', 'SPEED_TYPES', 'check_topic', 'speed_qos', 'subs
 #: History depth of the speed subscription (100 ms of input at 1 kHz).
 SPEED_QUEUE_DEPTH = 100
 
-#: Each speed message type: (type, extract(msg) -> (speed, yaw rate or None)).
+#: Each speed message type: (type, extract(msg) -> (speed, yaw rate or None)), the
+#: fields read as :data:`~escooter_stability.ros.core.speed_input.EXTRACT` states them.
 SPEED_TYPES = {
-    'TwistStamped': (TwistStamped, lambda msg: (msg.twist.linear.x, None)),
-    'Odometry': (Odometry, lambda msg: (msg.twist.twist.linear.x, msg.twist.twist.angular.z)),
-    'Float64': (Float64, lambda msg: (msg.data, None)),
+    'TwistStamped': (TwistStamped, EXTRACT['TwistStamped']),
+    'Odometry': (Odometry, EXTRACT['Odometry']),
+    'Float64': (Float64, EXTRACT['Float64']),
 }
 
 

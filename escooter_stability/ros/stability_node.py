@@ -318,10 +318,9 @@ class StabilityNode(Node):
         running's.
         """
         self._yaw = yaw
-        turn = self._turns.judge(state, self._config, v, yaw)
+        turn, answer = speed_answer.answer_speed(self._turns, state, self._config, v, yaw)
         if turn is not None:
             self._out.publish_turn(turn)
-        answer = speed_answer.answer(state.model, v, turn)
         self._out.publish_answer(state, answer)
         self._result = answer.result
         self._margin = answer.margin

@@ -55,6 +55,9 @@ class NonlinearResponse:
         Why the run stopped early, or None.
     partitions : list
         (time, independent speeds) each time the partition was chosen.
+    velocities : dict
+        The time derivative of each of the 15 coordinates (0 for s and theta_SR when
+        rigid): the generalized speeds u, e.g. psi_b' the yaw rate.
 
     """
 
@@ -70,6 +73,7 @@ class NonlinearResponse:
     residuals: Dict[str, float] = field(default_factory=dict)
     fall: Optional[str] = None
     partitions: list = field(default_factory=list)
+    velocities: Dict[str, np.ndarray] = field(default_factory=dict)
 
 
 class _Recorder:
@@ -105,6 +109,7 @@ def _response(sim: Simulator, rec: _Recorder, fall) -> NonlinearResponse:
     fixed = {'s': p.geometry.spring_natural_length, 'theta_SR': 0.0}
     coordinates = {n: (q[:, k[n]] if n in k else np.full(len(t), fixed[n]))
                    for n in COORDINATES}
+    velocities = {n: (u[:, k[n]] if n in k else np.zeros(len(t))) for n in COORDINATES}
     ref = sim.reference
     base = {'x_b': v * t, 'theta_R': v * t / p.rear_wheel_radius,
             'theta_F': v * t / p.front_wheel_radius, 's': ref.s_0, 'theta_SR': ref.theta_SR0}
@@ -130,7 +135,8 @@ def _response(sim: Simulator, rec: _Recorder, fall) -> NonlinearResponse:
         normal_forces={'rear': normal[:, 0], 'front': normal[:, 1]},
         inputs={'lean_torque': torques[:, 0], 'steer_torque': torques[:, 1],
                 'motor_torque': torques[:, 2]},
-        residuals=dict(rec.worst), fall=fall, partitions=list(sim.partitions))
+        residuals=dict(rec.worst), fall=fall, partitions=list(sim.partitions),
+        velocities=velocities)
 
 
 def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: float,

@@ -61,7 +61,23 @@ class TurnMonitor:
         threading.Thread(target=self._build, args=pending, name='turn-table',
                          daemon=True).start()
 
-    def _build(self, generation, parameters, speeds, max_acceleration, done):
+    def build_now(self):
+        """
+        Build the pending table in this thread, at full speed, and return the status.
+
+        For offline use (``replay``): the answers are then those of the node once its
+        table is ready. Nothing to do when no table is pending.
+        """
+        with self._lock:
+            pending, self._pending = self._pending, None
+            if pending is not None:
+                self.status = 'building the turn table'
+        if pending is not None:
+            self._build(*pending, background=False)
+        return self.status
+
+    def _build(self, generation, parameters, speeds, max_acceleration, done,
+               background=True):
         start = time.monotonic()
 
         def pause(seconds):
@@ -71,7 +87,7 @@ class TurnMonitor:
 
         try:
             table = TurnTable(TurnSolver(parameters), speeds, max_acceleration,
-                              pause=pause)
+                              pause=pause if background else None)
             status = 'ready'
         except _Cancelled:
             return

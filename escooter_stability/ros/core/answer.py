@@ -12,7 +12,7 @@ finite has no answer. The node (:mod:`escooter_stability.ros.stability_node`) pu
 from escooter_stability import analysis
 import numpy as np
 
-__all__ = ['ANSWER_ERRORS', 'Answer', 'answer']
+__all__ = ['ANSWER_ERRORS', 'Answer', 'answer', 'answer_speed']
 
 #: What a speed without an answer raises.
 ANSWER_ERRORS = (ArithmeticError, ValueError, np.linalg.LinAlgError)
@@ -45,3 +45,20 @@ def answer(model, v, turn=None):
     if not np.all(np.isfinite(eig)):
         raise ArithmeticError('eigenvalues are not finite')
     return Answer(result, eig, model.jacobian(v))
+
+
+def answer_speed(turns, state, config, v, yaw=None):
+    """
+    Return (the steady turn or None, the :class:`Answer`) of a measured (v, yaw rate).
+
+    The node's answer to one speed, and ``replay``'s to one message of a bag: the turn
+    judge (:meth:`~escooter_stability.turning.monitor.TurnMonitor.judge`) picks the
+    steady turn at (v, yaw / v) or straight running, then :func:`answer`.
+
+    :param turns: the :class:`~escooter_stability.turning.monitor.TurnMonitor`.
+    :param state: the :class:`~.stability_config.Analysis` (its ``model``).
+    :param config: the :class:`~.stability_config.Config`.
+    :raises: as :func:`answer` (:data:`ANSWER_ERRORS`).
+    """
+    turn = turns.judge(state, config, v, yaw)
+    return turn, answer(state.model, v, turn)

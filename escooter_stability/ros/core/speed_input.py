@@ -14,10 +14,19 @@ answers. It imports no rclpy, so it is tested without a ROS graph.
 
 import math
 
-__all__ = ['SPEED_DRAIN', 'SpeedInput']
+__all__ = ['EXTRACT', 'SPEED_DRAIN', 'SpeedInput']
 
 #: Most queued speed messages read in one callback.
 SPEED_DRAIN = 1000
+
+#: What is read of each speed message type (``speed.message_type``): extract(msg) ->
+#: (speed, yaw rate or None). The node applies it to rclpy messages, ``replay`` to the
+#: ``rosbags`` messages of a bag (the same fields).
+EXTRACT = {
+    'TwistStamped': lambda msg: (msg.twist.linear.x, None),
+    'Odometry': lambda msg: (msg.twist.twist.linear.x, msg.twist.twist.angular.z),
+    'Float64': lambda msg: (msg.data, None),
+}
 
 
 class SpeedInput:
