@@ -142,7 +142,7 @@ def replay(bag, values, progress=None):
     for k, (stamp, msg) in enumerate(bag.messages()):
         if first is None:
             first = stamp
-        rows.append(judge.judge((stamp - first) * 1e-9, msg))
+        rows.append(judge.judge((stamp - first) / 1e9, msg))
         if progress is not None and k % every == 0:
             progress(k, max(total, k + 1))
     if progress is not None and total:

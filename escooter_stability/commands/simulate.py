@@ -4,7 +4,13 @@
 ``simulate [--model nonlinear|linear] --speed V --duration T --dt DT
 [--initial NAME=VALUE ...] [--input NAME=KIND:A[@T0] ...] [--format text|json|csv]
 [--plot FILE]``, and for the nonlinear model (the default) ``--speed-command V
-[--gains KP,KI]``, ``--drive rear|front``, ``--fall-lean RAD`` and ``--compare-linear``.
+[--gains KP,KI]``, ``--drive rear|front``, ``--fall-lean RAD``, ``--compare-linear``
+and ``--bag DIR``.
+
+``--bag DIR`` writes the run as the simulator node's ``record.path`` does: a rosbag2
+MCAP bag with ``odom``, ``joint_states`` (at each output time) and ``cmd_vel`` (the
+speed command, once at t = 0), stamped from t = 0 (:mod:`..ros.core.recording`);
+``escooter-stability replay DIR`` judges it.
 
 * ``--initial`` takes the state names of ``LinearizedModel.states`` (``phi_b``,
   ``delta``, ``omega_phi``, ``omega_delta``, ``psi_b``, ...), SI units;
@@ -34,6 +40,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import os
 import sys
 from typing import Callable, Dict
 
@@ -247,7 +254,8 @@ def _check_options(args):
     if args.model == 'linear':
         used = [flag for flag, value in (('--speed-command', args.speed_command),
                                          ('--gains', args.gains),
-                                         ('--compare-linear', args.compare_linear or None))
+                                         ('--compare-linear', args.compare_linear or None),
+                                         ('--bag', args.bag))
                 if value is not None]
         if used:
             raise common.InputError(f'{", ".join(used)}: only with --model nonlinear')
@@ -260,7 +268,18 @@ def cmd_simulate(args) -> int:
     if not math.isfinite(args.speed):
         raise common.InputError(f'speed must be finite, got {args.speed}')
     _check_options(args)
+    if args.bag and os.path.exists(args.bag):
+        raise common.InputError(f'--bag {args.bag} exists: a bag is written to a new '
+                                'directory')
     response = SIMULATORS[args.model](args)
+    if args.bag:
+        from ..ros.core.bags import BagError
+        from ..ros.core.recording import record_response
+        command = args.speed if args.speed_command is None else args.speed_command
+        try:
+            record_response(args.bag, response.response, command)
+        except (BagError, OSError) as exc:
+            raise common.RunError(f'cannot write the bag {args.bag}: {exc}') from None
     if args.plot:
         title = f'{args.preset} {" ".join(args.set or [])}'.strip()
         if args.model == 'nonlinear':
@@ -315,5 +334,8 @@ def register(sub, shared) -> None:
                    help='nonlinear: also compute and plot the linear response')
     p.add_argument('--plot', metavar='PNG', help='plot lean, steer, yaw and the inputs '
                    '(nonlinear: lean, steer, yaw, speed and the ground track)')
+    p.add_argument('--bag', metavar='DIR', help='nonlinear: also write odom, joint_states '
+                   'and cmd_vel to a new rosbag2 MCAP bag DIR (as the simulator node '
+                   'records them)')
     p.add_argument('--format', choices=('text', 'json', 'csv'), default='text')
     p.set_defaults(func=cmd_simulate)

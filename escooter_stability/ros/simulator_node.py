@@ -9,7 +9,10 @@ angles and the suspension coordinates) at ``publish_rate``.  A PI controller on 
 hub motor holds the speed commanded on ``cmd_vel`` (geometry_msgs/Twist, linear.x);
 ``~/perturb`` kicks the lean rate by ``perturbation.lean_rate``; ``~/reset`` returns
 to straight running at ``initial_speed``.  /diagnostics says how far the simulation
-lags real time, and whether the scooter fell.
+lags real time, and whether the scooter fell.  With ``record.path`` the node writes
+what it publishes on ``odom`` and ``joint_states``, and the ``cmd_vel`` it receives, to
+a rosbag2 MCAP bag (:mod:`escooter_stability.ros.core.bags`), stamped with its clock;
+the readings are those of :func:`~escooter_stability.ros.core.recording.readings`.
 
 The ``preset`` and the model parameters are declared exactly as by the stability node,
 from the same specs and through the same layer (:mod:`~.core.stability_config`,
@@ -30,6 +33,7 @@ from escooter_stability.model import ModelError
 from escooter_stability.parameters import ParameterError
 from escooter_stability.ros import contract
 from escooter_stability.ros import parameter_declarations as rp
+from escooter_stability.ros.core import recording
 from escooter_stability.ros.core import simulator_config as sc
 from escooter_stability.ros.core import stability_config as nc
 from escooter_stability.ros.core import status as ns
@@ -43,14 +47,13 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 import numpy as np
 from rclpy.node import Node
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 NODE_NAME = 'escooter_sim'
 #: Joints of ``joint_states``: (name, coordinate).
-JOINTS = (('lean', 'phi_b'), ('steer', 'delta'), ('pitch', 'theta_b'),
-          ('rear_wheel', 'theta_R'), ('front_wheel', 'theta_F'),
-          ('front_suspension', 's'), ('rear_suspension', 'theta_SR'))
+JOINTS = recording.JOINTS
 _LAG_WARN = 0.05   # s behind real time that counts as not keeping up
 _LAG_RESYNC = 1.0  # s behind real time after which the clock is re-based
 _BUILD_ERRORS = (ParameterError, ModelError, ValueError, ConstraintError, ArithmeticError,
@@ -77,6 +80,7 @@ class SimulatorNode(Node):
         self._rebase()
         self._counts = {'steps': 0, 'resyncs': 0, 'perturbations': 0}
         self._lag = 0.0
+        self._recorder = self._open_recording(self._values['record.path'])
         self._pub_odom = self.create_publisher(Odometry, 'odom', 10)
         self._pub_joints = self.create_publisher(JointState, 'joint_states', 10)
         self._pub_diagnostics = self.create_publisher(
@@ -117,7 +121,33 @@ class SimulatorNode(Node):
         self._sim.set_inputs({'steer_torque': values['steer_torque']})
 
     # -- commands -----------------------------------------------------------------------
+    def _open_recording(self, path):
+        """Return the BagWriter of ``record.path`` (None when empty)."""
+        if not path:
+            return None
+        from escooter_stability.ros.core.bags import BagError
+        from escooter_stability.ros.core.bags import BagWriter
+        try:
+            return BagWriter(path, recording.RECORDED_TOPICS)
+        except BagError as e:
+            raise StartupError('record.path: %s' % e) from None
+
+    def _record(self, topic, stamp, msg):
+        if self._recorder is not None:
+            self._recorder.write(topic, stamp.sec * 1_000_000_000 + stamp.nanosec,
+                                 serialize_message(msg))
+
+    def destroy_node(self):
+        """Close the recording (summary, footer, metadata.yaml), then the node."""
+        recorder, self._recorder = getattr(self, '_recorder', None), None
+        if recorder is not None:
+            recorder.close()
+            self.get_logger().info('recorded %d messages to %s' % (recorder.count,
+                                                                  recorder.path))
+        return super().destroy_node()
+
     def _on_cmd_vel(self, msg):
+        self._record('cmd_vel', self.get_clock().now().to_msg(), msg)
         v = msg.linear.x
         if not math.isfinite(v):
             self.get_logger().warning('cmd_vel linear.x %r ignored: not finite' % (v,))
@@ -200,28 +230,32 @@ class SimulatorNode(Node):
     def _publish(self, t, q, u):
         eq = self._sim.eq
         k = eq.index
+        fixed = {'s': self._sim.parameters.geometry.spring_natural_length, 'theta_SR': 0.0}
+        reading = recording.readings(
+            lambda c: q[k[c]] if c in k else fixed[c],
+            lambda c: u[k[c]] if c in k else 0.0,
+            eq.contacts(q)[0], eq.forward_speed(q, u))
         stamp = self.get_clock().now().to_msg()
         odom = Odometry()
         odom.header.stamp = stamp
         odom.header.frame_id = self._values['odom.frame_id']
         odom.child_frame_id = self._values['odom.child_frame_id']
-        rear, _ = eq.contacts(q)
-        odom.pose.pose.position.x, odom.pose.pose.position.y = float(rear[0]), float(rear[1])
-        psi = float(q[k['psi_b']])
+        odom.pose.pose.position.x, odom.pose.pose.position.y = reading['x'], reading['y']
+        psi = reading['heading']
         odom.pose.pose.orientation.z = math.sin(psi / 2)
         odom.pose.pose.orientation.w = math.cos(psi / 2)
-        odom.twist.twist.linear.x = eq.forward_speed(q, u)
-        odom.twist.twist.angular.z = float(u[k['psi_b']])
+        odom.twist.twist.linear.x = reading['speed']
+        odom.twist.twist.angular.z = reading['yaw_rate']
         self._pub_odom.publish(odom)
         joints = JointState()
         joints.header.stamp = stamp
-        fixed = {'s': self._sim.parameters.geometry.spring_natural_length, 'theta_SR': 0.0}
-        for name, coordinate in JOINTS:
+        for name, position, velocity in reading['joints']:
             joints.name.append(name)
-            i = k.get(coordinate)
-            joints.position.append(float(q[i]) if i is not None else fixed[coordinate])
-            joints.velocity.append(float(u[i]) if i is not None else 0.0)
+            joints.position.append(position)
+            joints.velocity.append(velocity)
         self._pub_joints.publish(joints)
+        self._record('odom', stamp, odom)
+        self._record('joint_states', stamp, joints)
 
     def _internal_error(self, where, error):
         self.get_logger().error('unexpected error in %s: %r' % (where, error))

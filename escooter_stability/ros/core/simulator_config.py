@@ -51,6 +51,10 @@ SIMULATOR_SPECS = (
          read_only=True),
     Spec('odom.child_frame_id', 'string', 'base_link', '-', 'Frame of the odometry '
          'twist.', read_only=True),
+    Spec('record.path', 'string', '', '-', 'When set, the node records its odom, '
+         'joint_states and the cmd_vel it receives to a new rosbag2 MCAP bag in this '
+         'directory (with the metadata.yaml ros2 bag info reads), closed at shutdown; '
+         'empty: no recording.', read_only=True),
 )
 SIMULATOR_NAMES = frozenset(s.name for s in SIMULATOR_SPECS)
 _SPECS = {s.name: s for s in SIMULATOR_SPECS}
