@@ -100,8 +100,11 @@ def test_metadata_is_what_ros2_bag_info_reads(ride):
 
 def test_replay_reads_the_odometry(ride, capsys):
     path, sim = ride
+    # Without the steady turns: the kick gives yaw rates, whose turn table takes tens of
+    # seconds to build (test_replay.py covers the turns).
     code, out, err = run(capsys, 'replay', str(path), '--format', 'json', '--quiet',
-                         '--set', 'handlebar.inertia_scale=0.1')
+                         '--set', 'handlebar.inertia_scale=0.1',
+                         '--set', 'turning.enabled=false')
     assert code == 0, err
     doc = json.loads(out)
     assert doc['topic'] == 'odom' and doc['type'] == 'Odometry'

@@ -1,0 +1,135 @@
+"""
+``replay`` gives the verdicts the live node gave, over DDS, message by message.
+
+One stability node runs as its own process (the ES2 of the modified design,
+``handlebar.inertia_scale`` = 0.1, Odometry on ``odom``), and a test client records
+every answer it publishes (``~/stability_margin``, ``~/is_stable``):
+
+1. a hand-made Odometry sequence (across the self-stable band, with a NaN the node
+   drops), published one message at a time and also written to a bag with ``rosbags``:
+   replay's margins equal the node's, message for message, bit for bit;
+2. a simulated ride: the simulator node drives the stability node (4 m/s, then a
+   6 m/s command on ``cmd_vel``, through the weave speed) and records it
+   (``record.path``); every answer the node gave is one of replay's answers to the
+   recorded messages (the node may coalesce a backlog, so it answers a subset), with
+   the same verdict, and the ride has both verdicts.
+"""
+
+import json
+import math
+import signal
+import subprocess
+import time
+
+from geometry_msgs.msg import Twist
+import pytest
+from support.cli_runner import run
+from support.speed_bags import write_speed_bag
+from support.stability_client import StabilityClient, start_node
+from .test_simulator_node import simulator_executable
+
+VEHICLE = ['-p', 'handlebar.inertia_scale:=0.1']
+SPEEDS = [3.0, 4.5, 5.0, 6.0, math.nan, 8.0, 9.0, 9.5, 2.0, 6.5]
+
+
+def replay(capsys, bag, *args):
+    code, out, err = run(capsys, 'replay', str(bag), '--format', 'json', '--quiet',
+                         '--set', 'handlebar.inertia_scale=0.1', *args)
+    assert code == 0, err
+    return json.loads(out)
+
+
+def mark(client):
+    """Return the numbers of answers so far (margins, verdicts)."""
+    return client.count('stability_margin'), client.count('is_stable')
+
+
+def answers(client, start):
+    """Return [(margin, is_stable)] the node published since ``start`` (:func:`mark`)."""
+    with client._cond:
+        margins = [m.data for _, m in client.messages['stability_margin'][start[0]:]]
+        stable = [m.data for _, m in client.messages['is_stable'][start[1]:]]
+    return list(zip(margins, stable))
+
+
+def answered(client, start, n):
+    """Return whether the node published ``n`` answers (margin and verdict) since ``start``."""
+    return len(answers(client, start)) >= n
+
+
+@pytest.mark.slow
+def test_replay_gives_the_live_nodes_verdicts(tmp_path, start_process, capsys):
+    node_log = tmp_path / 'stability.log'
+    node = start_node(start_process, node_log, *VEHICLE, '-p', 'speed.topic:=odom',
+                      '-p', 'speed.message_type:=Odometry')
+    client = StabilityClient()
+    sim = None
+    try:
+        # 1. A hand-made sequence, one message at a time.
+        publisher = client.speed_publisher('Odometry', '/odom')
+        # Until both ends have matched, a message can be lost: drive until one answer.
+        client.drive(7.0, lambda msg: True, 'Odometry', '/odom', timeout=30,
+                     topic_out='is_stable')
+        time.sleep(0.2)
+        live = []
+        for v in SPEEDS:
+            before = mark(client)
+            publisher.publish(client.speed_message(v, 'Odometry'))
+            if math.isfinite(v):
+                client.wait_until(lambda: answered(client, before, 1), 20,
+                                  'the answer to %r' % v)
+                live.append(answers(client, before)[0])
+        bag = write_speed_bag(tmp_path / 'hand', 'Odometry',
+                              [(0.1 * k, v) for k, v in enumerate(SPEEDS)], topic='/odom')
+        doc = replay(capsys, bag)
+        line = doc['timeline']
+        offline = [(m, verdict == 'stable') for m, verdict in zip(line['margin'],
+                                                                  line['verdict'])
+                   if verdict != 'dropped']
+        assert offline == live
+        assert line['verdict'][4] == 'dropped'  # the NaN
+        assert {s for _, s in live} == {True, False}
+
+        # 2. A simulated ride, recorded by the simulator.
+        client.node.destroy_publisher(publisher)
+        ride = tmp_path / 'ride'
+        start = mark(client)
+        sim_log = tmp_path / 'simulator.log'
+        with open(sim_log, 'w') as log:
+            sim = start_process([simulator_executable(), '--ros-args', *VEHICLE,
+                                 '-p', 'initial_speed:=4.0', '-p', 'record.path:=%s' % ride],
+                                stdout=log, stderr=subprocess.STDOUT)
+        client.wait_until(lambda: answered(client, start, 20), 60,
+                          lambda: 'answers to the odometry; simulator output:\n'
+                          + sim_log.read_text())
+        cmd_vel = client.node.create_publisher(Twist, '/cmd_vel', 10)
+        command = Twist()
+        command.linear.x = 6.0
+        deadline = time.monotonic() + 30
+        while not any(s for _, s in answers(client, start)):
+            assert time.monotonic() < deadline, 'no self-stable answer after the command'
+            cmd_vel.publish(command)
+            time.sleep(0.2)
+        time.sleep(1.0)
+        sim.send_signal(signal.SIGINT)
+        assert sim.wait(timeout=30) == 0, sim_log.read_text()
+        time.sleep(0.5)
+        ridden = answers(client, start)
+    finally:
+        client.close()
+    node.send_signal(signal.SIGINT)
+    assert node.wait(timeout=30) == 0, node_log.read_text()
+
+    assert 'recorded' in sim_log.read_text()
+    doc = replay(capsys, ride)
+    assert doc['topic'] == 'odom' and doc['warning'] is None
+    line = doc['timeline']
+    assert set(line['motion']) == {'straight'}
+    offline = {m: verdict == 'stable' for m, verdict in zip(line['margin'], line['verdict'])}
+    assert len(ridden) >= 30
+    missing = [(m, s) for m, s in ridden if m not in offline]
+    assert not missing, '%d of %d live answers not among replay\'s' % (len(missing),
+                                                                      len(ridden))
+    assert all(offline[m] == s for m, s in ridden)
+    assert {s for _, s in ridden} == {True, False}
+    assert set(line['verdict']) == {'stable', 'unstable'}
