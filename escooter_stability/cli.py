@@ -33,9 +33,9 @@ from typing import Optional, Sequence
 
 from . import __version__
 from .analysis import AnalysisError
-from .commands import (boundaries, coefficients, design_map, draw, eigenvalues, explore,
-                       jacobian, modes, monitor, parameters, replay, rider_population,
-                       sensitivity, simulate, study, sweep, turning)
+from .commands import (boundaries, coefficients, dashboard, design_map, draw, eigenvalues,
+                       explore, jacobian, modes, monitor, parameters, replay,
+                       rider_population, sensitivity, simulate, study, sweep, turning)
 from .commands.common import check_output_paths, InputError, PROG, RunError
 from .model import ModelError
 from .parameters import ParameterError, PRESETS
@@ -45,7 +45,7 @@ __all__ = ['build_parser', 'main']
 #: The subcommand modules in the order of ``--help``.
 COMMANDS = (sweep, eigenvalues, jacobian, coefficients, boundaries, study, design_map, modes,
             simulate, sensitivity, parameters, rider_population, explore, draw, turning,
-            monitor, replay)
+            monitor, replay, dashboard)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -73,7 +73,11 @@ for proc in procs:
     for c in proc.net_connections(kind='inet'):
         if c.status == psutil.CONN_LISTEN or c.type == socket.SOCK_DGRAM:
             bound.append([proc.pid, c.laddr.ip, c.laddr.port, c.status])
-print(json.dumps({'processes': len(procs), 'bound': bound}))
+import urllib.request
+link = cluster.dashboard_link
+status = urllib.request.urlopen(link, timeout=30).status
+print(json.dumps({'processes': len(procs), 'bound': bound, 'dashboard': link,
+                  'dashboard_status': status}))
 client.close()
 cluster.close()
 """
@@ -88,6 +92,12 @@ def test_local_cluster_listens_on_loopback_only():
     listening = [b for b in report['bound'] if b[3] == 'LISTEN']
     assert len(listening) >= 3, report  # scheduler, nannies, workers
     assert all(ip in ('127.0.0.1', '::1') for _, ip, _, _ in report['bound']), report
+    # The Dask dashboard (bokeh is installed) serves its status page, on loopback.
+    link = report['dashboard']
+    assert link.startswith('http://127.0.0.1:') and link.endswith('/status'), link
+    assert report['dashboard_status'] == 200
+    port = int(link.split(':')[2].split('/')[0])
+    assert port in {b[2] for b in listening}, report
 
 
 def test_a_killed_worker_costs_only_its_chunk(tmp_path):
