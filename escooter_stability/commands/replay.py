@@ -152,7 +152,7 @@ def replay(bag, values, progress=None):
 
 def _column_names():
     from ..ros.core.replay import COLUMNS
-    return [name for name, _ in COLUMNS], {name: unit for name, unit in COLUMNS}
+    return [name for name, _ in COLUMNS], dict(COLUMNS)
 
 
 def _csv(rows) -> str:

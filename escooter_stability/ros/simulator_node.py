@@ -142,8 +142,8 @@ class SimulatorNode(Node):
         recorder, self._recorder = getattr(self, '_recorder', None), None
         if recorder is not None:
             recorder.close()
-            self.get_logger().info('recorded %d messages to %s' % (recorder.count,
-                                                                  recorder.path))
+            self.get_logger().info('recorded %d messages to %s' % (
+                recorder.count, recorder.path))
         return super().destroy_node()
 
     def _on_cmd_vel(self, msg):

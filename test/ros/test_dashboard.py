@@ -36,8 +36,8 @@ from support.stability_client import StabilityClient, start_node
 from .test_simulator_node import simulator_executable
 
 VEHICLE = ['-p', 'handlebar.inertia_scale:=0.1']
-PAGE = ("const doc = Bokeh.documents[0];"
-        "const get = (name) => doc.get_model_by_name(name);"
+PAGE = ('const doc = Bokeh.documents[0];'
+        'const get = (name) => doc.get_model_by_name(name);'
         "return [get('verdict').text, get('speed_marker').data.x[0],"
         " Number(get('frames').text)];")
 
@@ -134,7 +134,6 @@ def test_the_dashboard_tracks_the_node_in_chromium(tmp_path, start_process):
         time.sleep(2.0)
         rate = (state_now()[2] - first) / (time.monotonic() - t0)
         assert rate >= 10.0, rate
-        browser.save_screenshot(str(tmp_path / 'dashboard-6ms.png'))
         # A speed change: the marker follows the odometry within 1 s.
         command = Twist()
         command.linear.x = 3.0
@@ -162,8 +161,8 @@ def test_the_dashboard_tracks_the_node_in_chromium(tmp_path, start_process):
         while not state_now()[0].startswith('not self-stable'):
             assert time.monotonic() < deadline, state_now()
             time.sleep(0.1)
-        browser.save_screenshot(str(tmp_path / 'dashboard-3ms.png'))
-        assert (tmp_path / 'dashboard-3ms.png').read_bytes()[:4] == b'\x89PNG'
+        browser.save_screenshot(str(tmp_path / 'dashboard.png'))
+        assert (tmp_path / 'dashboard.png').read_bytes()[:4] == b'\x89PNG'
     finally:
         if browser is not None:
             browser.quit()

@@ -26,6 +26,7 @@ import pytest
 from support.cli_runner import run
 from support.speed_bags import write_speed_bag
 from support.stability_client import StabilityClient, start_node
+
 from .test_simulator_node import simulator_executable
 
 VEHICLE = ['-p', 'handlebar.inertia_scale:=0.1']
@@ -128,8 +129,8 @@ def test_replay_gives_the_live_nodes_verdicts(tmp_path, start_process, capsys):
     offline = {m: verdict == 'stable' for m, verdict in zip(line['margin'], line['verdict'])}
     assert len(ridden) >= 30
     missing = [(m, s) for m, s in ridden if m not in offline]
-    assert not missing, '%d of %d live answers not among replay\'s' % (len(missing),
-                                                                      len(ridden))
+    assert not missing, "%d of %d live answers not among replay's" % (
+        len(missing), len(ridden))
     assert all(offline[m] == s for m, s in ridden)
     assert {s for _, s in ridden} == {True, False}
     assert set(line['verdict']) == {'stable', 'unstable'}

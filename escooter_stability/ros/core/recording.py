@@ -48,8 +48,8 @@ def readings(position, velocity, rear_contact, forward_speed):
 
 
 def _stamp(store, ns):
-    return store.types['builtin_interfaces/msg/Time'](sec=int(ns // 1_000_000_000),
-                                                        nanosec=int(ns % 1_000_000_000))
+    time = store.types['builtin_interfaces/msg/Time']
+    return time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
 
 
 def _header(store, ns, frame):

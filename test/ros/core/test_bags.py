@@ -25,7 +25,7 @@ TOPICS = {'odom': 'nav_msgs/msg/Odometry', 'joint_states': 'sensor_msgs/msg/Join
 
 @pytest.fixture(scope='module')
 def ride(tmp_path_factory):
-    """A 1 s simulated ride from 4 m/s with a 6 m/s command: (bag, simulate's JSON)."""
+    """Return (bag, simulate's JSON) of a 1 s ride from 4 m/s with a 6 m/s command."""
     import contextlib
     import io
 
