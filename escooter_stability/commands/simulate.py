@@ -3,15 +3,19 @@
 
 ``simulate [--model nonlinear|linear] --speed V --duration T --dt DT
 [--initial NAME=VALUE ...] [--input NAME=KIND:A[@T0] ...] [--format text|json|csv]
-[--plot FILE]``, and for the nonlinear model (the default) ``--speed-command V
-[--gains KP,KI]``, ``--drive rear|front``, ``--fall-lean RAD``, ``--compare-linear``
-and ``--bag DIR``.
+[--plot FILE]``, and for the nonlinear model (the default) ``--speed-hold
+free|pi|ideal``, ``--speed-command V [--gains KP,KI]``, ``--engine compiled|scipy``,
+``--drive rear|front``, ``--fall-lean RAD``, ``--compare-linear`` and ``--bag DIR``.
 
-``--bag DIR`` writes the run as the simulator node's ``record.path`` does: a rosbag2
-MCAP bag with ``odom``, ``joint_states`` (at each output time) and ``cmd_vel`` (the
-speed command, once at t = 0), stamped from t = 0 (:mod:`..ros.core.recording`);
-``escooter-stability replay DIR`` judges it.
-
+* ``--speed-hold``: 'free' (the motor torque is an input; the default without
+  ``--speed-command``), 'pi' (the PI controller holds ``--speed-command``, or
+  ``--speed`` when it is not given; the default with it) or 'ideal' (the rear wheel's
+  rate is held at v / r_R, the motor supplying whatever torque that takes; the
+  ``motor_torque`` output is that torque; scipy engine only);
+* ``--bag DIR`` writes the run as the simulator node's ``record.path`` does: a rosbag2
+  MCAP bag with ``odom``, ``joint_states`` (at each output time) and ``cmd_vel`` (the
+  speed command, once at t = 0), stamped from t = 0 (:mod:`..ros.core.recording`);
+  ``escooter-stability replay DIR`` judges it;
 * ``--initial`` takes the state names of ``LinearizedModel.states`` (``phi_b``,
   ``delta``, ``omega_phi``, ``omega_delta``, ``psi_b``, ...), SI units;
 * ``--input`` takes ``lean_torque`` or ``steer_torque`` (and, nonlinear,
@@ -48,7 +52,8 @@ import numpy as np
 
 from . import common
 from ..analysis import Impulse, MAX_TIMES, simulate_linear, Step
-from ..simulation import ConstraintError, simulate_nonlinear, SpeedController
+from ..simulation import ConstraintError, ENGINES, InputTable, simulate_nonlinear
+from ..simulation import SpeedController
 
 __all__ = ['SIMULATORS', 'parse_initial', 'parse_input', 'register', 'time_grid']
 
@@ -140,16 +145,28 @@ def _nonlinear_inputs(args, times):
             raise common.InputError(f'--input {name} given twice')
         seen.add(name)
         if isinstance(spec, Step):
-            functions[name] = (lambda a, t0: lambda t: a if t >= t0 else 0.0)(
-                spec.amplitude, spec.start)
+            functions[name] = InputTable.step(spec.amplitude, spec.start)
         elif isinstance(spec, Impulse):
             impulses.append((name, spec.amplitude, spec.at))
         else:
-            functions[name] = (lambda v: lambda t: float(np.interp(t, times, v)))(spec)
+            functions[name] = InputTable(times, spec)
     return functions, impulses
 
 
+def speed_hold(args) -> str:
+    """Return the --speed-hold of ``args`` ('free', 'pi', 'ideal'), checked."""
+    hold = args.speed_hold
+    if hold is None:
+        return 'free' if args.speed_command is None else 'pi'
+    if hold != 'pi' and (args.speed_command is not None or args.gains):
+        raise common.InputError(f'--speed-command and --gains go with --speed-hold pi, '
+                                f'not {hold}')
+    return hold
+
+
 def _controller(args):
+    if speed_hold(args) == 'pi' and args.speed_command is None:
+        args.speed_command = args.speed
     if args.speed_command is None:
         if args.gains:
             raise common.InputError('--gains needs --speed-command')
@@ -221,7 +238,8 @@ def _nonlinear(args):
         response = simulate_nonlinear(
             params, args.speed, float(times[-1]), args.dt, times=times, initial=initial,
             inputs=functions, impulses=impulses, controller=_controller(args),
-            drive=args.drive, fall_lean=args.fall_lean)
+            speed_hold=speed_hold(args), drive=args.drive, fall_lean=args.fall_lean,
+            engine=args.engine)
     except (ValueError, ConstraintError) as exc:
         raise common.InputError(str(exc)) from None
     linear = None
@@ -252,7 +270,8 @@ def _csv(response) -> str:
 def _check_options(args):
     """Refuse the nonlinear-only options with the linear model, and bad numbers."""
     if args.model == 'linear':
-        used = [flag for flag, value in (('--speed-command', args.speed_command),
+        used = [flag for flag, value in (('--speed-hold', args.speed_hold),
+                                         ('--speed-command', args.speed_command),
                                          ('--gains', args.gains),
                                          ('--compare-linear', args.compare_linear or None),
                                          ('--bag', args.bag))
@@ -312,7 +331,7 @@ def register(sub, shared) -> None:
     p.add_argument('--model', choices=sorted(SIMULATORS), default='nonlinear',
                    help='nonlinear equations (27)-(29) (default) or the linear model '
                    '(exact)')
-    p.add_argument('--speed', type=float, required=True,
+    p.add_argument('--speed', type=common.speed_arg, required=True,
                    help='forward speed of the reference motion at t = 0, m/s')
     p.add_argument('--duration', type=float, default=5.0, help='end time in s (default 5)')
     p.add_argument('--dt', type=float, default=0.01, help='output step in s (default 0.01)')
@@ -322,6 +341,10 @@ def register(sub, shared) -> None:
     p.add_argument('--input', action='append', metavar='NAME=KIND:A[@T0]',
                    help='lean_torque, steer_torque (or, nonlinear, motor_torque): '
                    'step:A, impulse:A or samples:FILE; repeatable')
+    p.add_argument('--speed-hold', choices=('free', 'pi', 'ideal'),
+                   help='nonlinear: how the forward speed is held: free (motor torque an '
+                   'input; default), pi (PI controller on --speed-command, default '
+                   '--speed) or ideal (rear wheel rate held at v / r_R)')
     p.add_argument('--speed-command', type=float, metavar='V',
                    help='nonlinear: hold this forward speed with the hub motor (PI)')
     p.add_argument('--gains', metavar='KP,KI', help='PI gains of --speed-command '
@@ -330,6 +353,10 @@ def register(sub, shared) -> None:
                    help='nonlinear: wheel with the hub motor (default rear)')
     p.add_argument('--fall-lean', type=float, default=math.pi / 3,
                    help='nonlinear: |lean| in rad that ends the run as a fall (pi/3)')
+    p.add_argument('--engine', choices=sorted(ENGINES), default='scipy',
+                   help='nonlinear: scipy (solve_ivp, default) or compiled (numba: '
+                   'about 10x faster once compiled; the first run compiles for a minute '
+                   'or more and caches it): the same equations and integrator (DOP853)')
     p.add_argument('--compare-linear', action='store_true',
                    help='nonlinear: also compute and plot the linear response')
     p.add_argument('--plot', metavar='PNG', help='plot lean, steer, yaw and the inputs '
