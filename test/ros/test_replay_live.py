@@ -5,9 +5,11 @@ One stability node runs as its own process (the ES2 of the modified design,
 ``handlebar.inertia_scale`` = 0.1, Odometry on ``odom``), and a test client records
 every answer it publishes (``~/stability_margin``, ``~/is_stable``):
 
-1. a hand-made Odometry sequence (across the self-stable band, with a NaN the node
-   drops), published one message at a time and also written to a bag with ``rosbags``:
-   replay's margins equal the node's, message for message, bit for bit;
+1. a hand-made Odometry sequence (across the self-stable band, steady turns among
+   straight running, a NaN the node drops), published one message at a time once the
+   node's turn table is ready, and also written to a bag with ``rosbags``: replay's
+   margins equal the node's, message for message, bit for bit (a small turn table,
+   4-7 m/s, so that it is built in seconds);
 2. a simulated ride: the simulator node drives the stability node (4 m/s, then a
    6 m/s command on ``cmd_vel``, through the weave speed) and records it
    (``record.path``); every answer the node gave is one of replay's answers to the
@@ -30,12 +32,19 @@ from support.stability_client import StabilityClient, start_node
 from .test_simulator_node import simulator_executable
 
 VEHICLE = ['-p', 'handlebar.inertia_scale:=0.1']
-SPEEDS = [3.0, 4.5, 5.0, 6.0, math.nan, 8.0, 9.0, 9.5, 2.0, 6.5]
+TABLE = ['-p', 'sweep.v_max:=7.0', '-p', 'turning.min_speed:=4.0',
+         '-p', 'turning.speed_step:=1.0']
+#: (speed, yaw rate): straight, turns, a curvature below turning.min_curvature, a speed
+#: above the table (straight), a NaN.
+SPEEDS = [(3.0, 0.0), (4.5, 0.0), (5.0, 0.5), (6.0, 0.3), (math.nan, 0.0), (6.5, -0.4),
+          (5.5, 0.01), (9.0, 0.5), (2.0, 0.0), (6.5, 0.0), (4.2, 0.6)]
 
 
 def replay(capsys, bag, *args):
+    sets = ['handlebar.inertia_scale=0.1', 'sweep.v_max=7.0', 'turning.min_speed=4.0',
+            'turning.speed_step=1.0']
     code, out, err = run(capsys, 'replay', str(bag), '--format', 'json', '--quiet',
-                         '--set', 'handlebar.inertia_scale=0.1', *args)
+                         *[x for s in sets for x in ('--set', s)], *args)
     assert code == 0, err
     return json.loads(out)
 
@@ -61,27 +70,36 @@ def answered(client, start, n):
 @pytest.mark.slow
 def test_replay_gives_the_live_nodes_verdicts(tmp_path, start_process, capsys):
     node_log = tmp_path / 'stability.log'
-    node = start_node(start_process, node_log, *VEHICLE, '-p', 'speed.topic:=odom',
+    node = start_node(start_process, node_log, *VEHICLE, *TABLE, '-p', 'speed.topic:=odom',
                       '-p', 'speed.message_type:=Odometry')
     client = StabilityClient()
     sim = None
     try:
         # 1. A hand-made sequence, one message at a time.
         publisher = client.speed_publisher('Odometry', '/odom')
-        # Until both ends have matched, a message can be lost: drive until one answer.
-        client.drive(7.0, lambda msg: True, 'Odometry', '/odom', timeout=30,
-                     topic_out='is_stable')
-        time.sleep(0.2)
+        # A turn until the node answers with one: its table is ready (and both ends
+        # have matched, before which a message can be lost).
+        turn = client.speed_message(5.0, 'Odometry')
+        turn.twist.twist.angular.z = 0.5
+        deadline = time.monotonic() + 120
+        while client.count('turn') == 0:
+            assert time.monotonic() < deadline, 'no steady turn: ' + node_log.read_text()
+            publisher.publish(turn)
+            time.sleep(0.2)
+        time.sleep(0.3)
         live = []
-        for v in SPEEDS:
+        for v, yaw in SPEEDS:
             before = mark(client)
-            publisher.publish(client.speed_message(v, 'Odometry'))
+            msg = client.speed_message(v, 'Odometry')
+            msg.twist.twist.angular.z = yaw
+            publisher.publish(msg)
             if math.isfinite(v):
                 client.wait_until(lambda: answered(client, before, 1), 20,
                                   'the answer to %r' % v)
                 live.append(answers(client, before)[0])
         bag = write_speed_bag(tmp_path / 'hand', 'Odometry',
-                              [(0.1 * k, v) for k, v in enumerate(SPEEDS)], topic='/odom')
+                              [(0.1 * k, v, yaw) for k, (v, yaw) in enumerate(SPEEDS)],
+                              topic='/odom')
         doc = replay(capsys, bag)
         line = doc['timeline']
         offline = [(m, verdict == 'stable') for m, verdict in zip(line['margin'],
@@ -90,6 +108,8 @@ def test_replay_gives_the_live_nodes_verdicts(tmp_path, start_process, capsys):
         assert offline == live
         assert line['verdict'][4] == 'dropped'  # the NaN
         assert {s for _, s in live} == {True, False}
+        assert line['motion'] == ['straight', 'straight', 'turn', 'turn', '', 'turn',
+                                  'straight', 'straight', 'straight', 'straight', 'turn']
 
         # 2. A simulated ride, recorded by the simulator.
         client.node.destroy_publisher(publisher)
