@@ -154,3 +154,15 @@ def test_replay_gives_the_live_nodes_verdicts(tmp_path, start_process, capsys):
     assert all(offline[m] == s for m, s in ridden)
     assert {s for _, s in ridden} == {True, False}
     assert set(line['verdict']) == {'stable', 'unstable'}
+
+
+def test_a_record_path_that_exists_is_refused_at_start(tmp_path):
+    """As ``ros2 bag record -o``: an existing directory is not overwritten (exit code 2)."""
+    (tmp_path / 'ride').mkdir()
+    result = subprocess.run([simulator_executable(), '--ros-args',
+                             '-p', 'record.path:=%s' % (tmp_path / 'ride')],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert 'record.path' in result.stderr + result.stdout
+    assert 'exists' in result.stderr + result.stdout
+    assert list((tmp_path / 'ride').iterdir()) == []
