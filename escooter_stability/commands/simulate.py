@@ -5,14 +5,17 @@
 [--initial NAME=VALUE ...] [--input NAME=KIND:A[@T0] ...] [--format text|json|csv]
 [--plot FILE]``, and for the nonlinear model (the default) ``--speed-hold
 free|pi|ideal``, ``--speed-command V [--gains KP,KI]``, ``--engine compiled|scipy``,
-``--drive rear|front``, ``--fall-lean RAD`` and ``--compare-linear``.
+``--drive rear|front``, ``--fall-lean RAD``, ``--compare-linear`` and ``--bag DIR``.
 
 * ``--speed-hold``: 'free' (the motor torque is an input; the default without
   ``--speed-command``), 'pi' (the PI controller holds ``--speed-command``, or
   ``--speed`` when it is not given; the default with it) or 'ideal' (the rear wheel's
   rate is held at v / r_R, the motor supplying whatever torque that takes; the
   ``motor_torque`` output is that torque; scipy engine only);
-
+* ``--bag DIR`` writes the run as the simulator node's ``record.path`` does: a rosbag2
+  MCAP bag with ``odom``, ``joint_states`` (at each output time) and ``cmd_vel`` (the
+  speed command, once at t = 0), stamped from t = 0 (:mod:`..ros.core.recording`);
+  ``escooter-stability replay DIR`` judges it;
 * ``--initial`` takes the state names of ``LinearizedModel.states`` (``phi_b``,
   ``delta``, ``omega_phi``, ``omega_delta``, ``psi_b``, ...), SI units;
 * ``--input`` takes ``lean_torque`` or ``steer_torque`` (and, nonlinear,
@@ -41,6 +44,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import os
 import sys
 from typing import Callable, Dict
 
@@ -269,7 +273,8 @@ def _check_options(args):
         used = [flag for flag, value in (('--speed-hold', args.speed_hold),
                                          ('--speed-command', args.speed_command),
                                          ('--gains', args.gains),
-                                         ('--compare-linear', args.compare_linear or None))
+                                         ('--compare-linear', args.compare_linear or None),
+                                         ('--bag', args.bag))
                 if value is not None]
         if used:
             raise common.InputError(f'{", ".join(used)}: only with --model nonlinear')
@@ -282,7 +287,18 @@ def cmd_simulate(args) -> int:
     if not math.isfinite(args.speed):
         raise common.InputError(f'speed must be finite, got {args.speed}')
     _check_options(args)
+    if args.bag and os.path.exists(args.bag):
+        raise common.InputError(f'--bag {args.bag} exists: a bag is written to a new '
+                                'directory')
     response = SIMULATORS[args.model](args)
+    if args.bag:
+        from ..ros.core.bags import BagError
+        from ..ros.core.recording import record_response
+        command = args.speed if args.speed_command is None else args.speed_command
+        try:
+            record_response(args.bag, response.response, command)
+        except (BagError, OSError) as exc:
+            raise common.RunError(f'cannot write the bag {args.bag}: {exc}') from None
     if args.plot:
         title = f'{args.preset} {" ".join(args.set or [])}'.strip()
         if args.model == 'nonlinear':
@@ -345,5 +361,8 @@ def register(sub, shared) -> None:
                    help='nonlinear: also compute and plot the linear response')
     p.add_argument('--plot', metavar='PNG', help='plot lean, steer, yaw and the inputs '
                    '(nonlinear: lean, steer, yaw, speed and the ground track)')
+    p.add_argument('--bag', metavar='DIR', help='nonlinear: also write odom, joint_states '
+                   'and cmd_vel to a new rosbag2 MCAP bag DIR (as the simulator node '
+                   'records them)')
     p.add_argument('--format', choices=('text', 'json', 'csv'), default='text')
     p.set_defaults(func=cmd_simulate)

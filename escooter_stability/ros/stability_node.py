@@ -328,8 +328,7 @@ class StabilityNode(Node):
         running's. The answer is computed whole before anything is published or
         kept, so a speed without one changes nothing.
         """
-        turn = self._turns.judge(state, self._config, v, yaw)
-        answer = speed_answer.answer(state.model, v, turn)
+        turn, answer = speed_answer.answer_speed(self._turns, state, self._config, v, yaw)
         if turn is not None:
             self._out.publish_turn(turn)
         self._out.publish_answer(state, answer)
