@@ -33,10 +33,11 @@ from typing import Optional, Sequence
 
 from . import __version__
 from .analysis import AnalysisError
-from .commands import (boundaries, coefficients, design_map, draw, eigenvalues, explore,
-                       jacobian, modes, monitor, parameters, rider_population, sensitivity,
-                       simulate, study, sweep, turning)
-from .commands.common import check_output_paths, InputError, PROG, RunError
+from .commands import (boundaries, coefficients, dashboard, design_map, draw, eigenvalues,
+                       explore, fall_risk, jacobian, modes, monitor, parameters, periodic,
+                       replay, rider_population, sensitivity, simulate, study, sweep, turning)
+from .commands.common import check_output_paths, check_speed_options, InputError, PROG
+from .commands.common import RunError
 from .model import ModelError
 from .parameters import ParameterError, PRESETS
 
@@ -44,8 +45,8 @@ __all__ = ['build_parser', 'main']
 
 #: The subcommand modules in the order of ``--help``.
 COMMANDS = (sweep, eigenvalues, jacobian, coefficients, boundaries, study, design_map, modes,
-            simulate, sensitivity, parameters, rider_population, explore, draw, turning,
-            monitor)
+            simulate, fall_risk, sensitivity, parameters, rider_population, explore, draw,
+            turning, periodic, monitor, replay, dashboard)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -96,6 +97,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)  # exits 2 on a usage error
     try:
         check_output_paths(args)
+        check_speed_options(args)
         return args.func(args)
     except (InputError, ParameterError, ModelError, AnalysisError) as exc:
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__

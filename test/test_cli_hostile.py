@@ -90,11 +90,21 @@ def cases():
     add('sweep', [], '--plot', ['', 'x.txt', 'x'])
     add('boundaries', [], '--plot', [UNWRITABLE + '.png'], codes=(1,))
     add('sweep', [], '--preset', ['nosuch'])
+    # The subcommands of other branches (issues 22-24): their inputs, briefly.
+    add('fall-risk', ['--speeds', '4:6:1'], '--horizon', FLOATS + ['-1', '0'])
+    add('fall-risk', [], '--speeds', ['nan:1:1', '5:1:1', ''])
+    add('slalom', ['--steer-torque', 'sine:1:1'], '--speed', FLOATS)
+    add('slalom', ['--speed', '5'], '--steer-torque', ['sine:nan:1', 'sine:1', 'cosine:1:1'])
+    add('limit-cycle', [], '--amplitudes', ['nan', 'a:b', ''])
+    add('replay', [], '/no/such/bag', ['--format'])
+    add('replay', ['/no/such/bag'], '--format', ['text'])
+    add('dashboard', [], '--port', ['-1', 'abc', '99999'])
+    add('dashboard', [], '--rate', ['0', 'nan'])
     return out
 
 
-#: Hostile input whose fix is the node side's (issue 25, defects 5, 7 and 14: the shared
-#: speed bound, commands/monitor.py); expected to fail until that work lands.
+#: Hostile input the node side fixed (issue 25, defects 5, 7 and 14: the shared speed
+#: bound, commands/monitor.py), and the other options that hold a speed.
 NODE_SIDE = [
     ('monitor --once --node bad name', ['monitor', '--once', '--node', 'bad name'], (2,)),
     ('monitor --once --timeout nan', ['monitor', '--once', '--timeout', 'nan'], (2,)),
@@ -108,10 +118,9 @@ NODE_SIDE = [
      ['simulate', '--model', 'linear', '--speed', '1e300', '--duration', '0.1'], (2,)),
     ('simulate --speed-command 1e300', [*['simulate'], *SIM, '--speed-command', '1e300'],
      (2,)),
+    ('hands-free --v-max 1e300', ['hands-free', '--v-max', '1e300'], (2,)),
 ]
-CASES = [pytest.param(*c, id=c[0]) for c in cases()] + [pytest.param(*c, id=c[0], marks=(
-    pytest.mark.xfail(reason='issue 25, defects 5, 7, 14: the node side (shared speed '
-                      'bound, monitor)'))) for c in NODE_SIDE]
+CASES = [pytest.param(*c, id=c[0]) for c in cases() + NODE_SIDE]
 
 
 def test_every_subcommand_is_attacked():

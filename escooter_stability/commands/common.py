@@ -21,7 +21,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from ..analysis import speed_grid
+from ..analysis import AnalysisError, check_speed, MAX_SPEED, speed_grid
 from ..model import LinearizedModel
 from ..parameters import MODEL_SPECS, preset
 
@@ -29,14 +29,17 @@ __all__ = ['branch_labels', 'check_long', 'check_name', 'check_output_paths', 'C
            'finite', 'InputError', 'LONG_RUN',
            'linearized_model', 'pair', 'parameter_set', 'parse_assignments', 'parse_axis',
            'parse_speeds', 'parse_value', 'plot', 'PLOT_TYPES', 'PROG', 'Progress', 'ranges_text',
-           'RunError', 'speed_step', 'SPEEDS_HELP', 'sweep_csv', 'sweep_json', 'title', 'to_json',
+           'RunError', 'speed_arg', 'SPEED_HELP', 'speed_step', 'SPEEDS_HELP', 'sweep_csv',
+           'sweep_json', 'title', 'to_json',
            'UNITS', 'with_components', 'write']
 
 PROG = 'escooter-stability'
 UNITS = {'speed': 'm/s', 'eigenvalues': '1/s', 'margin': '1/s'}
 #: A component of a vector parameter: ``name[k]``.
 COMPONENT = re.compile(r'^([A-Za-z_][\w.]*)\[(\d+)\]$')
-SPEEDS_HELP = 'speed range v_min:v_max[:step] in m/s (default 0:10:0.01)'
+SPEEDS_HELP = ('speed range v_min:v_max[:step] in m/s (default 0:10:0.01), within '
+               f'+-{MAX_SPEED:g}')
+SPEED_HELP = f'forward speed in m/s, |v| <= {MAX_SPEED:g} (the speed bound of the analysis)'
 
 
 class InputError(Exception):
@@ -48,6 +51,37 @@ class RunError(Exception):
 
 
 # -- parsing helpers ----------------------------------------------------------------------
+def speed_arg(text: str) -> float:
+    """
+    Argparse type of ``--speed``: a number, m/s.
+
+    Whether it is a finite speed within the analysis bound is checked by
+    :func:`check_speed_options` after parsing, so that a refusal is the commands'
+    one-line error (exit code 2), as for every other bad value.
+    """
+    return float(text)
+
+
+speed_arg.__name__ = 'speed'  # argparse's "invalid speed value: 'fast'"
+
+
+#: The options that hold one speed (m/s): each is checked against the analysis bound.
+SPEED_OPTIONS = ('speed', 'speed_command', 'v_max')
+
+
+def check_speed_options(args) -> None:
+    """Refuse a speed option (:data:`SPEED_OPTIONS`) that is not finite or beyond the bound."""
+    for option in SPEED_OPTIONS:
+        value = getattr(args, option, None)
+        if value is None:
+            continue
+        try:
+            setattr(args, option, check_speed(value))
+        except AnalysisError as e:
+            prefix = '' if option == 'speed' else f'--{option.replace("_", "-")}: '
+            raise InputError(prefix + str(e)) from None
+
+
 def parse_value(text: str) -> Any:
     """Parse a --set value: JSON numbers, true/false and [lists] (also True/False)."""
     text = text.strip()

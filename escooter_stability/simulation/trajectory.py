@@ -23,7 +23,16 @@ from .equations import NonlinearEquations
 from .integrator import FallError, sample_times, Simulator, SpeedController
 from ..parameters import ScooterParameters
 
-__all__ = ['NonlinearResponse', 'simulate_nonlinear']
+__all__ = ['ENGINES', 'NonlinearResponse', 'simulate_nonlinear']
+
+
+def _compiled():
+    from .compiled_simulator import CompiledSimulator
+    return CompiledSimulator
+
+
+#: The simulator classes by engine name (the compiled one imported on first use).
+ENGINES = {'compiled': _compiled, 'scipy': lambda: Simulator}
 
 
 @dataclass
@@ -55,6 +64,9 @@ class NonlinearResponse:
         Why the run stopped early, or None.
     partitions : list
         (time, independent speeds) each time the partition was chosen.
+    velocities : dict
+        The time derivative of each of the 15 coordinates (0 for s and theta_SR when
+        rigid): the generalized speeds u, e.g. psi_b' the yaw rate.
 
     """
 
@@ -70,6 +82,7 @@ class NonlinearResponse:
     residuals: Dict[str, float] = field(default_factory=dict)
     fall: Optional[str] = None
     partitions: list = field(default_factory=list)
+    velocities: Dict[str, np.ndarray] = field(default_factory=dict)
 
 
 class _Recorder:
@@ -86,9 +99,13 @@ class _Recorder:
         for key in self.worst:
             self.worst[key] = max(self.worst[key], out[key])
         q, normal = out['q'], out['normal']
-        rear, front = eq.contacts(q)
-        self.rows.append((t, q, out['u'], out['forward_speed'], out['energy'],
-                          (rear[0], rear[1], front[0], front[1]), normal, out['inputs']))
+        if 'contacts' in out:
+            track = out['contacts']
+        else:
+            rear, front = eq.contacts(q)
+            track = (rear[0], rear[1], front[0], front[1])
+        self.rows.append((t, q, out['u'], out['forward_speed'], out['energy'], track,
+                          normal, out['inputs']))
         if min(normal) <= 0.0:
             wheel = 'rear' if normal[0] <= 0.0 else 'front'
             return (f'lost contact: the {wheel} wheel lifted off at t = {t:.4f} s '
@@ -105,6 +122,7 @@ def _response(sim: Simulator, rec: _Recorder, fall) -> NonlinearResponse:
     fixed = {'s': p.geometry.spring_natural_length, 'theta_SR': 0.0}
     coordinates = {n: (q[:, k[n]] if n in k else np.full(len(t), fixed[n]))
                    for n in COORDINATES}
+    velocities = {n: (u[:, k[n]] if n in k else np.zeros(len(t))) for n in COORDINATES}
     ref = sim.reference
     base = {'x_b': v * t, 'theta_R': v * t / p.rear_wheel_radius,
             'theta_F': v * t / p.front_wheel_radius, 's': ref.s_0, 'theta_SR': ref.theta_SR0}
@@ -130,7 +148,8 @@ def _response(sim: Simulator, rec: _Recorder, fall) -> NonlinearResponse:
         normal_forces={'rear': normal[:, 0], 'front': normal[:, 1]},
         inputs={'lean_torque': torques[:, 0], 'steer_torque': torques[:, 1],
                 'motor_torque': torques[:, 2]},
-        residuals=dict(rec.worst), fall=fall, partitions=list(sim.partitions))
+        residuals=dict(rec.worst), fall=fall, partitions=list(sim.partitions),
+        velocities=velocities)
 
 
 def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: float,
@@ -141,6 +160,7 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
                        equations: Optional[NonlinearEquations] = None,
                        impulses: Sequence[Tuple[str, float, float]] = (),
                        times: Optional[Sequence[float]] = None,
+                       speed_hold: Optional[str] = None, engine: str = 'scipy',
                        progress: Optional[Callable[[float, float], None]] = None,
                        **options) -> NonlinearResponse:
     """
@@ -162,6 +182,10 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
         Forward speed held by the PI motor controller.
     controller : SpeedController, optional
         Gains of that controller (the defaults of :class:`SpeedController` if None).
+    speed_hold : str, optional
+        'free', 'pi' or 'ideal' (:data:`~.integrator.SPEED_HOLDS`); by default 'pi'
+        with ``speed_command`` or ``controller``, else 'free'.  'ideal' holds the rear
+        wheel's rate at v / r_R with whatever motor torque that takes.
     equations : NonlinearEquations, optional
         Reuse generated equations already set up for ``parameters``.
     times : sequence of float, optional
@@ -169,6 +193,10 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
     impulses : sequence of (name, amplitude, time)
         Impulsive inputs (N m s): the speeds jump at that time
         (:meth:`Simulator.impulse`).
+    engine : str
+        'compiled' (:class:`.CompiledSimulator`: numba, inputs numbers or
+        :class:`.InputTable`, lift-off checked at every step) or 'scipy'
+        (:class:`.Simulator`: any function of time, lift-off checked at the samples).
     progress : callable, optional
         ``progress(t, t_end)`` (s) after each integration step.
     **options
@@ -189,8 +217,16 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
     if speed_command is not None:
         controller = controller or SpeedController(command=float(speed_command))
         controller.command = float(speed_command)
-    sim = Simulator(parameters, speed, initial=initial, inputs=inputs,
-                    controller=controller, equations=equations, **options)
+    if engine not in ENGINES:
+        raise ValueError(f'unknown engine {engine!r}; known: {", ".join(ENGINES)}')
+    if engine == 'scipy':
+        options['speed_hold'] = speed_hold
+    elif speed_hold == 'ideal':
+        raise ValueError('the ideal motor (speed hold ideal) runs on the scipy engine only')
+    elif speed_hold == 'pi' and controller is None:
+        controller = SpeedController(command=float(speed))
+    sim = ENGINES[engine]()(parameters, speed, initial=initial, inputs=inputs,
+                            controller=controller, equations=equations, **options)
     pending = sorted(((str(n), float(a), float(t)) for n, a, t in impulses),
                      key=lambda i: i[2])
     for name, amplitude, at in pending:
@@ -216,6 +252,11 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
             fall = str(err)
             break
         fall, t_end = _lean_fall(sim, dense, t_old)
+        lift = getattr(sim, 'lift_off', None)
+        if lift is not None and lift[0] < t_end:
+            t_end = lift[0]
+            fall = (f'lost contact: the {lift[1]} wheel lifted off at t = {t_end:.4f} s '
+                    '(normal force 0 N, found between the steps)')
         if progress is not None:
             progress(min(t_end, float(times[-1])), float(times[-1]))
         before_jump = sim.stopped and fall is None and pending
