@@ -35,7 +35,7 @@ def test_check_returns_the_canonical_form():
     (MASS, True, 'not a number'), (MASS, '1', 'not a number'),
     (MASS, math.inf, 'not finite'), (MASS, math.nan, 'not finite'),
     (RATIO, 1.0, 'out of range'), (RATIO, -0.0001, 'out of range'),
-    (COM, [1.0], '1 number)'), (COM, 'ab', 'not a list of numbers'),
+    (COM, [1.0], '1 number'), (COM, 'ab', 'not a list of numbers'),
     (COM, [1.0, math.nan], 'a number is not finite'), (COM, [True, 1.0], 'not a list of numbers'),
     (KIND, 'c', 'not one of the choices'), (KIND, 3, 'not a string'),
     (COUNT, 11, 'out of range'), (COUNT, 2.0, 'not an integer'),
