@@ -41,7 +41,8 @@ def test_defect_8_map_varies_one_component_of_a_vector(capsys):
 def test_defect_10_map_names_the_reason_of_invalid_cells(capsys):
     code, out, err = run(capsys, 'map', '--x', 'rear_body.mass=-1,80', *Y)
     assert code == 0, err
-    assert '2 invalid' in out and 'rear_body.mass' in out.splitlines()[-1], out
+    assert '2 invalid' in out and 'invalid, e.g. at rear_body.mass = -1' in out, out
+    assert 'rear_body.mass = -1' in out.splitlines()[-1] and 'refused' in out, out
 
 
 def test_defect_12_map_refuses_a_huge_grid_with_an_estimate(capsys):
