@@ -66,14 +66,72 @@ ALPHA = 0.1
 
 
 def speeds_for(count, offset):
-    """Return ``count`` distinct speeds in 1-9.9 m/s, starting at index ``offset``."""
+    """
+    Return ``count`` distinct speeds in 1-9.9 m/s, starting at index ``offset``.
+
+    Any two of the first :data:`DISTINCT_SPEEDS` indices are at least 0.0003 m/s apart, so their
+    eigenvalues differ by far more than the matching tolerance.
+    """
     k = np.arange(offset, offset + count)
-    return 1.0 + (k % 8900) * 0.001 + (k // 8900) * 1e-7
+    return 1.0 + (k % 8900) * 0.001 + (k // 8900 % 3) * 0.0003
 
 
-def key_of(values):
-    """Return a hashable key of an eigenvalue list (the physical ones, rounded)."""
-    return tuple(np.round(np.asarray(values[:8], dtype=float), 7))
+#: How many indices :func:`speeds_for` keeps distinct.
+DISTINCT_SPEEDS = 3 * 8900
+
+
+class EigenvalueMatcher:
+    """
+    Finds the speed an ``~/eigenvalues`` message answers, from its content alone.
+
+    The receiver computes the eigenvalues each sent speed must give (analysis
+    API, in-process, the model the node was started with). A message is matched
+    to the sent speed whose eigenvalues equal its own as a set (order-free: the
+    largest distance from any eigenvalue of one to the nearest of the other,
+    both ways) within :attr:`TOLERANCE`. The candidates are found first by the
+    sum of the real parts, which is tr J(v), a quadratic in v (eq. of J(v) =
+    J0 + v J1 + v^2 J2) that grows monotonically over the sent speeds, so this
+    amounts to solving for v. The speeds are at least 0.0003 m/s apart, so the
+    match is unique; a second candidate within the tolerance counts as
+    ambiguous and is not matched.
+    """
+
+    #: Largest distance (1/s) between a message's eigenvalues and the expected ones.
+    TOLERANCE = 1e-9
+
+    def __init__(self, model, speeds):
+        """Compute the expected eigenvalues of every speed in ``speeds``."""
+        from escooter_stability import analysis
+        rows = [np.asarray(analysis.eigenvalues(model, float(v)).eigenvalues,
+                           dtype=np.complex128) for v in speeds]
+        self.expected = np.array(rows)
+        self.sums = self.expected.real.sum(axis=1)
+        self.order = np.argsort(self.sums)
+        self.sorted_sums = self.sums[self.order]
+        self.ambiguous = 0
+        self.worst = 0.0  # the largest distance of an accepted match
+
+    def match(self, data):
+        """Return the index of the speed that ``data`` (re, im pairs) answers, or None."""
+        values = np.asarray(data, dtype=float)
+        z = values[0::2] + 1j * values[1::2]
+        if z.shape[0] != self.expected.shape[1]:
+            return None
+        s = z.real.sum()
+        window = self.TOLERANCE * z.shape[0]
+        lo = np.searchsorted(self.sorted_sums, s - window, side='left')
+        hi = np.searchsorted(self.sorted_sums, s + window, side='right')
+        candidates = self.order[lo:hi]
+        if candidates.size == 0:
+            return None
+        d = np.abs(self.expected[candidates][:, :, None] - z[None, None, :])
+        distance = np.maximum(d.min(axis=1).max(axis=1), d.min(axis=2).max(axis=1))
+        good = candidates[distance <= self.TOLERANCE]
+        if good.size != 1:
+            self.ambiguous += good.size > 1
+            return None
+        self.worst = max(self.worst, float(distance[distance <= self.TOLERANCE][0]))
+        return int(good[0])
 
 
 # -- the publisher process --------------------------------------------------------------
@@ -160,9 +218,16 @@ def run_relay():
 
 # -- the receiver (this process) --------------------------------------------------------
 class Receiver:
-    """Records ``~/eigenvalues`` and ``~/stable_speed_ranges`` with arrival times."""
+    """
+    Records ``~/eigenvalues``, ``~/stable_speed_ranges`` and the relay's replies.
 
-    def __init__(self):
+    ``every_topic``: subscribe also to the node's other results and
+    ``/diagnostics``, as a real client (the monitor, the test client) does; else
+    only to the two above, as this benchmark did before (see
+    ``--answer-only-receiver``).
+    """
+
+    def __init__(self, every_topic=True):
         """Create the context, the node and its subscriptions; spin in a thread."""
         import rclpy
         from rcl_interfaces.srv import SetParameters
@@ -193,11 +258,13 @@ class Receiver:
         from escooter_stability.ros import contract
         self.other = 0
         for name, msg_type in contract.RESULT_TOPICS.items():
-            if name not in ('eigenvalues', 'stable_speed_ranges'):
+            if every_topic and name not in ('eigenvalues', 'stable_speed_ranges'):
                 self.node.create_subscription(msg_type, contract.node_topic(NODE, name),
                                               self._on_other, qos)
-        self.node.create_subscription(contract.DIAGNOSTICS_TYPE, contract.DIAGNOSTICS_TOPIC,
-                                      self._on_other, contract.DIAGNOSTICS_DEPTH)
+        if every_topic:
+            self.node.create_subscription(
+                contract.DIAGNOSTICS_TYPE, contract.DIAGNOSTICS_TOPIC, self._on_other,
+                contract.DIAGNOSTICS_DEPTH)
         self.set_client = self.node.create_client(SetParameters, NODE + '/set_parameters')
         from std_srvs.srv import Trigger
         self.sweep_client = self.node.create_client(Trigger, NODE + '/sweep')
@@ -269,25 +336,18 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
     Publish ``count`` speeds at ``rate`` Hz; return the latency statistics.
 
     ``relay``: measure the baseline relay instead of the node (replies carry the
-    speed itself).
+    speed itself). The node's replies are matched by :class:`EigenvalueMatcher`.
     """
     speeds = speeds_for(count, offset)
-    expected = {}
-    vectors = None
     if relay:
-        for k, v in enumerate(speeds):
-            expected.setdefault(float(v), k)
+        index = {float(v): k for k, v in enumerate(speeds)}
+        matcher = None
     else:
-        from escooter_stability import analysis
-        for k, v in enumerate(speeds):
-            values = analysis.eigenvalues(model, float(v)).eigenvalues
-            row = np.column_stack([values.real, values.imag]).ravel()
-            expected.setdefault(key_of(row), k)
-            vectors = [] if vectors is None else vectors
-            vectors.append(row[:8])
+        matcher = EigenvalueMatcher(model, speeds)
     replies = receiver.relay if relay else receiver.eigen
     with receiver.lock:
         first = len(replies)
+    load = os.getloadavg()[0]
     publisher = subprocess.run(
         [sys.executable, os.path.abspath(__file__), '--publisher', str(rate), str(count),
          str(offset), RELAY_IN if relay else '/speed'],
@@ -310,13 +370,7 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
     unknown = 0
     order = []
     for t, data in received:
-        k = expected.get(float(data[0]) if relay else key_of(data))
-        if k is None and vectors is not None:
-            # A value on a rounding boundary of key_of: match by the nearest expected
-            # eigenvalues instead of dropping the answer (and its latency) silently.
-            distances = np.abs(np.asarray(vectors) - np.asarray(data[:8])).max(axis=1)
-            nearest = int(np.argmin(distances))
-            k = nearest if distances[nearest] < 1e-6 else None
+        k = index.get(float(data[0])) if relay else matcher.match(data)
         if k is None:
             unknown += 1
         elif k not in latencies:
@@ -329,10 +383,13 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
         'answers_per_s': len(latencies) / duration,
         'out_of_order': int(sum(1 for a, b in zip(order, order[1:]) if b < a)),
         'drops': len(sent) - len(latencies), 'unmatched_replies': unknown,
+        'ambiguous_replies': 0 if relay else matcher.ambiguous,
+        'worst_match_distance': 0.0 if relay else matcher.worst,
         'median_ms': float(np.median(values)) if values.size else float('nan'),
         'p99_ms': float(np.percentile(values, 99)) if values.size else float('nan'),
         'max_ms': float(values.max()) if values.size else float('nan'),
-        'duplicate_keys': count - len(expected),
+        'load_average': (load, os.getloadavg()[0]),
+        'latencies_ms': values,
     }
 
 
@@ -386,20 +443,90 @@ def parameter_run(receiver, repeats):
     }
 
 
+def hundred_hz_rounds(receiver_for, model, rounds, count, receivers):
+    """
+    Measure at 100 Hz, alternating the relay and the node, ``rounds`` times.
+
+    Each round runs the relay and the node with ``count`` speeds each (the
+    order swapped every round, so a drift of the machine's load affects both
+    alike), for each receiver kind of ``receivers`` ('every topic' and/or
+    'answer only'); ``receiver_for(kind)`` returns a receiver of that kind. A
+    round's speeds are its own (no stale latched reply can match).
+    Return [{kind: {'relay': report, 'node': report}}] per round.
+    """
+    result = []
+    for i in range(rounds):
+        this_round = {}
+        for j, kind in enumerate(receivers):
+            receiver = receiver_for(kind)
+            offset = (i * len(receivers) + j) * count
+            order = ('relay', 'node') if i % 2 == 0 else ('node', 'relay')
+            this_round[kind] = {which: latency_run(receiver, model, 100.0, count, offset,
+                                                   relay=which == 'relay')
+                                for which in order}
+        result.append(this_round)
+    return result
+
+
+def summarise_rounds(rounds, kind):
+    """
+    Return the 100 Hz figures of receiver ``kind`` over every round.
+
+    ``pooled``: median of every latency of the node over every latency of the
+    relay; ``best``: the smallest round median of the node over the smallest of
+    the relay; ``median_of_rounds``: the median of the rounds' ratios.
+    """
+    relay = [r[kind]['relay'] for r in rounds]
+    node = [r[kind]['node'] for r in rounds]
+    pooled_relay = np.concatenate([r['latencies_ms'] for r in relay])
+    pooled_node = np.concatenate([r['latencies_ms'] for r in node])
+    ratios = [n['median_ms'] / b['median_ms'] for n, b in zip(node, relay)]
+    return {
+        'rounds': [{'relay_median_ms': b['median_ms'], 'node_median_ms': n['median_ms'],
+                    'ratio': q, 'relay_p99_ms': b['p99_ms'], 'node_p99_ms': n['p99_ms'],
+                    'node_answered': n['answered'], 'relay_answered': b['answered'],
+                    'sent': n['sent'], 'node_unmatched': n['unmatched_replies'],
+                    'node_ambiguous': n['ambiguous_replies'],
+                    'load_average': b['load_average'] + n['load_average']}
+                   for b, n, q in zip(relay, node, ratios)],
+        'relay_median_ms': float(np.median(pooled_relay)),
+        'node_median_ms': float(np.median(pooled_node)),
+        'relay_p99_ms': float(np.percentile(pooled_relay, 99)),
+        'node_p99_ms': float(np.percentile(pooled_node, 99)),
+        'pooled_ratio': float(np.median(pooled_node) / np.median(pooled_relay)),
+        'best_ratio': min(n['median_ms'] for n in node) / min(b['median_ms'] for b in relay),
+        'median_of_rounds_ratio': float(np.median(ratios)),
+        'node_unmatched': sum(n['unmatched_replies'] for n in node),
+        'node_ambiguous': sum(n['ambiguous_replies'] for n in node),
+        'worst_match_distance': max(n['worst_match_distance'] for n in node),
+    }
+
+
+KINDS = {'every': 'every topic (like the monitor)',
+         'answer': 'only ~/eigenvalues and ~/stable_speed_ranges (the old bench)'}
+
+
 def main(argv=None):
     """Run the benchmark and print its report."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--count-100', type=int, default=1000,
-                        help='speed messages at 100 Hz (default 1000: 10 s)')
+    parser.add_argument('--rounds', type=int, default=5,
+                        help='100 Hz rounds, each a relay run and a node run (default 5)')
+    parser.add_argument('--count-100', type=int, default=600,
+                        help='speed messages per 100 Hz run (default 600: 6 s)')
     parser.add_argument('--count-1k', type=int, default=5000,
-                        help='speed messages at 1 kHz (default 5000: 5 s)')
+                        help='speed messages at 1 kHz (default 5000: 5 s; 0 skips)')
     parser.add_argument('--count-5k', type=int, default=10000,
-                        help='speed messages at 5 kHz (default 10000: 2 s)')
+                        help='speed messages at 5 kHz (default 10000: 2 s; 0 skips)')
     parser.add_argument('--count-sweeps', type=int, default=500,
                         help='speed messages at 100 Hz while 20001-speed sweeps run back to '
                         'back (default 500: 5 s; 0 skips)')
     parser.add_argument('--updates', type=int, default=50,
-                        help='parameter updates (default 50)')
+                        help='parameter updates (default 50; 0 skips)')
+    parser.add_argument('--answer-only-receiver', action='store_true',
+                        help='also measure every 100 Hz round with a receiver of '
+                        '~/eigenvalues and ~/stable_speed_ranges only (as this benchmark '
+                        'had until the receiver took every topic): shows what the other '
+                        'results cost a client')
     parser.add_argument('--json', action='store_true', help='print JSON only')
     parser.add_argument('--publisher', nargs=4,
                         metavar=('RATE', 'COUNT', 'OFFSET', 'TOPIC'), help=argparse.SUPPRESS)
@@ -412,6 +539,12 @@ def main(argv=None):
     if args.relay:
         run_relay()
         return 0
+    kinds = ('every', 'answer') if args.answer_only_receiver else ('every',)
+    base = args.rounds * len(kinds) * args.count_100
+    offsets = np.cumsum([base, args.count_1k, args.count_5k, args.count_sweeps])
+    if offsets[-1] > DISTINCT_SPEEDS:
+        parser.error('at most %d speeds in all (rounds x count-100 x receivers + the '
+                     'others)' % DISTINCT_SPEEDS)
 
     from escooter_stability.model import LinearizedModel
     from escooter_stability.parameters import ScooterParameters
@@ -426,36 +559,48 @@ def main(argv=None):
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     relay = subprocess.Popen([sys.executable, os.path.abspath(__file__), '--relay'],
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    receiver = None
+    current = {}
+
+    def receiver_for(kind):
+        # One receiver at a time: a client of every topic makes the node send them all.
+        if kind not in current:
+            for old in current.values():
+                old.close()
+            current.clear()
+            receiver = current[kind] = Receiver(every_topic=kind == 'every')
+            wait_until(lambda: receiver.set_client.service_is_ready(), 30, 'the node')
+            wait_until(lambda: len(receiver.ranges) > 0, 30, 'the latched stable ranges')
+        return current[kind]
+
     try:
-        receiver = Receiver()
-        wait_until(lambda: receiver.set_client.service_is_ready(), 30, 'the node')
-        wait_until(lambda: len(receiver.ranges) > 0, 30, 'the latched stable ranges')
+        receiver_for('every')
         model = LinearizedModel(ScooterParameters(handlebar_inertia_scale=ALPHA))
         report = {
             'machine': '%s, %d CPUs, Python %s' % (
                 platform.processor() or platform.machine(), os.cpu_count(),
                 platform.python_version()),
             'domain_id': os.environ['ROS_DOMAIN_ID'],
-            'baseline_100hz': latency_run(receiver, model, 100.0, args.count_100, 0,
-                                          relay=True),
-            'baseline_1khz': latency_run(receiver, model, 1000.0, args.count_1k,
-                                         args.count_100, relay=True),
-            'speed_100hz': latency_run(receiver, model, 100.0, args.count_100, 0),
-            'speed_1khz': latency_run(receiver, model, 1000.0, args.count_1k,
-                                      args.count_100),
-            'baseline_5khz': latency_run(receiver, model, 5000.0, args.count_5k,
-                                         args.count_100 + args.count_1k, relay=True),
-            'speed_5khz': latency_run(receiver, model, 5000.0, args.count_5k,
-                                      args.count_100 + args.count_1k),
+            'load_average_at_start': os.getloadavg(),
         }
+        rounds = hundred_hz_rounds(receiver_for, model, args.rounds, args.count_100, kinds)
+        report['hz100'] = {kind: summarise_rounds(rounds, kind) for kind in kinds}
+        receiver = receiver_for('every')
+        for rate, count, offset in ((1000.0, args.count_1k, offsets[0]),
+                                    (5000.0, args.count_5k, offsets[1])):
+            if count:
+                name = '%dhz' % rate if rate < 1000 else '%dkhz' % (rate // 1000)
+                report['baseline_' + name] = latency_run(receiver, model, rate, count,
+                                                         int(offset), relay=True)
+                report['speed_' + name] = latency_run(receiver, model, rate, count,
+                                                      int(offset))
         if args.count_sweeps:
             report['speed_100hz_during_sweeps'] = during_sweeps_run(
-                receiver, model, 100.0, args.count_sweeps,
-                args.count_100 + args.count_1k + args.count_5k, 0.0005)
-        report['parameter_update'] = parameter_run(receiver, args.updates)
+                receiver, model, 100.0, args.count_sweeps, int(offsets[2]), 0.0005)
+        if args.updates:
+            report['parameter_update'] = parameter_run(receiver, args.updates)
+        report['load_average_at_end'] = os.getloadavg()
     finally:
-        if receiver is not None:
+        for receiver in current.values():
             receiver.close()
         for process in (relay, node):
             process.send_signal(signal.SIGINT)
@@ -469,24 +614,44 @@ def main(argv=None):
         except subprocess.TimeoutExpired:
             relay.kill()
     report['node_exit_code'] = code
+    for value in report.values():
+        if isinstance(value, dict):
+            value.pop('latencies_ms', None)
     if args.json:
         print(json.dumps(report, indent=2))
         return 0
-    print('escooter_stability node benchmark (%s; ROS_DOMAIN_ID=%s, loopback)' % (
-        report['machine'], report['domain_id']))
-    b, r = report['baseline_100hz'], report['speed_100hz']
-    print('  baseline relay (bare rclpy, same QoS and size) at  100 Hz: median %.3f ms, '
-          'p99 %.3f ms, max %.3f ms; %d of %d answered' % (
-              b['median_ms'], b['p99_ms'], b['max_ms'], b['answered'], b['sent']))
-    print('  speed -> ~/eigenvalues at  100 Hz: median %.3f ms (%.2fx the relay; target '
-          '<= 1.2x), p99 %.3f ms (%.2fx; target < 5 ms), max %.3f ms; %d of %d answered, '
-          '%d replies unmatched' % (
-              r['median_ms'], r['median_ms'] / b['median_ms'], r['p99_ms'],
-              r['p99_ms'] / b['p99_ms'], r['max_ms'], r['answered'], r['sent'],
-              r['unmatched_replies']))
-    print('  median latency at 100 Hz: node %.3f ms, relay %.3f ms, ratio %.2f' % (
-        r['median_ms'], b['median_ms'], r['median_ms'] / b['median_ms']))
+    print_report(report, kinds)
+    return 0
+
+
+def print_report(report, kinds):
+    """Print the report of :func:`main` as text."""
+    print('escooter_stability node benchmark (%s; ROS_DOMAIN_ID=%s, loopback; load average '
+          '%.1f at the start, %.1f at the end)' % (
+              report['machine'], report['domain_id'], report['load_average_at_start'][0],
+              report['load_average_at_end'][0]))
+    for kind in kinds:
+        h = report['hz100'][kind]
+        print('  speed -> matching ~/eigenvalues at 100 Hz, receiver of %s; the relay and '
+              'the node alternate, %d rounds:' % (KINDS[kind], len(h['rounds'])))
+        for i, r in enumerate(h['rounds']):
+            print('    round %d: relay median %.3f ms, node median %.3f ms, ratio %.2f '
+                  '(p99 relay %.2f ms, node %.2f ms; %d and %d of %d answered, %d node '
+                  'replies unmatched; load %.1f)' % (
+                      i + 1, r['relay_median_ms'], r['node_median_ms'], r['ratio'],
+                      r['relay_p99_ms'], r['node_p99_ms'], r['relay_answered'],
+                      r['node_answered'], r['sent'], r['node_unmatched'],
+                      max(r['load_average'])))
+        print('    all rounds: relay median %.3f ms, node median %.3f ms: ratio %.2f (target '
+              '<= 1.2); best-of ratio %.2f, median of the round ratios %.2f; p99 node '
+              '%.2f ms (target < 5 ms); %d node replies unmatched, %d ambiguous, worst '
+              'match distance %.1e 1/s' % (
+                  h['relay_median_ms'], h['node_median_ms'], h['pooled_ratio'],
+                  h['best_ratio'], h['median_of_rounds_ratio'], h['node_p99_ms'],
+                  h['node_unmatched'], h['node_ambiguous'], h['worst_match_distance']))
     for rate in ('1khz', '5khz'):
+        if 'speed_' + rate not in report:
+            continue
         b, r = report['baseline_' + rate], report['speed_' + rate]
         print('  baseline relay at %4.0f Hz: age of results median %.3f ms, p99 %.3f ms; '
               '%.0f answers/s (%d of %d)' % (
@@ -503,13 +668,13 @@ def main(argv=None):
               'each): median %.3f ms, p99 %.3f ms, max %.3f ms; %d of %d answered' % (
                   r['sweeps'], r['sweep_points'], r['sweep_median_s'], r['median_ms'],
                   r['p99_ms'], r['max_ms'], r['answered'], r['sent']))
-    p = report['parameter_update']
-    print('  set_parameters -> new ~/stable_speed_ranges: median %.2f ms, p99 %.2f ms, '
-          'max %.2f ms over %d updates (service round trip median %.2f ms)' % (
-              p['to_ranges_median_ms'], p['to_ranges_p99_ms'], p['to_ranges_max_ms'],
-              p['updates'], p['service_round_trip_median_ms']))
-    print('  node exit code after SIGINT: %d' % code)
-    return 0
+    p = report.get('parameter_update')
+    if p:
+        print('  set_parameters -> new ~/stable_speed_ranges: median %.2f ms, p99 %.2f ms, '
+              'max %.2f ms over %d updates (service round trip median %.2f ms)' % (
+                  p['to_ranges_median_ms'], p['to_ranges_p99_ms'], p['to_ranges_max_ms'],
+                  p['updates'], p['service_round_trip_median_ms']))
+    print('  node exit code after SIGINT: %d' % report['node_exit_code'])
 
 
 if __name__ == '__main__':

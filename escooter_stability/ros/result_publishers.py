@@ -72,12 +72,20 @@ class ResultPublishers:
         """Publish ``~/turn``: lean, steer, steer torque and curvature of ``turn``."""
         self._turn.publish(am.turn_message(turn, self._msg_turn))
 
-    def publish_answer(self, state, answer):
-        """Publish the eigenvalues, verdict, margin and Jacobian of a node_answer.Answer."""
+    def publish_eigenvalues(self, state, answer):
+        """
+        Publish ``~/eigenvalues`` of a :class:`~.core.answer.Answer`: the answer proper.
+
+        The node publishes it first, before :meth:`publish_rest` of the same answer,
+        so that it leaves the node as soon as it is known.
+        """
         msg = self._msg_eigenvalues
         msg.layout = state.eigen_layout(tuple(answer.result.modes))
         msg.data = am.as_doubles(answer.eigenvalues.view('float64'))
         self._eigenvalues.publish(msg)
+
+    def publish_rest(self, state, answer):
+        """Publish the verdict, margin and Jacobian of an answer (after its eigenvalues)."""
         self._msg_is_stable.data = answer.margin < 0.0
         self._is_stable.publish(self._msg_is_stable)
         self._msg_margin.data = answer.margin
@@ -86,6 +94,11 @@ class ResultPublishers:
         jmsg.layout = state.jacobian_layout
         jmsg.data = am.as_doubles(answer.jacobian)
         self._jacobian.publish(jmsg)
+
+    def publish_answer(self, state, answer):
+        """Publish an answer whole: :meth:`publish_eigenvalues`, then :meth:`publish_rest`."""
+        self.publish_eigenvalues(state, answer)
+        self.publish_rest(state, answer)
 
     def publish_sweep(self, sweep):
         """Publish ``~/sweep/eigenvalues`` and ``~/sweep/speeds`` of a speed sweep."""

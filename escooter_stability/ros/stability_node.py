@@ -124,6 +124,11 @@ class StabilityNode(Node):
             self.get_logger().error('no valid model at start: %s' % self._model_error)
 
         self._out = ResultPublishers(self)
+        # The answer whose verdict, margin, Jacobian and diagnostics are still to be
+        # published (see _answer), and the guard condition that has the executor do it.
+        self._rest = None
+        self._rest_guard = self.create_guard_condition(
+            self._on_rest, callback_group=self._speed_group)
         self._pub_diagnostics = self.create_publisher(
             contract.DIAGNOSTICS_TYPE, contract.DIAGNOSTICS_TOPIC, contract.DIAGNOSTICS_DEPTH)
         self._yaw = None
@@ -291,7 +296,15 @@ class StabilityNode(Node):
                                                  callback_group=self._speed_group)
 
     def _answer(self, v, yaw=None):
-        """Turn speed ``v`` (and yaw rate) into eigenvalues, verdict, margin, Jacobian."""
+        """
+        Turn speed ``v`` (and yaw rate) into eigenvalues, verdict, margin, Jacobian.
+
+        ``~/eigenvalues`` (and ``~/turn`` in a turn) is published here; the verdict,
+        margin, Jacobian and the diagnostics in the next executor callback
+        (:meth:`_on_rest`), so that the client gets the CPU for the answer instead
+        of sharing it with the node's serialising and sending those. They are still
+        published before anything else of the node (:meth:`_flush_rest`).
+        """
         with self._lock:
             state = self._analysis
             if state is None:
@@ -299,32 +312,58 @@ class StabilityNode(Node):
                            % self._model_error)
                 return
             try:
-                self._publish_results(state, v, yaw)
+                self._publish_results(state, v, yaw, defer=True)
             except speed_answer.ANSWER_ERRORS as e:
                 self._drop('dropped_unusable', 'speed %r dropped: %s' % (v, e))
                 return
             self._speed = v
             self._speed_stamp = time.monotonic()
             self._input.answered(self._speed_stamp)
-            self._publish_diagnostics()
 
-    def _publish_results(self, state, v, yaw=None):
+    def _publish_results(self, state, v, yaw=None, defer=False):
         """
         Publish the results at speed ``v`` for the analysis ``state`` (lock held).
 
         With a yaw rate (Odometry) and ``turning.enabled`` the eigenvalues, verdict and
         margin are those of the steady turn at (v, yaw / v) where the turn table has it
         (``~/turn`` then carries its lean, steer and steer torque), else straight
-        running's.
+        running's. ``~/eigenvalues`` goes first, then ``~/turn``; with ``defer`` the
+        verdict, margin, Jacobian and the diagnostics are left to :meth:`_on_rest`.
         """
+        self._flush_rest()
         self._yaw = yaw
         turn = self._turns.judge(state, self._config, v, yaw)
+        answer = speed_answer.answer(state.model, v, turn)
+        self._out.publish_eigenvalues(state, answer)
         if turn is not None:
             self._out.publish_turn(turn)
-        answer = speed_answer.answer(state.model, v, turn)
-        self._out.publish_answer(state, answer)
         self._result = answer.result
         self._margin = answer.margin
+        if defer:
+            self._rest = (state, answer)
+            self._rest_guard.trigger()
+        else:
+            self._out.publish_rest(state, answer)
+
+    def _flush_rest(self, diagnostics=True):
+        """
+        Publish what the last answer still owes, if anything (lock held).
+
+        Called before anything else is published, so that per answer the order is
+        ``~/eigenvalues``, ``~/turn``, ``~/is_stable``, ``~/stability_margin``,
+        ``~/jacobian``, then the diagnostics (if changed), all before the next answer's.
+        """
+        rest, self._rest = self._rest, None
+        if rest is not None:
+            self._out.publish_rest(*rest)
+            if diagnostics:
+                self._publish_diagnostics()
+
+    @guarded
+    def _on_rest(self):
+        """Publish the rest of the last answer (the guard condition's callback)."""
+        with self._lock:
+            self._flush_rest()
 
     def _drop(self, counter, text):
         self._counts[counter] += 1
@@ -385,6 +424,7 @@ class StabilityNode(Node):
 
     def _publish_diagnostics(self, force=False):
         """Publish the diagnostics if forced or if the level or message changed."""
+        self._flush_rest(diagnostics=False)
         status = self._status()
         if not force and status == self._last_status:
             return
