@@ -7,15 +7,19 @@ receiver (this process). It measures
 
 * the latency from a speed message (``geometry_msgs/TwistStamped`` on
   ``/speed``) to the matching ``~/eigenvalues`` message at 100 Hz input:
-  median, p99, max. A reply is matched to its speed by content: every speed
-  is distinct and the receiver knows the eigenvalues each speed must give
-  (analysis API, in-process), so a missing answer cannot shift the pairing
-  (an answer whose rounded key misses is matched to the nearest expected
-  eigenvalues, not dropped). The receiver subscribes to every result topic and
-  ``/diagnostics`` as a real client (the monitor) does, so the node really
-  sends what it publishes after ``~/eigenvalues``; a bare receiver of
-  ``~/eigenvalues`` alone made those publishes nearly free and the ratio look
-  better than a client sees it;
+  median, p99, max, in rounds: each round runs the relay (below) and the node
+  with speeds of their own, the order swapped every round, so that a change
+  of the machine's load affects both alike; every round's medians and ratio
+  are printed, and the ratio over all rounds (the median of every node latency
+  over that of every relay latency), the best-of ratio (the smallest round
+  median of each) and the load average. A reply is matched to its speed by
+  content (:class:`EigenvalueMatcher`: the eigenvalue set each sent speed must
+  give, computed in-process), so a missing answer cannot shift the pairing.
+  The receiver subscribes to every result topic and ``/diagnostics`` as a real
+  client (the monitor) does, so the node really sends what it publishes after
+  ``~/eigenvalues``; ``--answer-only-receiver`` also measures each round with
+  a receiver of ``~/eigenvalues`` and ``~/stable_speed_ranges`` only, as this
+  benchmark had it before;
 * at 1 kHz and 5 kHz input, where the node coalesces (answers the newest
   speed, supersedes the ones that arrived while it was busy): the age of each
   published result, from the publish of the speed it answers to its arrival
@@ -35,8 +39,8 @@ answers/s.
 
 Usage::
 
-    .venv/bin/python benchmarks/bench_node.py [--count-100 1000] [--count-1k 5000]
-        [--count-5k 10000]
+    .venv/bin/python benchmarks/bench_node.py [--rounds 5] [--count-100 600]
+        [--count-1k 5000] [--count-5k 10000] [--answer-only-receiver]
     make bench
 
 DDS stays on this host: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a domain id

@@ -16,11 +16,28 @@ from escooter_stability.ros.contract import LATCHED_QOS
 from escooter_stability.ros.contract import RESULT_TOPICS
 from escooter_stability.ros.contract import TURN_QUANTITIES
 from escooter_stability.ros.core import stability_config as nc
+from rclpy.event_handler import PublisherEventCallbacks
 from std_msgs.msg import Bool
 from std_msgs.msg import Float64
 from std_msgs.msg import Float64MultiArray
 
-__all__ = ['LATCHED_QOS', 'MessageAnalysis', 'ResultPublishers', 'TURN_QUANTITIES']
+__all__ = ['LATCHED_QOS', 'MessageAnalysis', 'ResultPublishers', 'TURN_QUANTITIES',
+           'quiet_publisher']
+
+
+def quiet_publisher(node, msg_type, topic, qos):
+    """
+    Create a publisher of ``node`` without rclpy's default QoS and type event handlers.
+
+    rclpy gives every publisher two event handlers (they log an incompatible QoS
+    or type of a subscriber), and its executor visits every handler of the node
+    on every wake-up, before it calls the ready callback. Twenty of them doubled
+    the executor's share of a speed's path to its answer. The node's result
+    topics offer the strongest QoS (reliable, transient local), so no subscriber
+    requests more; a subscriber of the wrong type is warned in its own process.
+    """
+    return node.create_publisher(msg_type, topic, qos, event_callbacks=PublisherEventCallbacks(
+        use_default_callbacks=False))
 
 
 class MessageAnalysis(nc.Analysis):
@@ -49,7 +66,7 @@ class ResultPublishers:
     def __init__(self, node):
         """Create the publishers (names relative to the node: ``~/...``)."""
         def latched(name):
-            return node.create_publisher(RESULT_TOPICS[name], '~/' + name, LATCHED_QOS)
+            return quiet_publisher(node, RESULT_TOPICS[name], '~/' + name, LATCHED_QOS)
         self._eigenvalues = latched('eigenvalues')
         self._is_stable = latched('is_stable')
         self._margin = latched('stability_margin')

@@ -72,6 +72,7 @@ from escooter_stability.ros.parameter_callbacks import NodeParameters
 from escooter_stability.ros.process import run_node
 from escooter_stability.ros.process import StartupError
 from escooter_stability.ros.result_publishers import MessageAnalysis
+from escooter_stability.ros.result_publishers import quiet_publisher
 from escooter_stability.ros.result_publishers import ResultPublishers
 from escooter_stability.ros.worker_thread import in_thread
 from escooter_stability.turning.monitor import TurnMonitor
@@ -129,8 +130,9 @@ class StabilityNode(Node):
         self._rest = None
         self._rest_guard = self.create_guard_condition(
             self._on_rest, callback_group=self._speed_group)
-        self._pub_diagnostics = self.create_publisher(
-            contract.DIAGNOSTICS_TYPE, contract.DIAGNOSTICS_TOPIC, contract.DIAGNOSTICS_DEPTH)
+        self._pub_diagnostics = quiet_publisher(self, contract.DIAGNOSTICS_TYPE,
+                                                contract.DIAGNOSTICS_TOPIC,
+                                                contract.DIAGNOSTICS_DEPTH)
         self._yaw = None
 
         self._subscription = None

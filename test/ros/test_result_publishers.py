@@ -19,6 +19,7 @@ from escooter_stability.ros.result_publishers import ResultPublishers
 from escooter_stability.ros.result_publishers import TURN_QUANTITIES
 import numpy as np
 import pytest
+import rclpy
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import HistoryPolicy
 from rclpy.qos import ReliabilityPolicy
@@ -44,10 +45,12 @@ class Publisher:
 class FakeNode:
     def __init__(self):
         self.publishers = {}
+        self.event_callbacks = {}
 
-    def create_publisher(self, msg_type, topic, qos):
+    def create_publisher(self, msg_type, topic, qos, event_callbacks=None):
         assert topic not in self.publishers
         self.publishers[topic] = (msg_type, qos, Publisher())
+        self.event_callbacks[topic] = event_callbacks
         return self.publishers[topic][2]
 
 
@@ -72,6 +75,24 @@ def test_every_result_topic_is_latched():
     assert LATCHED_QOS.depth == 1 and LATCHED_QOS.history == HistoryPolicy.KEEP_LAST
     assert LATCHED_QOS.reliability == ReliabilityPolicy.RELIABLE
     assert LATCHED_QOS.durability == DurabilityPolicy.TRANSIENT_LOCAL
+
+
+def test_result_publishers_give_the_executor_no_event_handlers():
+    """The executor visits every event handler at each wake-up: the results add none."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node('result_publishers_test', context=context,
+                                 start_parameter_services=False)
+        before = len(list(node.waitables))
+        ResultPublishers(node)
+        assert len(list(node.publishers)) >= len(TOPICS)
+        assert len(list(node.waitables)) == before
+        node.create_publisher(Bool, 'plain', 1)  # rclpy's default: two handlers
+        assert len(list(node.waitables)) == before + 2
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
 
 
 def test_the_answer_at_5_m_s_reads_back_as_published(bicycle):

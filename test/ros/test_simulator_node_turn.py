@@ -41,8 +41,11 @@ def test_the_simulator_holding_a_turn_drives_the_monitor(tmp_path, start_process
                          '-p', 'speed.topic:=odom', '-p', 'speed.message_type:=Odometry')
     c = StabilityClient()
     try:
+        verdicts = []  # how many ~/is_stable had arrived when the settled turn did
+
         def settled():
             msg = c.latest('turn')
+            verdicts[:] = [c.count('is_stable')]
             return (msg is not None and abs(msg.data[3] - 1 / 15) < 2e-3
                     and abs(msg.data[0] - turn.lean) < 5e-3)
 
@@ -51,7 +54,9 @@ def test_the_simulator_holding_a_turn_drives_the_monitor(tmp_path, start_process
         lean, steer, torque, _ = c.latest('turn').data
         assert steer == pytest.approx(turn.steer, abs=5e-3)
         assert torque == pytest.approx(turn.steer_torque, abs=0.05)
-        assert c.latest('is_stable').data is True
+        # The verdict of a turn follows it (docs/ros.md): wait for the next one, do not
+        # assume that it has already arrived with the turn.
+        assert c.wait_for_message('is_stable', after=verdicts[0], timeout=5).data is True
         status = c.wait_for_diagnostics(
             lambda s: diagnostic_values(s).get('turning') == 'steady turn', timeout=10,
             after=c.count('diagnostics'))

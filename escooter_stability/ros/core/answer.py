@@ -19,16 +19,37 @@ ANSWER_ERRORS = (ArithmeticError, ValueError, np.linalg.LinAlgError)
 
 
 class Answer:
-    """The results at one speed: the result, its eigenvalues, margin and the Jacobian."""
+    """
+    The results at one speed: the result, its eigenvalues, margin and the Jacobian.
 
-    __slots__ = ('result', 'eigenvalues', 'margin', 'jacobian')
+    The margin (max real part, 1/s) and J(v) are computed on first use, once: the
+    node publishes ``~/eigenvalues`` before it needs either.
+    """
 
-    def __init__(self, result, eigenvalues, jacobian):
-        """Keep the parts; the margin (max real part, 1/s) is the result's, taken once."""
+    __slots__ = ('result', 'eigenvalues', '_model', '_v', '_margin', '_jacobian')
+
+    def __init__(self, result, eigenvalues, model, v):
+        """Keep the parts; J(v) of ``model`` and the result's margin come when asked for."""
         self.result = result
         self.eigenvalues = eigenvalues
-        self.margin = result.margin
-        self.jacobian = jacobian
+        self._model = model
+        self._v = v
+        self._margin = None
+        self._jacobian = None
+
+    @property
+    def margin(self):
+        """The result's margin: the largest real part of the physical eigenvalues, 1/s."""
+        if self._margin is None:
+            self._margin = self.result.margin
+        return self._margin
+
+    @property
+    def jacobian(self):
+        """J(v) of straight running at the answer's speed (also in a turn)."""
+        if self._jacobian is None:
+            self._jacobian = self._model.jacobian(self._v)
+        return self._jacobian
 
 
 def answer(model, v, turn=None):
@@ -44,4 +65,4 @@ def answer(model, v, turn=None):
     eig = np.asarray(result.eigenvalues, dtype=np.complex128)
     if not np.all(np.isfinite(eig)):
         raise ArithmeticError('eigenvalues are not finite')
-    return Answer(result, eig, model.jacobian(v))
+    return Answer(result, eig, model, v)
