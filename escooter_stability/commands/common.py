@@ -21,21 +21,24 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from ..analysis import speed_grid
+from ..analysis import AnalysisError, check_speed, MAX_SPEED, speed_grid
 from ..model import LinearizedModel
 from ..parameters import MODEL_SPECS, preset
 
 __all__ = ['branch_labels', 'check_name', 'check_output_paths', 'COMPONENT', 'InputError',
            'linearized_model', 'pair', 'parameter_set', 'parse_assignments', 'parse_axis',
            'parse_speeds', 'parse_value', 'plot', 'PLOT_TYPES', 'PROG', 'Progress', 'ranges_text',
-           'RunError', 'speed_step', 'SPEEDS_HELP', 'sweep_csv', 'sweep_json', 'title', 'to_json',
+           'RunError', 'speed_arg', 'SPEED_HELP', 'speed_step', 'SPEEDS_HELP', 'sweep_csv',
+           'sweep_json', 'title', 'to_json',
            'UNITS', 'with_components', 'write']
 
 PROG = 'escooter-stability'
 UNITS = {'speed': 'm/s', 'eigenvalues': '1/s', 'margin': '1/s'}
 #: A component of a vector parameter: ``name[k]``.
 COMPONENT = re.compile(r'^([A-Za-z_][\w.]*)\[(\d+)\]$')
-SPEEDS_HELP = 'speed range v_min:v_max[:step] in m/s (default 0:10:0.01)'
+SPEEDS_HELP = ('speed range v_min:v_max[:step] in m/s (default 0:10:0.01), within '
+               f'+-{MAX_SPEED:g}')
+SPEED_HELP = f'forward speed in m/s, |v| <= {MAX_SPEED:g} (the speed bound of the analysis)'
 
 
 class InputError(Exception):
@@ -47,6 +50,30 @@ class RunError(Exception):
 
 
 # -- parsing helpers ----------------------------------------------------------------------
+def speed_arg(text: str) -> float:
+    """
+    Argparse type of ``--speed``: a number, m/s.
+
+    Whether it is a finite speed within the analysis bound is checked by
+    :func:`check_speed_options` after parsing, so that a refusal is the commands'
+    one-line error (exit code 2), as for every other bad value.
+    """
+    return float(text)
+
+
+speed_arg.__name__ = 'speed'  # argparse's "invalid speed value: 'fast'"
+
+
+def check_speed_options(args) -> None:
+    """Refuse a ``--speed`` that is not finite or beyond the analysis bound (InputError)."""
+    if getattr(args, 'speed', None) is None:
+        return
+    try:
+        args.speed = check_speed(args.speed)
+    except AnalysisError as e:
+        raise InputError(str(e)) from None
+
+
 def parse_value(text: str) -> Any:
     """Parse a --set value: JSON numbers, true/false and [lists] (also True/False)."""
     text = text.strip()

@@ -10,7 +10,7 @@ suspension equilibrium) plus perturbations named like the linear model's states;
 
 from .equations import ConstraintError, INPUTS, NonlinearEquations
 from .inputs import InputTable
-from .integrator import FallError, Simulator, SpeedController, state_names
+from .integrator import FallError, Simulator, SPEED_HOLDS, SpeedController, state_names
 from .trajectory import ENGINES, NonlinearResponse, simulate_nonlinear
 
 
@@ -23,6 +23,5 @@ def __getattr__(name):
 
 
 __all__ = ['CompiledSimulator', 'ConstraintError', 'ENGINES', 'FallError', 'INPUTS',
-           'InputTable', 'NonlinearEquations',
-           'NonlinearResponse', 'Simulator', 'SpeedController', 'simulate_nonlinear',
-           'state_names']
+           'InputTable', 'NonlinearEquations', 'NonlinearResponse', 'Simulator',
+           'SPEED_HOLDS', 'SpeedController', 'simulate_nonlinear', 'state_names']

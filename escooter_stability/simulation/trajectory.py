@@ -64,6 +64,9 @@ class NonlinearResponse:
         Why the run stopped early, or None.
     partitions : list
         (time, independent speeds) each time the partition was chosen.
+    velocities : dict
+        The time derivative of each of the 15 coordinates (0 for s and theta_SR when
+        rigid): the generalized speeds u, e.g. psi_b' the yaw rate.
 
     """
 
@@ -79,6 +82,7 @@ class NonlinearResponse:
     residuals: Dict[str, float] = field(default_factory=dict)
     fall: Optional[str] = None
     partitions: list = field(default_factory=list)
+    velocities: Dict[str, np.ndarray] = field(default_factory=dict)
 
 
 class _Recorder:
@@ -118,6 +122,7 @@ def _response(sim: Simulator, rec: _Recorder, fall) -> NonlinearResponse:
     fixed = {'s': p.geometry.spring_natural_length, 'theta_SR': 0.0}
     coordinates = {n: (q[:, k[n]] if n in k else np.full(len(t), fixed[n]))
                    for n in COORDINATES}
+    velocities = {n: (u[:, k[n]] if n in k else np.zeros(len(t))) for n in COORDINATES}
     ref = sim.reference
     base = {'x_b': v * t, 'theta_R': v * t / p.rear_wheel_radius,
             'theta_F': v * t / p.front_wheel_radius, 's': ref.s_0, 'theta_SR': ref.theta_SR0}
@@ -143,7 +148,8 @@ def _response(sim: Simulator, rec: _Recorder, fall) -> NonlinearResponse:
         normal_forces={'rear': normal[:, 0], 'front': normal[:, 1]},
         inputs={'lean_torque': torques[:, 0], 'steer_torque': torques[:, 1],
                 'motor_torque': torques[:, 2]},
-        residuals=dict(rec.worst), fall=fall, partitions=list(sim.partitions))
+        residuals=dict(rec.worst), fall=fall, partitions=list(sim.partitions),
+        velocities=velocities)
 
 
 def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: float,
@@ -154,7 +160,8 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
                        equations: Optional[NonlinearEquations] = None,
                        impulses: Sequence[Tuple[str, float, float]] = (),
                        times: Optional[Sequence[float]] = None,
-                       engine: str = 'scipy', **options) -> NonlinearResponse:
+                       speed_hold: Optional[str] = None, engine: str = 'scipy',
+                       **options) -> NonlinearResponse:
     """
     Integrate the nonlinear model (Eqs. 27-29) from the reference motion.
 
@@ -174,6 +181,10 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
         Forward speed held by the PI motor controller.
     controller : SpeedController, optional
         Gains of that controller (the defaults of :class:`SpeedController` if None).
+    speed_hold : str, optional
+        'free', 'pi' or 'ideal' (:data:`~.integrator.SPEED_HOLDS`); by default 'pi'
+        with ``speed_command`` or ``controller``, else 'free'.  'ideal' holds the rear
+        wheel's rate at v / r_R with whatever motor torque that takes.
     equations : NonlinearEquations, optional
         Reuse generated equations already set up for ``parameters``.
     times : sequence of float, optional
@@ -205,6 +216,12 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
         controller.command = float(speed_command)
     if engine not in ENGINES:
         raise ValueError(f'unknown engine {engine!r}; known: {", ".join(ENGINES)}')
+    if engine == 'scipy':
+        options['speed_hold'] = speed_hold
+    elif speed_hold == 'ideal':
+        raise ValueError('the ideal motor (speed hold ideal) runs on the scipy engine only')
+    elif speed_hold == 'pi' and controller is None:
+        controller = SpeedController(command=float(speed))
     sim = ENGINES[engine]()(parameters, speed, initial=initial, inputs=inputs,
                             controller=controller, equations=equations, **options)
     pending = sorted(((str(n), float(a), float(t)) for n, a, t in impulses),

@@ -12,44 +12,23 @@ finite has no answer. The node (:mod:`escooter_stability.ros.stability_node`) pu
 from escooter_stability import analysis
 import numpy as np
 
-__all__ = ['ANSWER_ERRORS', 'Answer', 'answer']
+__all__ = ['ANSWER_ERRORS', 'Answer', 'answer', 'answer_speed']
 
 #: What a speed without an answer raises.
 ANSWER_ERRORS = (ArithmeticError, ValueError, np.linalg.LinAlgError)
 
 
 class Answer:
-    """
-    The results at one speed: the result, its eigenvalues, margin and the Jacobian.
+    """The results at one speed: the result, its eigenvalues, margin and the Jacobian."""
 
-    The margin (max real part, 1/s) and J(v) are computed on first use, once: the
-    node publishes ``~/eigenvalues`` before it needs either.
-    """
+    __slots__ = ('result', 'eigenvalues', 'margin', 'jacobian')
 
-    __slots__ = ('result', 'eigenvalues', '_model', '_v', '_margin', '_jacobian')
-
-    def __init__(self, result, eigenvalues, model, v):
-        """Keep the parts; J(v) of ``model`` and the result's margin come when asked for."""
+    def __init__(self, result, eigenvalues, jacobian):
+        """Keep the parts; the margin (max real part, 1/s) is the result's, taken once."""
         self.result = result
         self.eigenvalues = eigenvalues
-        self._model = model
-        self._v = v
-        self._margin = None
-        self._jacobian = None
-
-    @property
-    def margin(self):
-        """Return the result's margin: the largest real part of the physical eigenvalues, 1/s."""
-        if self._margin is None:
-            self._margin = self.result.margin
-        return self._margin
-
-    @property
-    def jacobian(self):
-        """Return J(v) of straight running at the answer's speed (also in a turn)."""
-        if self._jacobian is None:
-            self._jacobian = self._model.jacobian(self._v)
-        return self._jacobian
+        self.margin = result.margin
+        self.jacobian = jacobian
 
 
 def answer(model, v, turn=None):
@@ -65,4 +44,21 @@ def answer(model, v, turn=None):
     eig = np.asarray(result.eigenvalues, dtype=np.complex128)
     if not np.all(np.isfinite(eig)):
         raise ArithmeticError('eigenvalues are not finite')
-    return Answer(result, eig, model, v)
+    return Answer(result, eig, model.jacobian(v))
+
+
+def answer_speed(turns, state, config, v, yaw=None):
+    """
+    Return (the steady turn or None, the :class:`Answer`) of a measured (v, yaw rate).
+
+    The node's answer to one speed, and ``replay``'s to one message of a bag: the turn
+    judge (:meth:`~escooter_stability.turning.monitor.TurnMonitor.judge`) picks the
+    steady turn at (v, yaw / v) or straight running, then :func:`answer`.
+
+    :param turns: the :class:`~escooter_stability.turning.monitor.TurnMonitor`.
+    :param state: the :class:`~.stability_config.Analysis` (its ``model``).
+    :param config: the :class:`~.stability_config.Config`.
+    :raises: as :func:`answer` (:data:`ANSWER_ERRORS`).
+    """
+    turn = turns.judge(state, config, v, yaw)
+    return turn, answer(state.model, v, turn)
