@@ -121,12 +121,15 @@ def test_the_dashboard_tracks_the_node_in_chromium(tmp_path, start_process):
             assert state is not None, errors[-1]
             return state
 
-        deadline = time.monotonic() + 60
+        # The first page of a bokeh server on a loaded 2-core machine may take a minute
+        # (its session, the document's JS); the tracking below is timed separately.
+        deadline = time.monotonic() + 120
         while True:
             state = page()
             if state and state[0] == 'self-stable at the measured speed' and state[1]:
                 break
-            assert time.monotonic() < deadline, 'page state: %r' % (state,)
+            assert time.monotonic() < deadline, 'page state: %r, last errors: %r' % (
+                state, errors[-3:])
             time.sleep(0.1)
         assert abs(state[1] - 6.0) < 0.1
         # Updates at 10 Hz or more (it is set to 20 Hz).
