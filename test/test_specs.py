@@ -35,7 +35,7 @@ def test_check_returns_the_canonical_form():
     (MASS, True, 'not a number'), (MASS, '1', 'not a number'),
     (MASS, math.inf, 'not finite'), (MASS, math.nan, 'not finite'),
     (RATIO, 1.0, 'out of range'), (RATIO, -0.0001, 'out of range'),
-    (COM, [1.0], '1 numbers'), (COM, 'ab', 'not a list of numbers'),
+    (COM, [1.0], '1 number'), (COM, 'ab', 'not a list of numbers'),
     (COM, [1.0, math.nan], 'a number is not finite'), (COM, [True, 1.0], 'not a list of numbers'),
     (KIND, 'c', 'not one of the choices'), (KIND, 3, 'not a string'),
     (COUNT, 11, 'out of range'), (COUNT, 2.0, 'not an integer'),
@@ -161,3 +161,13 @@ def test_defect27_max_points_description_said_1e06_for_1000001():
     assert spec.maximum == analysis.MAX_SPEEDS == 1000001
     assert spec.bounds_text() == '[2, 1000001]'
     assert spec.allowed() == 'an integer in [2, 1000001]'
+
+
+def test_defect_30_a_refusal_quotes_a_unit_only_with_a_number():
+    from escooter_stability.parameters import ParameterError, preset
+    with pytest.raises(ParameterError) as err:
+        preset('seat-exs-es2', **{'rear_body.mass': True})
+    assert 'rear_body.mass = true is refused' in str(err.value), err.value
+    with pytest.raises(ParameterError) as err:
+        preset('seat-exs-es2', **{'rear_body.com': [1.0]})
+    assert '(1 number)' in str(err.value) and 'numbers)' not in str(err.value)

@@ -25,7 +25,8 @@ from ..analysis import AnalysisError, check_speed, MAX_SPEED, speed_grid
 from ..model import LinearizedModel
 from ..parameters import MODEL_SPECS, preset
 
-__all__ = ['branch_labels', 'check_name', 'check_output_paths', 'COMPONENT', 'InputError',
+__all__ = ['branch_labels', 'check_long', 'check_name', 'check_output_paths', 'COMPONENT',
+           'finite', 'InputError', 'LONG_RUN',
            'linearized_model', 'pair', 'parameter_set', 'parse_assignments', 'parse_axis',
            'parse_speeds', 'parse_value', 'plot', 'PLOT_TYPES', 'PROG', 'Progress', 'ranges_text',
            'RunError', 'speed_arg', 'SPEED_HELP', 'speed_step', 'SPEEDS_HELP', 'sweep_csv',
@@ -64,14 +65,21 @@ def speed_arg(text: str) -> float:
 speed_arg.__name__ = 'speed'  # argparse's "invalid speed value: 'fast'"
 
 
+#: The options that hold one speed (m/s): each is checked against the analysis bound.
+SPEED_OPTIONS = ('speed', 'speed_command', 'v_max')
+
+
 def check_speed_options(args) -> None:
-    """Refuse a ``--speed`` that is not finite or beyond the analysis bound (InputError)."""
-    if getattr(args, 'speed', None) is None:
-        return
-    try:
-        args.speed = check_speed(args.speed)
-    except AnalysisError as e:
-        raise InputError(str(e)) from None
+    """Refuse a speed option (:data:`SPEED_OPTIONS`) that is not finite or beyond the bound."""
+    for option in SPEED_OPTIONS:
+        value = getattr(args, option, None)
+        if value is None:
+            continue
+        try:
+            setattr(args, option, check_speed(value))
+        except AnalysisError as e:
+            prefix = '' if option == 'speed' else f'--{option.replace("_", "-")}: '
+            raise InputError(prefix + str(e)) from None
 
 
 def parse_value(text: str) -> Any:
@@ -86,6 +94,17 @@ def parse_value(text: str) -> Any:
     except ValueError:
         raise InputError(f'invalid value {text!r}: expected a number, true/false or a '
                          'JSON list such as [1.0, 2.0]') from None
+
+
+def finite(what: str, text: str) -> float:
+    """Return ``text`` as a finite float, else an :class:`InputError` naming ``what``."""
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise InputError(f'{what}: expected a number, got {text!r}') from None
+    if not math.isfinite(value):
+        raise InputError(f'{what} must be finite, got {text.strip()}')
+    return value
 
 
 def parse_assignments(items: Optional[Sequence[str]]) -> Dict[str, Any]:
@@ -200,31 +219,93 @@ def linearized_model(args):
 
 
 # -- progress -----------------------------------------------------------------------------
+def _count(x) -> str:
+    return str(int(x)) if float(x).is_integer() else f'{x:.2f}'
+
+
 class Progress:
-    """Progress on stderr: a live counter on a terminal, a few lines otherwise."""
+    """
+    Progress on stderr, by time: quiet for a run that ends within ``after`` seconds.
 
-    def __init__(self, label: str, quiet: bool):
-        self.label, self.quiet = label, quiet
+    On a terminal a live counter (redrawn at most every 0.1 s) from ``after`` s on;
+    otherwise a line every ``every`` s (with the time left, estimated from the rate so
+    far), and the final count once a line has been printed or when ``always`` is set.
+    ``done`` and ``total`` count anything (cells, points, simulated seconds).
+    """
+
+    def __init__(self, label: str, quiet: bool, after: float = 2.0, every: float = 10.0,
+                 unit: str = '', always: bool = True):
+        self.label, self.quiet, self.unit, self.always = label, quiet, unit, always
+        self.after, self.every = after, every
         self.tty = sys.stderr.isatty()
-        self.start = self.last = time.monotonic()
-        self.reported = 0
+        self.start = time.monotonic()
+        self.last = None
 
-    def __call__(self, done: int, total: int) -> None:
+    def _line(self, done, total, now) -> str:
+        elapsed = now - self.start
+        text = f'{self.label}: {_count(done)}/{_count(total)}{self.unit} ({elapsed:.1f} s'
+        if 0 < done < total:
+            text += f', about {elapsed * (total - done) / done:.0f} s left'
+        return text + ')'
+
+    def __call__(self, done: float, total: float) -> None:
         if self.quiet:
             return
         now = time.monotonic()
+        final = done >= total
         if self.tty:
-            if now - self.last >= 0.1 or done == total:
+            due = now - self.start >= self.after and (
+                self.last is None or now - self.last >= 0.1)
+            if due or (final and (self.last is not None or self.always)):
                 self.last = now
-                end = '\n' if done == total else ''
-                print(f'\r{self.label}: {done}/{total} ({now - self.start:.1f} s)', end=end,
+                print('\r' + self._line(done, total, now), end='\n' if final else '',
                       file=sys.stderr, flush=True)
-        else:
-            quarter = (4 * done) // total
-            if quarter > self.reported or done == total:
-                self.reported = quarter
-                print(f'{self.label}: {done}/{total} ({now - self.start:.1f} s)',
-                      file=sys.stderr, flush=True)
+            return
+        if final:
+            if self.last is not None or self.always:
+                print(self._line(done, total, now), file=sys.stderr, flush=True)
+            return
+        if now - (self.start + self.after - self.every if self.last is None
+                  else self.last) >= self.every:
+            self.last = now
+            print(self._line(done, total, now), file=sys.stderr, flush=True)
+
+
+#: Longest estimated run (s) that starts without ``--allow-long``.
+LONG_RUN = 300.0
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f'{seconds:.0f} s'
+    if seconds < 7200:
+        return f'{seconds / 60:.0f} min'
+    return f'{seconds / 3600:.1f} h'
+
+
+def check_long(args, what: str, cells: int, run_one: Callable[[int], Any]) -> None:
+    """
+    Estimate a grid's run time from one cell; refuse a long one without ``--allow-long``.
+
+    ``run_one(n)`` computes an n x n corner of the grid: once with n = 1 (to warm the
+    caches), then the time of 2 x 2 cells gives the cost per cell. Above
+    :data:`LONG_RUN` seconds the run is refused with the estimate (bad input, exit 2)
+    unless ``--allow-long`` is given; above 2 s the estimate is printed on stderr (not
+    with ``--quiet``).
+    """
+    if cells <= 16:
+        return
+    run_one(1)
+    one = time.monotonic()
+    run_one(2)
+    four = time.monotonic()
+    estimate = (four - one) / 4 * cells  # the fixed cost shared by 4: on the safe side
+    if estimate > LONG_RUN and not getattr(args, 'allow_long', False):
+        raise InputError(f'{what}: {cells} cells would take about {_duration(estimate)} '
+                         f'here; give --allow-long to run it, or fewer cells')
+    if estimate > 2.0 and not args.quiet:
+        print(f'{what}: {cells} cells, about {_duration(estimate)}', file=sys.stderr,
+              flush=True)
 
 
 # -- output helpers -----------------------------------------------------------------------

@@ -10,8 +10,8 @@ import sys
 
 import numpy as np
 
-from .common import (parameter_set, parse_axis, parse_speeds, plot, Progress, speed_step,
-                     SPEEDS_HELP, to_json, write)
+from .common import (check_long, parameter_set, parse_axis, parse_speeds, plot, Progress,
+                     speed_step, SPEEDS_HELP, to_json, write)
 from ..analysis import design_map
 
 __all__ = ['register']
@@ -22,6 +22,9 @@ def cmd_map(args) -> int:
     name_y, values_y = parse_axis(args.y)
     base = parameter_set(args)
     speeds = parse_speeds(args.speeds)
+    check_long(args, 'map', len(values_x) * len(values_y), lambda n: design_map(
+        base, name_x, values_x[:n], name_y, values_y[:n], speeds[0], speeds[-1],
+        speed_step(args.speeds)))
     progress = Progress('map', args.quiet)
     dmap = design_map(base, name_x, values_x, name_y, values_y, speeds[0], speeds[-1],
                       speed_step(args.speeds), progress=progress)
@@ -39,6 +42,10 @@ def cmd_map(args) -> int:
     print(f'{dmap.name_y} x {dmap.name_x}: {len(values_y)} x {len(values_x)} cells, '
           f'{stable} with a self-stable interval in {dmap.v_min:g}-{dmap.v_max:g} m/s, '
           f'{int(np.count_nonzero(~dmap.valid))} invalid')
+    if dmap.errors:
+        (i, j), reason = sorted(dmap.errors.items())[0]
+        print(f'invalid, e.g. at {dmap.name_x} = {values_x[j]}, {dmap.name_y} = '
+              f'{values_y[i]}: {reason}')
     if stable:
         i, j = np.unravel_index(int(np.argmax(dmap.width)), dmap.width.shape)
         print(f'widest: {dmap.lower[i, j]:.4f}-{dmap.upper[i, j]:.4f} m/s at '
@@ -75,4 +82,7 @@ def register(sub, shared) -> None:
     p.add_argument('--csv', metavar='FILE', help='write the map as CSV')
     p.add_argument('--json', metavar='FILE', help='write the map as JSON')
     p.add_argument('--format', choices=('text', 'json'), default='text')
+    p.add_argument('--allow-long', action='store_true',
+                   help='run a map estimated to take over 5 min (refused otherwise, with '
+                   'the estimate)')
     p.set_defaults(func=cmd_map)

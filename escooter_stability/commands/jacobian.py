@@ -17,11 +17,11 @@ __all__ = ['register']
 def cmd_jacobian(args) -> int:
     model = linearized_model(args)
     v = check_speed(args.speed)  # the analysis bound, also for callers without argparse
-    J = model.jacobian(v)
+    J = model.jacobian(v) + 0.0  # + 0.0: no negative zeros in the output
     if args.format == 'json':
         sys.stdout.write(to_json({'speed': v, 'states': list(model.states),
                                   'matrix': J.tolist(), 'inputs': list(model.inputs),
-                                  'input_matrix': model.input_matrix().tolist(),
+                                  'input_matrix': (model.input_matrix() + 0.0).tolist(),
                                   'units': {'speed': 'm/s', 'matrix': 'SI, d/dt of each '
                                             'state per unit of each state',
                                             'input_matrix': 'SI, d/dt of each state per '
@@ -34,7 +34,7 @@ def cmd_jacobian(args) -> int:
     else:
         print(f'J(v = {v:g} m/s), rows and columns: {", ".join(model.states)}')
         with np.printoptions(linewidth=200, precision=5, suppress=True):
-            print(J)
+            print(np.round(J, 5) + 0.0)  # what rounds to 0 prints as 0, not -0.
     return 0
 
 

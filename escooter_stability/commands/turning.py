@@ -8,9 +8,13 @@ Steady turns on the command line: ``turn``, ``turn-map`` and ``hands-free``.
   "trivial": [[re, im]] (the zero of the family of turns), "margin", "is_stable",
   "units"}; lean > 0 is to the right (the model's phi_b), steer > 0 to the left.
 * ``turn-map --speeds A:B[:STEP] --radii R1,R2,... | START:STOP:COUNT``: the stable
-  region over (v, R) as a plot (``--plot``) and a CSV (``--csv``).
+  region over (v, R) as a plot (``--plot``), a CSV (``--csv``) and JSON (``--format
+  json``: {"speeds", "radii", "lean", "steer", "steer_torque", "margin" (rows per
+  speed, null where no turn), "is_stable", "errors", "units"}).
 * ``hands-free``: the branch of turns with T_delta = 0 leaving straight running at the
-  capsize speed, as a plot and a CSV.
+  capsize speed, as a plot, a CSV and JSON ({"capsize_speed", "speed", "curvature",
+  "radius", "lean", "steer", "margin", "is_stable", "stable_speed_ranges", "stop",
+  "units"}).
 """
 
 from __future__ import annotations
@@ -50,13 +54,40 @@ def turn_dict(turn):
             'margin': turn.margin, 'is_stable': turn.is_stable, 'units': dict(_UNITS)}
 
 
+#: The largest |lean| of a turn the command reports, rad: where the simulator counts a
+#: fall (``simulate --fall-lean``, the node's ``fall_lean``), pi/3 = 60 degrees. The
+#: model has no tyre friction, so it finds turns up to 90 degrees; past 60 degrees they
+#: need a lateral acceleration v^2 / R above 1.7 g, which no tyre holds.
+MAX_LEAN = math.pi / 3
+
+
+def check_turn_input(speed: float, radius: float) -> None:
+    """Refuse a speed or radius that gives no physical turn, with the reason."""
+    if not math.isfinite(speed):
+        raise common.InputError(f'--speed: speed must be finite, got {speed:g}')
+    if speed <= 0:
+        raise common.InputError(f'--speed must be a speed > 0 m/s (a steady turn needs '
+                                f'forward motion), got {speed:g}')
+    if not math.isfinite(radius) or radius == 0:
+        raise common.InputError(f'--radius: radius must be nonzero (> 0 turns left) and '
+                                f'finite, got {radius:g}')
+
+
 def cmd_turn(args) -> int:
     """Print (or write as JSON) the steady turn at --speed, --radius."""
+    check_turn_input(args.speed, args.radius)
     solver = _solver(args)
     try:
         turn = solver.turn(args.speed, radius=args.radius)
     except TurnError as err:
         raise common.InputError(str(err)) from None
+    if abs(turn.lean) >= MAX_LEAN:
+        g = common.parameter_set(args).gravity
+        raise common.InputError(
+            f'no physical turn at v = {args.speed:g} m/s, R = {args.radius:g} m: it needs a '
+            f'lean of {math.degrees(abs(turn.lean)):.1f} deg (v^2/R = '
+            f'{args.speed ** 2 / abs(args.radius) / g:.3g} g); past '
+            f'{math.degrees(MAX_LEAN):.0f} deg the scooter counts as fallen')
     if args.format == 'json':
         sys.stdout.write(common.to_json(turn_dict(turn)))
         return 0
@@ -90,6 +121,12 @@ def parse_radii(text: str) -> np.ndarray:
     return values
 
 
+def _grid(a):
+    """Return an array as nested lists with NaN as None (JSON has no NaN)."""
+    a = np.asarray(a, dtype=float)
+    return np.where(np.isnan(a), None, a).tolist()
+
+
 def _csv(header, rows) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator='\n')
@@ -119,6 +156,15 @@ def cmd_turn_map(args) -> int:
         from ..plotting.turning import plot_turn_map
         common.plot(plot_turn_map, m, args.plot,
                     title=f'{args.preset} {" ".join(args.set or [])}'.strip())
+    if args.format == 'json':
+        sys.stdout.write(common.to_json({
+            'speeds': m.speeds.tolist(), 'radii': m.radii.tolist(),
+            **{name: _grid(getattr(m, name))
+               for name in ('lean', 'steer', 'steer_torque', 'margin')},
+            'is_stable': np.asarray(m.is_stable).tolist(), 'errors': m.errors,
+            'units': {k: _UNITS[k] for k in ('speed', 'radius', 'lean', 'steer',
+                                             'steer_torque', 'margin')}}))
+        return 0
     stable = int(np.count_nonzero(m.is_stable))
     missing = int(np.count_nonzero(np.isnan(m.margin)))
     print(f'{m.margin.size} turns: {stable} stable, {m.margin.size - stable - missing} '
@@ -131,7 +177,9 @@ def cmd_hands_free(args) -> int:
     solver = _solver(args)
     try:
         b = hands_free_branch(None, v_max=args.v_max, step=args.step,
-                              max_points=args.max_points, solver=solver)
+                              max_points=args.max_points, solver=solver,
+                              progress=common.Progress('hands-free', args.quiet,
+                                                       unit=' points', always=False))
     except TurnError as err:
         raise common.InputError(str(err)) from None
     if args.csv:
@@ -145,6 +193,20 @@ def cmd_hands_free(args) -> int:
         from ..plotting.turning import plot_hands_free
         common.plot(plot_hands_free, b, args.plot,
                     title=f'{args.preset} {" ".join(args.set or [])}'.strip())
+    if not len(b.speed):
+        raise common.InputError(f'no hands-free turn found from the capsize speed '
+                                f'{b.capsize_speed:.6f} m/s: {b.stop}; try a smaller --step')
+    if args.format == 'json':
+        sys.stdout.write(common.to_json({
+            'capsize_speed': b.capsize_speed,
+            **{name: _grid(getattr(b, name))
+               for name in ('speed', 'curvature', 'radius', 'lean', 'steer', 'margin')},
+            'is_stable': np.asarray(b.is_stable).tolist(),
+            'stable_speed_ranges': [list(r) for r in b.stable_speed_ranges()],
+            'stop': b.stop,
+            'units': {'capsize_speed': 'm/s', 'speed': 'm/s', 'curvature': '1/m',
+                      'radius': 'm', 'lean': 'rad', 'steer': 'rad', 'margin': '1/s'}}))
+        return 0
     ranges = ', '.join(f'{a:.4f}-{c:.4f} m/s' for a, c in b.stable_speed_ranges())
     print(f'leaves straight running at the capsize speed {b.capsize_speed:.6f} m/s; '
           f'{len(b.speed)} points, speeds {b.speed.min():.4f}-{b.speed.max():.4f} m/s; '
@@ -171,14 +233,21 @@ def register(sub, shared) -> None:
                    help='R1,R2,... or START:STOP:COUNT in m (> 0 turns left)')
     p.add_argument('--plot', metavar='PNG', help='write the map to this PNG')
     p.add_argument('--csv', metavar='FILE', help='write every turn as CSV')
+    p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_turn_map)
 
     p = sub.add_parser('hands-free', parents=[shared],
                        help='hands-free turns (T_delta = 0) from the capsize speed '
                        '(plot, CSV)')
-    p.add_argument('--v-max', type=float, default=12.0, help='highest speed in m/s')
-    p.add_argument('--step', type=float, default=0.05, help='arclength step')
-    p.add_argument('--max-points', type=int, default=400)
+    p.add_argument('--v-max', type=float, default=12.0,
+                   help='highest speed in m/s; the capsize speed is sought below it '
+                   '(default 12)')
+    p.add_argument('--step', type=float, default=0.05,
+                   help='arclength step of the continuation in (lean, steer, curvature, '
+                   'speed) (default 0.05)')
+    p.add_argument('--max-points', type=int, default=400,
+                   help='most points of the branch (default 400)')
     p.add_argument('--plot', metavar='PNG', help='write the branch to this PNG')
     p.add_argument('--csv', metavar='FILE', help='write the branch as CSV')
+    p.add_argument('--format', choices=('text', 'json'), default='text')
     p.set_defaults(func=cmd_hands_free)
