@@ -16,11 +16,28 @@ from escooter_stability.ros.contract import LATCHED_QOS
 from escooter_stability.ros.contract import RESULT_TOPICS
 from escooter_stability.ros.contract import TURN_QUANTITIES
 from escooter_stability.ros.core import stability_config as nc
+from rclpy.event_handler import PublisherEventCallbacks
 from std_msgs.msg import Bool
 from std_msgs.msg import Float64
 from std_msgs.msg import Float64MultiArray
 
-__all__ = ['LATCHED_QOS', 'MessageAnalysis', 'ResultPublishers', 'TURN_QUANTITIES']
+__all__ = ['LATCHED_QOS', 'MessageAnalysis', 'ResultPublishers', 'TURN_QUANTITIES',
+           'quiet_publisher']
+
+
+def quiet_publisher(node, msg_type, topic, qos):
+    """
+    Create a publisher of ``node`` without rclpy's default QoS and type event handlers.
+
+    rclpy gives every publisher two event handlers (they log an incompatible QoS
+    or type of a subscriber), and its executor visits every handler of the node
+    on every wake-up, before it calls the ready callback. Twenty of them doubled
+    the executor's share of a speed's path to its answer. The node's result
+    topics offer the strongest QoS (reliable, transient local), so no subscriber
+    requests more; a subscriber of the wrong type is warned in its own process.
+    """
+    return node.create_publisher(msg_type, topic, qos, event_callbacks=PublisherEventCallbacks(
+        use_default_callbacks=False))
 
 
 class MessageAnalysis(nc.Analysis):
@@ -49,7 +66,7 @@ class ResultPublishers:
     def __init__(self, node):
         """Create the publishers (names relative to the node: ``~/...``)."""
         def latched(name):
-            return node.create_publisher(RESULT_TOPICS[name], '~/' + name, LATCHED_QOS)
+            return quiet_publisher(node, RESULT_TOPICS[name], '~/' + name, LATCHED_QOS)
         self._eigenvalues = latched('eigenvalues')
         self._is_stable = latched('is_stable')
         self._margin = latched('stability_margin')
@@ -72,12 +89,20 @@ class ResultPublishers:
         """Publish ``~/turn``: lean, steer, steer torque and curvature of ``turn``."""
         self._turn.publish(am.turn_message(turn, self._msg_turn))
 
-    def publish_answer(self, state, answer):
-        """Publish the eigenvalues, verdict, margin and Jacobian of a node_answer.Answer."""
+    def publish_eigenvalues(self, state, answer):
+        """
+        Publish ``~/eigenvalues`` of a :class:`~.core.answer.Answer`: the answer proper.
+
+        The node publishes it first, before :meth:`publish_rest` of the same answer,
+        so that it leaves the node as soon as it is known.
+        """
         msg = self._msg_eigenvalues
         msg.layout = state.eigen_layout(tuple(answer.result.modes))
         msg.data = am.as_doubles(answer.eigenvalues.view('float64'))
         self._eigenvalues.publish(msg)
+
+    def publish_rest(self, state, answer):
+        """Publish the verdict, margin and Jacobian of an answer (after its eigenvalues)."""
         self._msg_is_stable.data = answer.margin < 0.0
         self._is_stable.publish(self._msg_is_stable)
         self._msg_margin.data = answer.margin
@@ -86,6 +111,11 @@ class ResultPublishers:
         jmsg.layout = state.jacobian_layout
         jmsg.data = am.as_doubles(answer.jacobian)
         self._jacobian.publish(jmsg)
+
+    def publish_answer(self, state, answer):
+        """Publish an answer whole: :meth:`publish_eigenvalues`, then :meth:`publish_rest`."""
+        self.publish_eigenvalues(state, answer)
+        self.publish_rest(state, answer)
 
     def publish_sweep(self, sweep):
         """Publish ``~/sweep/eigenvalues`` and ``~/sweep/speeds`` of a speed sweep."""
