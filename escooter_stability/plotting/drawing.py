@@ -196,9 +196,14 @@ def draw_vehicle(p: ScooterParameters, path: str, title: Optional[str] = None) -
         centre = view['G_' + key]
         colour = _COLOURS[key]
         ax.plot(*centre, 'o', color=colour, ms=6)
-        ax.annotate(f'{names[key]}: {mass:.2f} kg', centre,
-                    xytext=(7, -12) if key == 'SR' else (7, 5),
-                    textcoords='offset points', fontsize=7, color=colour)
+        label = f'{names[key]}: {mass:.2f} kg'
+        if key in view['wheels']:  # above the tyre, not over the wheel's own lines
+            top = centre[1] + view['wheels'][key]['R'] + 0.02
+            ax.text(centre[0], top, label, ha='center', va='bottom', fontsize=7,
+                    color=colour)
+        else:
+            ax.annotate(label, centre, xytext=(7, -12) if key == 'SR' else (7, 5),
+                        textcoords='offset points', fontsize=7, color=colour)
         if key in view['inertia_xz']:
             _ellipse(ax, centre, view['inertia_xz'][key], mass, colour)
     if p.handlebar_inertia_scale != 1.0:

@@ -66,3 +66,21 @@ def test_yeadon_rider_is_drawn_by_its_segments(tmp_path):
     path = tmp_path / 'rider.png'
     assert main(['draw', '--set', 'rider.model=yeadon', '--plot', str(path)]) == 0
     assert path.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+def test_wheel_mass_labels_overlapped_the_wheels(tmp_path, monkeypatch):
+    """Issue 25, defect 29: the wheels' mass labels sit above the tyres, not on them."""
+    pytest.importorskip('matplotlib')
+    from matplotlib.figure import Figure
+    from escooter_stability.plotting.drawing import draw_vehicle
+    figures = []
+    monkeypatch.setattr(Figure, 'savefig', lambda fig, *a, **k: figures.append(fig))
+    p = preset('seat-exs-es2')
+    draw_vehicle(p, str(tmp_path / 'x.png'))
+    view = side_view(p)
+    texts = {t.get_text().split(':')[0]: t for t in figures[0].axes[0].texts}
+    for key in ('R', 'F'):
+        x, z = texts[key].get_position()
+        top = view['G_' + key][1] + view['wheels'][key]['R']
+        assert z > top and texts[key].get_va() == 'bottom', (key, z, top)
+        assert abs(x - view['G_' + key][0]) < 1e-12
