@@ -18,11 +18,12 @@ This module imports nothing of the package and no ROS.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import difflib
 import math
 import numbers
 from typing import Any, Iterable, Optional, Sequence, Tuple
 
-__all__ = ['ParameterError', 'Spec', 'TYPES', 'format_value', 'spec_table']
+__all__ = ['ParameterError', 'Spec', 'TYPES', 'closest_names', 'format_value', 'spec_table']
 
 #: The parameter types, named as ROS names them.
 TYPES = ('double', 'double[]', 'integer', 'bool', 'string')
@@ -30,6 +31,11 @@ TYPES = ('double', 'double[]', 'integer', 'bool', 'string')
 
 class ParameterError(ValueError):
     """A parameter value or set that is refused, with a reason naming the parameter."""
+
+
+def closest_names(name: str, known: Sequence[str]) -> str:
+    """Return the up to three ``known`` names closest to a mistyped ``name``, 'a or b'."""
+    return ' or '.join(difflib.get_close_matches(name, list(known), n=3, cutoff=0.6))
 
 
 def format_value(value: Any) -> str:

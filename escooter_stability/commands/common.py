@@ -9,7 +9,6 @@ them, and the science layers' own errors, into exit codes.
 from __future__ import annotations
 
 import csv
-import difflib
 import io
 import json
 import math
@@ -24,6 +23,7 @@ import numpy as np
 from ..analysis import AnalysisError, check_speed, MAX_SPEED, speed_grid
 from ..model import LinearizedModel
 from ..parameters import MODEL_SPECS, preset
+from ..specs import closest_names
 
 __all__ = ['branch_labels', 'check_long', 'check_name', 'check_output_paths', 'COMPONENT',
            'finite', 'InputError', 'LONG_RUN',
@@ -130,8 +130,8 @@ def check_name(name: str) -> None:
     """Refuse an unknown parameter name with the closest known names."""
     known = [spec.name for spec in MODEL_SPECS]
     if name not in known:
-        close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
-        hint = f"; did you mean {' or '.join(close)}?" if close else \
+        close = closest_names(name, known)
+        hint = f'; did you mean {close}?' if close else \
             " ('escooter-stability parameters' lists them all)"
         raise InputError(f'unknown parameter {name!r}{hint}')
 

@@ -21,13 +21,13 @@ Conventions:
 """
 
 import array
-import difflib
 import sys
 
 from escooter_stability.parameters import MODEL_SPECS
 from escooter_stability.parameters import preset as make_preset
 from escooter_stability.parameters import PRESETS
 from escooter_stability.ros.rclpy_private import parameter_overrides
+from escooter_stability.specs import closest_names
 from escooter_stability.specs import format_value  # noqa: F401 - re-exported
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import IntegerRange
@@ -166,8 +166,8 @@ def unknown_overrides(node):
     for name in sorted(parameter_overrides(node)):
         if node.has_parameter(name) or name.startswith('qos_overrides.'):
             continue
-        close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
-        out.append(name + (' (did you mean %s?)' % ' or '.join(close) if close else ''))
+        close = closest_names(name, known)
+        out.append(name + (' (did you mean %s?)' % close if close else ''))
     return out
 
 
@@ -283,10 +283,10 @@ def _triage(node, parameter, specs):
     name = parameter.name
     if not node.has_parameter(name):
         known = node.list_parameters([], 0).names
-        close = difflib.get_close_matches(name, known, n=3, cutoff=0.6)
+        close = closest_names(name, known)
         return 'refused', 'parameter %r is not declared by %s%s' % (
             name, node.get_fully_qualified_name(),
-            '; did you mean %s?' % ' or '.join(close) if close
+            '; did you mean %s?' % close if close
             else " ('ros2 param list' lists them)")
     d = node.describe_parameter(name)
     p = coerce_parameter(parameter, d.type)
