@@ -154,7 +154,7 @@ def _outputs(model, q):
 @_jit
 def _solve_configuration(model, q, previous):
     """Newton on C(x) = 0 from ``previous``'s x_d; return (q, C_x, ok)."""
-    dep, idx = model[4], model[10]
+    dep, idx = model[4], model[9]
     q = q.copy()
     for j in dep:
         q[j] = previous[j]
@@ -223,7 +223,7 @@ def _state(model, part, y, qprev):
 @_jit
 def _forward_speed(model, q, u):
     jac = _outputs(model, q)[2]
-    psi = q[model[10][8]]
+    psi = q[model[9][8]]
     v = jac @ u
     return math.cos(psi) * v[0] + math.sin(psi) * v[1]
 
@@ -246,7 +246,7 @@ def _motor(model, ctrl, q, u, z, table_value):
 def _evaluate(model, q, u, T, D_dep, dsp, inputs):
     """Return (u_i', x'', M, Q) at a state (:meth:`.NonlinearEquations.evaluate`)."""
     body_mass, grav, rot_rows, rot_tensors, idx = (
-        model[5], model[6], model[7], model[8], model[10])
+        model[5], model[6], model[7], model[8], model[9])
     V, bias, gamma, E, Qe = _dynamics(model, q, u)
     V = np.ascontiguousarray(V)
     Vt = np.ascontiguousarray(V.T)
@@ -445,7 +445,7 @@ def _sample(model, part, tables, ctrl, t, y, qprev, left_at):
     if not ok:
         return (q, u, inputs, math.nan, math.nan, np.full(2, math.nan), np.zeros(4),
                 math.nan, math.nan, False)
-    body_mass, masses, g, idx = model[5], model[11], model[12], model[10]
+    body_mass, masses, g, idx = model[5], model[10], model[11], model[9]
     ind, dsp = part
     inputs[2] = _motor(model, ctrl, q, u, y[-1], inputs[2])[0]
     du, a, M, Q = _evaluate(model, q, u, T, D_dep, dsp, inputs)
@@ -536,12 +536,8 @@ def _step_and_check(model, part, tables, ctrl, t, y, f, h_abs, t_bound, max_step
 def model_tuple(eq) -> tuple:
     """Return the arrays of a :class:`.NonlinearEquations` that the compiled code reads."""
     k = eq.index
-    pp = eq.parameters
     rot_rows = np.array([row for row, _ in eq._rotations], dtype=np.int64)
     rot_tensors = np.ascontiguousarray(np.array([t for _, t in eq._rotations], dtype=float))
-    springs = np.array([pp.front_suspension_stiffness, pp.geometry.spring_natural_length,
-                        pp.front_suspension_damping, pp.rear_suspension_stiffness,
-                        pp.rear_suspension_damping])
     motor = eq._motor
     idx = np.array([k.get('s', -1), k.get('theta_SR', -1), motor, k['phi_b'], k['xi_R'],
                     k['theta_R'], k['xi_F'], k['theta_F'], k['psi_b']], dtype=np.int64)
@@ -549,7 +545,7 @@ def model_tuple(eq) -> tuple:
             np.array(eq.sigma, dtype=float), np.ascontiguousarray(eq.free, dtype=np.int64),
             np.ascontiguousarray(eq.dependent, dtype=np.int64),
             np.ascontiguousarray(eq.body_mass), np.ascontiguousarray(eq._gravity),
-            rot_rows, rot_tensors, springs, idx, np.ascontiguousarray(eq.masses, dtype=float),
+            rot_rows, rot_tensors, idx, np.ascontiguousarray(eq.masses, dtype=float),
             float(eq.gravity))
 
 
