@@ -4,17 +4,20 @@ Periodic orbits (issue 22): timings, multipliers, weave branches, the slalom map
 Parts (all by default; or name them):
 
 * ``presets``: one slalom orbit with its multipliers for every preset variant (hoop and
-  torus wheels, rigid and suspended), with its time and the ratio to one plain
-  integration of the period measured in the same run (target: <= 10 s for the full
-  suspended model);
+  torus wheels, rigid and suspended) on the compiled engine (the default) and on the
+  scipy engine (the baseline, in the same run), with the times, their ratio, the ratio
+  to one plain integration of the period, and how far apart the two engines' orbits
+  and multipliers are (target: <= 10 s for the full suspended model);
 * ``gaps``: the largest |mu_i - exp(lambda_i T)| at three steer-torque amplitudes, at
   2, 5 and 8 m/s, for the bicycle and the ES2 (alpha = 0.1): second order means the
   gap grows 4x per doubling;
 * ``bicycle``, ``es2``: the weave branch (pseudo-arclength in speed) from the Hopf
   point, with the first Lyapunov coefficient's prediction of dv/d(A^2) and the fitted
   exponent of A ~ |v - v_H|^p;
-* ``map``: a 20 x 20 slalom map of the bicycle on a LocalCluster of 2 workers on
-  127.0.0.1 (target: <= 10 min on 2 cores).
+* ``map``: one row of the slalom map (20 frequencies at 5 m/s) serially on the scipy
+  engine (the baseline) and on the compiled one, then the 20 x 20 slalom map of the
+  bicycle on a LocalCluster of 2 workers on 127.0.0.1 on the compiled engine (target:
+  <= 10 min on 2 cores).
 
     PYTHONPATH=.. python bench_periodic.py [presets|gaps|bicycle|es2|map ...]
 """
@@ -45,24 +48,31 @@ VARIANTS = (
 
 
 def presets():
-    """One orbit with its multipliers per preset variant, timed against a plain flow."""
-    print('one slalom orbit with its multipliers (steer torque 0.2 N m at 1 Hz):',
-          flush=True)
+    """One orbit with its multipliers per preset variant, compiled against scipy."""
+    print('one slalom orbit with its multipliers (steer torque 0.2 N m at 1 Hz), compiled '
+          'engine against the scipy engine (baseline):', flush=True)
     for label, spec, speed in VARIANTS:
         name, changes = spec if isinstance(spec, tuple) else (label, spec)
-        shooter = Shooter(preset(name, **changes), speed,
-                          inputs={'steer_torque': sine(0.2, 1.0)})
-        start = time.perf_counter()
-        shooter.flow(shooter.state(np.zeros(shooter.m)), 1.0, variational=False)
-        plain = time.perf_counter() - start
-        start = time.perf_counter()
-        o = shooter.forced(1.0)
-        took = time.perf_counter() - start
-        print(f'  {label} at {speed:g} m/s ({shooter.m} reduced states): {took:.1f} s '
-              f'= {took / plain:.0f} plain flows of the period; residual {o.residual:.1e}, '
+        runs = {}
+        for engine in ('scipy', 'compiled'):
+            shooter = Shooter(preset(name, **changes), speed, engine=engine,
+                              inputs={'steer_torque': sine(0.2, 1.0)})
+            start = time.perf_counter()
+            shooter.flow(shooter.state(np.zeros(shooter.m)), 1.0, variational=False)
+            plain = time.perf_counter() - start
+            start = time.perf_counter()
+            o = shooter.forced(1.0)
+            runs[engine] = (time.perf_counter() - start, plain, o)
+        (base, _, a), (took, plain, o) = runs['scipy'], runs['compiled']
+        r_gap = max(abs(a.initial_state[k] - o.initial_state[k]) for k in o.initial_state)
+        mu_gap = np.max(np.abs(np.sort_complex(a.multipliers)
+                               - np.sort_complex(o.multipliers)))
+        print(f'  {label} at {speed:g} m/s ({shooter.m} reduced states): compiled '
+              f'{took:.2f} s, scipy {base:.1f} s (x{base / took:.0f}); compiled = '
+              f'{took / plain:.0f} plain flows of the period; residual {o.residual:.1e}, '
               f'closure {o.closure:.1e}, lean {o.amplitudes["lean"]:.4g} rad, max |mu| '
-              f'{max(abs(o.nontrivial())):.4f}, {"stable" if o.is_stable else "unstable"}',
-              flush=True)
+              f'{max(abs(o.nontrivial())):.4f}, {"stable" if o.is_stable else "unstable"}; '
+              f'engines apart by {r_gap:.1e} in r_0, {mu_gap:.1e} in mu', flush=True)
 
 
 def gaps():
@@ -114,9 +124,21 @@ def branch(name):
 
 def slalom_map_run():
     """Compute a 20 x 20 slalom map of the bicycle on a LocalCluster of 2 workers."""
-    from escooter_stability.exploration.slalom_map import slalom_map
+    from escooter_stability.exploration.slalom_map import slalom_map, slalom_row
     speeds = np.linspace(2.0, 8.0, 20)
     frequencies = np.linspace(0.3, 1.5, 20)
+    row = {}
+    for engine in ('scipy', 'compiled'):
+        start = time.perf_counter()
+        cells = slalom_row('meijaard2007-bicycle', (), 5.0, tuple(frequencies), 'frequency',
+                           0.2, engine=engine)
+        row[engine] = (time.perf_counter() - start, cells)
+    gap = max(abs(a['max_modulus'] - b['max_modulus'])
+              for a, b in zip(row['scipy'][1], row['compiled'][1]) if a['error'] is None)
+    print(f'one row of the map (5 m/s, 20 frequencies), serial: scipy {row["scipy"][0]:.1f} '
+          f's (baseline), compiled {row["compiled"][0]:.1f} s (x'
+          f'{row["scipy"][0] / row["compiled"][0]:.1f}); max |mu| apart by {gap:.1e}',
+          flush=True)
     start = time.perf_counter()
     result = slalom_map('meijaard2007-bicycle', (), speeds, frequencies, 'frequency', 0.2,
                         scheduler='local', workers=2)

@@ -33,16 +33,17 @@ COLUMNS = ('lean', 'steer', 'yaw', 'lateral', 'max_modulus', 'is_stable', 'resid
 
 def slalom_row(preset_name: str, changes: Tuple[Tuple[str, object], ...], speed: float,
                values: Sequence[float], axis: str, fixed: float,
-               torque: str = 'steer_torque') -> List[dict]:
+               torque: str = 'steer_torque', engine: Optional[str] = None) -> List[dict]:
     """
     Return one row of the map: a dict per value of the second axis.
 
     ``axis`` 'frequency': ``values`` are frequencies (Hz) at amplitude ``fixed`` (N m);
     'amplitude': amplitudes at frequency ``fixed``.  Keys: :data:`COLUMNS` (NaN when no
-    orbit) and 'error' (None, or why there is no orbit).
+    orbit) and 'error' (None, or why there is no orbit).  ``engine``: the Shooter's
+    (by default the compiled one when it has the vehicle).
     """
     params = preset(preset_name, **dict(changes))
-    shooter = Shooter(params, speed)
+    shooter = Shooter(params, speed, engine=engine)
     row, last = [], None
     for x in values:
         amplitude, frequency = (fixed, x) if axis == 'frequency' else (x, fixed)

@@ -56,10 +56,10 @@ from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from . import _generated as gen
 from . import compiled_linalg as la
-from .inputs import InputTable
+from .inputs import InputTable, Sinusoid
 
-__all__ = ['COMPILE_SECONDS', 'InputTable', 'SOURCES_SHA256', 'announce_compilation',
-           'compile_all', 'is_cached', 'is_compiled', 'sources_hash']
+__all__ = ['COMPILE_SECONDS', 'InputTable', 'SOURCES_SHA256', 'Sinusoid',
+           'announce_compilation', 'compile_all', 'is_cached', 'is_compiled', 'sources_hash']
 
 #: sha256 of the files this module compiles in (:func:`sources_hash`) that its on-disk
 #: cache was built for.
@@ -132,10 +132,13 @@ def _input_value(tt, vv, t, left_at):
 
 @_jit
 def _inputs(tables, t, left_at):
-    tt, vv, off = tables
+    """(lean, steer, motor): each a table plus a sinusoid (amplitude, omega, phase)."""
+    tt, vv, off, harmonic = tables
     out = np.zeros(3)
     for k in range(3):
         out[k] = _input_value(tt[off[k]:off[k + 1]], vv[off[k]:off[k + 1]], t, left_at)
+        if harmonic[k, 0] != 0.0:
+            out[k] += harmonic[k, 0] * math.sin(harmonic[k, 1] * t + harmonic[k, 2])
     return out
 
 
@@ -425,13 +428,51 @@ def _rhs(model, part, tables, ctrl, t, y, qprev, left_at):
     return out, ok
 
 
+@_jit
+def _variational_rhs(model, part, tables, ctrl, qprev, cols, step, t, Y):
+    """
+    Return (Y', ok) of Y = (y, Phi) with Phi' = A Phi, A = df_P/dy_P by central differences.
+
+    P = ``cols`` (rows of y); the differences of step ``step`` start their Newton
+    solves of x_d at the centre's configuration, as the scipy Shooter's flow does.
+    """
+    k = cols.shape[0]
+    ny = Y.shape[0] - k * k
+    y = Y[:ny].copy()
+    out = np.zeros(Y.shape[0])
+    f, ok = _rhs(model, part, tables, ctrl, t, y, qprev, math.nan)
+    if not ok:
+        return out, False
+    out[:ny] = f
+    A = np.empty((k, k))
+    for j in range(k):
+        yp = y.copy()
+        ym = y.copy()
+        yp[cols[j]] += step
+        ym[cols[j]] -= step
+        fp, okp = _rhs(model, part, tables, ctrl, t, yp, qprev.copy(), math.nan)
+        fm, okm = _rhs(model, part, tables, ctrl, t, ym, qprev.copy(), math.nan)
+        if not (okp and okm):
+            return out, False
+        for i in range(k):
+            A[i, j] = (fp[cols[i]] - fm[cols[i]]) / (2.0 * step)
+    for i in range(k):
+        for c in range(k):
+            s = 0.0
+            for j in range(k):
+                s += A[i, j] * Y[ny + j * k + c]
+            out[ny + i * k + c] = s
+    return out, True
+
+
 def _stage(system, t, y, left_at):
     """
     Return (y', ok) of the ``system`` the integrator steps (typed dispatch in numba).
 
     ``system`` is (model, partition, tables, ctrl, qprev) for the vehicle
-    (:func:`_rhs`), or (A,) for the linear test system y' = A y of the integrator's
-    closed-form check.
+    (:func:`_rhs`), (model, partition, tables, ctrl, qprev, cols, step) for the vehicle
+    with its variational equations (:func:`_variational_rhs`), or (A,) for the linear
+    test system y' = A y of the integrator's closed-form check.
     """
     raise NotImplementedError('compiled code only')
 
@@ -442,6 +483,11 @@ def _stage_overload(system, t, y, left_at):
         def linear(system, t, y, left_at):
             return system[0] @ y, True
         return linear
+    if isinstance(system, types.BaseTuple) and len(system) == 7:
+        def variational(system, t, y, left_at):
+            model, part, tables, ctrl, qprev, cols, step = system
+            return _variational_rhs(model, part, tables, ctrl, qprev, cols, step, t, y)
+        return variational
 
     def vehicle(system, t, y, left_at):
         model, part, tables, ctrl, qprev = system
@@ -792,6 +838,48 @@ def _advance(model, part, tables, ctrl, t, y, f, h_abs, bound, jumps, max_step, 
 
 
 @_jit
+def _flow(system, y0, duration, max_step, rtol, atol, i_phi, fall_lean, times):
+    """
+    Integrate ``system`` from (0, y0) to ``duration``, sampling y at ``times`` on the way.
+
+    For the shooting of periodic orbits (no partition change: the ideal motor's is
+    fixed; no input jumps: sinusoids).  Stops at a lean |y[i_phi]| >= ``fall_lean``
+    (FELL, located on the dense output to 1e-10 s) or a failed step (FAILED_CONTACT,
+    TOO_SMALL).  Return (code, t, y, samples, filled, t_fall).
+    """
+    nan = math.nan
+    ys = np.zeros((times.shape[0], y0.shape[0]))
+    index = 0
+    t, y = 0.0, y0.copy()
+    f, ok = _stage(system, t, y, nan)
+    if not ok:
+        return FAILED_CONTACT, t, y, ys, index, nan
+    h = _initial_step(system, t, y, f, duration, max_step, rtol, atol)
+    while t < duration:
+        status, t_new, y_new, f_new, h, F = _dop853_step(
+            system, t, y, f, h, duration, max_step, rtol, atol, nan)
+        if status != OK:
+            return status, t, y, ys, index, nan
+        phi = y_new[i_phi]
+        if not abs(phi) < fall_lean:
+            limit = fall_lean if phi > 0 else -fall_lean
+            lo, hi = t, t_new
+            while hi - lo > 1e-10:
+                mid = 0.5 * (lo + hi)
+                if (_dense(t, t_new, y, F, mid)[i_phi] - limit) * (phi - limit) > 0:
+                    hi = mid
+                else:
+                    lo = mid
+            return FELL, t, y, ys, index, hi
+        while index < times.shape[0] and times[index] <= t_new:
+            ys[index] = y_new if times[index] == t_new else _dense(t, t_new, y, F,
+                                                                     times[index])
+            index += 1
+        t, y, f = t_new, y_new, f_new
+    return OK, t, y, ys, index, nan
+
+
+@_jit
 def _rhs_repeat(model, part, tables, ctrl, t, y, qprev, count):
     """Evaluate the right-hand side ``count`` times (for :func:`rhs_cost`)."""
     total = 0.0
@@ -824,11 +912,20 @@ def partition(eq, independent) -> tuple:
 
 
 def tables(inputs) -> tuple:
-    """Pack three :class:`InputTable` (lean, steer, motor) for the compiled code."""
-    times = np.concatenate([i.times for i in inputs])
-    values = np.concatenate([i.values for i in inputs])
-    offsets = np.cumsum([0] + [i.times.size for i in inputs]).astype(np.int64)
-    return times, values, offsets
+    """
+    Pack three inputs (lean, steer, motor) for the compiled code.
+
+    Each an :class:`InputTable` or a :class:`.Sinusoid` (an empty table, which reads
+    0, plus its amplitude, angular frequency and phase).
+    """
+    empty = InputTable.constant(0.0)
+    found = [i if isinstance(i, InputTable) else empty for i in inputs]
+    times = np.concatenate([i.times for i in found])
+    values = np.concatenate([i.values for i in found])
+    offsets = np.cumsum([0] + [i.times.size for i in found]).astype(np.int64)
+    harmonic = np.array([[i.amplitude, i.omega, i.phase] if isinstance(i, Sinusoid)
+                         else [0.0, 0.0, 0.0] for i in inputs], dtype=float)
+    return times, values, offsets, harmonic
 
 
 def rhs_cost(sim, count: int = 20000) -> float:
@@ -892,13 +989,15 @@ def compile_all(verbose: bool = False) -> float:
     Compile (or load from the cache) every function of the compiled path; return seconds.
 
     Runs a short simulation of the rigid and the suspended ES2 (free, PI and ideal
-    speed holds are the same compiled code).  With ``verbose``, a cold compilation is
+    speed holds are the same compiled code) and a short shooting flow with its
+    variational equations.  With ``verbose``, a cold compilation is
     announced on standard error, with its time when done.
     """
     if is_compiled():
         return 0.0
     from .integrator import Simulator  # noqa: F401 (import cycle otherwise)
     from .compiled_simulator import CompiledSimulator
+    from .periodic import Shooter
     from .trajectory import simulate_nonlinear
     from ..parameters import preset
     start = time.perf_counter()
@@ -910,6 +1009,10 @@ def compile_all(verbose: bool = False) -> float:
         sim.outputs(sim.t, sim.y)
         rhs_cost(sim, 1)
         simulate_nonlinear(p, 5.0, 0.05, dt=0.01, engine='compiled')
+        # The shooting's flow with its variational equations (periodic.Shooter).
+        shooter = Shooter(p, 5.0, inputs={'steer_torque': Sinusoid(0.1, 1.0)},
+                          engine='compiled')
+        shooter.flow(shooter.state(np.zeros(shooter.m)), 0.02, dense=True)
     elapsed = time.perf_counter() - start
     if cold:
         print(f'compiled in {elapsed:.0f} s', file=sys.stderr, flush=True)

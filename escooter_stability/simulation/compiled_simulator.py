@@ -9,8 +9,10 @@ y = (x_f, u_i, z), the same choice of the independent speeds and the same integr
 end of every step (``lift_off`` after a step is (time, wheel, force) of a lift-off
 located inside it, else None) and never lets a step straddle a jump of an input.
 
-Inputs are numbers or :class:`~.compiled.InputTable` (piecewise linear); other
-functions of time need the scipy path.
+Inputs are numbers, :class:`~.inputs.InputTable` (piecewise linear) or
+:class:`~.inputs.Sinusoid`; other functions of time need the scipy path.  :meth:`flow`
+integrates one stretch with the variational equations, for the shooting of periodic
+orbits (:class:`~.periodic.Shooter`).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import numpy as np
 
 from . import compiled as cc
 from .equations import ConstraintError, NonlinearEquations
-from .inputs import InputTable
+from .inputs import InputTable, Sinusoid
 from .integrator import FallError, MAX_STEP, Simulator, SpeedController
 from ..model import FALL_LEAN
 from ..parameters import ScooterParameters
@@ -76,26 +78,37 @@ class CompiledSimulator(Simulator):
                          method=method, rtol=rtol, atol=atol, equations=eq,
                          speed_hold=speed_hold)
 
+    @staticmethod
+    def supports(parameters: ScooterParameters) -> bool:
+        """
+        Tell whether the compiled engine integrates this vehicle.
+
+        It has the paper's bodies rolling without slip: no upper body
+        (``upper_body.mass`` > 0) and ``tyres.model`` nonholonomic.
+        """
+        return not parameters.has_upper_body and parameters.tyres_model == 'nonholonomic'
+
     # -- set-up --------------------------------------------------------------------
     def set_inputs(self, inputs):
-        """Set the input torques {name: number or InputTable}."""
+        """Set the input torques {name: number, InputTable or Sinusoid}."""
         inputs = dict(inputs or {})
         # The checks of the names, of the controller and of the ideal motor.
         super().set_inputs({name: 0.0 for name in inputs})
         found = []
         for name in _NAMES:
             value = inputs.get(name, 0.0)
-            if isinstance(value, InputTable):
+            if isinstance(value, (InputTable, Sinusoid)):
                 found.append(value)
             elif callable(value):
-                raise ValueError(f'{name}: the compiled engine takes a number or an '
-                                 'InputTable (piecewise linear); use the scipy engine for '
-                                 'other functions of time')
+                raise ValueError(f'{name}: the compiled engine takes a number, an '
+                                 'InputTable (piecewise linear) or a Sinusoid; use the scipy '
+                                 'engine for other functions of time')
             else:
                 try:
                     found.append(InputTable.constant(float(value)))
                 except (TypeError, ValueError):
-                    raise ValueError(f'{name} must be a number or an InputTable') from None
+                    raise ValueError(f'{name} must be a number, an InputTable or a '
+                                     'Sinusoid') from None
         self._inputs = found
         self._tables = cc.tables(found)
         self._jumps = np.unique(np.concatenate([t.jumps for t in found]))
@@ -290,3 +303,61 @@ class CompiledSimulator(Simulator):
                 'normal': (float(normal[0]), float(normal[1])),
                 'contacts': tuple(float(c) for c in contacts),
                 'holonomic': float(hol), 'nonholonomic': float(non)}
+
+    def flow(self, y0, duration: float, columns=(), step: float = 1e-6,
+             sensitivity_atol: float = 1e-9, times=()):
+        """
+        Integrate y from (t = 0, ``y0``) to ``duration``, with its sensitivity matrix.
+
+        Parameters
+        ----------
+        y0 : array
+            Integrated state at t = 0 (:attr:`y`'s layout).
+        duration : float
+            End time T (s).
+        columns : sequence of int
+            Rows P of y whose sensitivity Phi = dy_P(T)/dy_P(0) is integrated with y:
+            Phi' = A(t) Phi, A = df_P/dy_P by central differences of step ``step``
+            (empty: y alone).
+        sensitivity_atol : float
+            Absolute tolerance of Phi's entries (``atol`` is y's).
+        times : sequence of float
+            Times in [0, T] at which y is sampled (from the steps' dense output).
+
+        Returns
+        -------
+        y_T, Phi, samples : ndarray
+            y(T), Phi (k x k, or None without ``columns``) and y at ``times``
+            (len(times) x len(y)).
+
+        Raises ``FallError`` on a lean past ``fall_lean`` (with its time) or a lost
+        contact.  No change of partition inside (the ideal motor's is fixed) and no
+        input jumps: a shooting's flow.  The state of the simulator is not changed but
+        for the warm start of x_d.
+        """
+        y0 = np.ascontiguousarray(y0, dtype=float)
+        cols = np.ascontiguousarray(columns, dtype=np.int64)
+        k = cols.size
+        # One compiled system for both (no columns: y alone).
+        system = (self._model, self._part, self._tables, self._ctrl(), self.warm_start,
+                  cols, float(step))
+        Y0 = np.concatenate([y0, np.eye(k).ravel()])
+        atol = np.concatenate([np.full(y0.size, self.atol),
+                               np.full(k * k, float(sensitivity_atol))])
+        times = np.ascontiguousarray(times, dtype=float)
+        code, t, Y, samples, filled, t_fall = cc._flow(
+            system, Y0, float(duration), MAX_STEP, self.rtol, atol, self._i_phi,
+            self.fall_lean, times)
+        self._qdep = system[4]
+        if code == cc.FELL:
+            raise FallError(f'fell at t = {t_fall:.4g} s: |phi_b| reached the limit '
+                            f'{self.fall_lean:.4g} rad')
+        if code == cc.FAILED_CONTACT:
+            raise FallError(f'lost contact after t = {t:.4g} s: no configuration keeps '
+                            'both wheels on the ground')
+        if code != cc.OK:
+            raise FallError(f'integration failed after t = {t:.4g} s: the step size fell '
+                            'below its minimum')
+        n = y0.size
+        phi = Y[n:].reshape(k, k) if k else None
+        return Y[:n], phi, samples[:, :n]

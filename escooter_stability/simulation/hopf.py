@@ -126,8 +126,7 @@ def lyapunov_coefficient(shooter: Shooter, hopf: HopfPoint) -> Tuple[float, floa
     v = hopf.speed
 
     def g(r):
-        shooter.reset_warm_start()
-        return shooter._f(0.0, shooter.state(r, v))[shooter.rows]
+        return shooter.reduced_field(r, v)
 
     m = shooter.m
     zero = g(np.zeros(m))

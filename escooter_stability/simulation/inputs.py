@@ -1,13 +1,17 @@
 """
-Inputs given as tables: piecewise linear in time, with jumps at repeated times.
+Inputs the compiled simulator can read: tables and sinusoids.
 
-Both simulator paths take an :class:`InputTable`; the compiled one reads its arrays and
-never lets a step straddle one of its jumps.
+An :class:`InputTable` is piecewise linear in time, with jumps at repeated times; a
+:class:`Sinusoid` is A sin(2 pi f t + phase), the forcing of a slalom.  Both simulator
+paths take either (they are callable); the compiled one reads their numbers and never
+lets a step straddle a jump of a table.
 """
+
+import math
 
 import numpy as np
 
-__all__ = ['InputTable']
+__all__ = ['InputTable', 'Sinusoid']
 
 
 class InputTable:
@@ -53,3 +57,37 @@ class InputTable:
         t0, t1 = self.times[i - 1], self.times[i]
         w = (t - t0) / (t1 - t0)
         return float(self.values[i - 1] + w * (self.values[i] - self.values[i - 1]))
+
+
+class Sinusoid:
+    """
+    A sinusoidal input u(t) = A sin(2 pi f t + phase).
+
+    Parameters
+    ----------
+    amplitude : float
+        A (the input's unit, N m for the torques).
+    frequency : float
+        f (Hz).
+    phase : float
+        Phase at t = 0 (rad).
+
+    Callable, so the scipy path takes it too; the compiled path evaluates the same
+    ``sin`` of the C library, so both read the same values.
+    """
+
+    jumps = np.zeros(0)
+
+    def __init__(self, amplitude: float, frequency: float, phase: float = 0.0):
+        values = (float(amplitude), float(frequency), float(phase))
+        if not all(math.isfinite(x) for x in values):
+            raise ValueError('a sinusoid needs a finite amplitude, frequency and phase')
+        self.amplitude, self.frequency, self.phase = values
+        self.omega = 2.0 * math.pi * self.frequency
+
+    def __call__(self, t: float) -> float:
+        """Return u(t)."""
+        return self.amplitude * math.sin(self.omega * t + self.phase)
+
+    def __repr__(self) -> str:
+        return f'Sinusoid({self.amplitude!r}, {self.frequency!r}, {self.phase!r})'

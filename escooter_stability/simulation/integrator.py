@@ -480,6 +480,33 @@ class Simulator:
                 'holonomic': float(np.max(np.abs(eq.holonomic(q)[0]))),
                 'nonholonomic': float(np.max(np.abs(D[6:] @ u)))}
 
+    def state_index(self, coordinate: str, rate: bool = False) -> int:
+        """
+        Return the index in the integrated state y of a coordinate, or of its rate.
+
+        Parameters
+        ----------
+        coordinate : str
+            A coordinate of ``eq.coordinates`` (``phi_b``, ``theta_R``, ...).
+        rate : bool
+            The index of its rate x' among the independent speeds instead.
+
+        Raises ``ValueError`` when y does not hold it (a dependent coordinate x_d of
+        Eq. 50, or a rate that is a dependent speed of the current partition).
+        """
+        k = self.eq.index.get(coordinate)
+        if k is None:
+            raise ValueError(f'unknown coordinate {coordinate!r}; known: '
+                             f'{", ".join(self.eq.coordinates)}')
+        if rate:
+            where, offset = np.flatnonzero(np.asarray(self.independent) == k), len(self.eq.free)
+        else:
+            where, offset = np.flatnonzero(np.asarray(self.eq.free) == k), 0
+        if not where.size:
+            raise ValueError(f'the integrated state does not hold {coordinate}'
+                             + ("'s rate" if rate else '') + ' (a dependent one)')
+        return offset + int(where[0])
+
 
 def sample_times(duration: float, dt: float) -> np.ndarray:
     """Return 0, dt, ..., duration (the last one included if on the grid)."""

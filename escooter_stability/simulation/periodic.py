@@ -49,12 +49,13 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .equations import ConstraintError, NonlinearEquations
-from .integrator import Simulator
+from .inputs import InputTable, Sinusoid
+from .integrator import FallError, Simulator
 from ..model import FALL_LEAN
 from ..parameters import ScooterParameters
 
-__all__ = ['IGNORABLE', 'PeriodicError', 'PeriodicOrbit', 'Shooter', 'first_harmonic',
-           'floquet', 'sine']
+__all__ = ['ENGINES', 'IGNORABLE', 'PeriodicError', 'PeriodicOrbit', 'Shooter',
+           'first_harmonic', 'floquet', 'sine']
 
 #: Ignorable coordinates: each adds a trivial multiplier 1.
 IGNORABLE = ('x_b', 'y_b', 'psi_b', 'theta_R', 'theta_F')
@@ -69,17 +70,24 @@ FD_STEP = 1e-6
 PHI_ATOL = 1e-9
 #: Samples of one period in the reported time histories.
 SAMPLES = 201
+#: Where the flow is integrated: the compiled engine (numba, :mod:`.compiled`) when it
+#: has the vehicle and the inputs are numbers, tables or sinusoids, else scipy.
+ENGINES = ('compiled', 'scipy')
 
 
 class PeriodicError(RuntimeError):
     """No periodic orbit: the shooting did not converge, or the vehicle fell."""
 
 
-def sine(amplitude: float, frequency: float) -> Callable[[float], float]:
-    """Return t -> amplitude sin(2 pi frequency t) (N m, Hz)."""
-    omega = 2.0 * math.pi * float(frequency)
-    a = float(amplitude)
-    return lambda t: a * math.sin(omega * t)
+def sine(amplitude: float, frequency: float) -> Sinusoid:
+    """Return t -> amplitude sin(2 pi frequency t) (N m, Hz), which both engines read."""
+    return Sinusoid(amplitude, frequency)
+
+
+def _compiled_reads(inputs) -> bool:
+    """Tell whether the compiled engine reads every input (a number, table or sinusoid)."""
+    return all(isinstance(v, (InputTable, Sinusoid)) or not callable(v)
+               for v in (inputs or {}).values())
 
 
 @dataclass
@@ -205,40 +213,58 @@ class Shooter:
         Tolerances of the integration (DOP853).
     fall_lean : float
         |phi_b| (rad) that counts as a fall.
+    engine : str, optional
+        One of :data:`ENGINES`; by default 'compiled' when it has the vehicle
+        (:meth:`.CompiledSimulator.supports`) and reads the inputs, else 'scipy'.  Both
+        integrate the same equations with the same DOP853 and the same variational
+        equations; the compiled one keeps the steps at most ``MAX_STEP`` long.
 
     """
 
     def __init__(self, parameters: ScooterParameters, speed: float,
                  inputs: Optional[Mapping[str, object]] = None, rtol: float = 1e-11,
                  atol: float = 1e-11, fall_lean: float = FALL_LEAN,
-                 equations: Optional[NonlinearEquations] = None):
+                 equations: Optional[NonlinearEquations] = None,
+                 engine: Optional[str] = None):
         if inputs and 'motor_torque' in inputs:
             raise ValueError('motor_torque is set by the ideal motor')
-        self.sim = Simulator(parameters, speed, inputs=inputs, speed_hold='ideal',
+        simulator = Simulator
+        if engine is None or engine == 'compiled':
+            from .compiled_simulator import CompiledSimulator
+            if engine is None:
+                takes = CompiledSimulator.supports(parameters) and _compiled_reads(inputs)
+                engine = 'compiled' if takes else 'scipy'
+            if engine == 'compiled':
+                simulator = CompiledSimulator
+        if engine not in ENGINES:
+            raise ValueError(f'engine must be one of {", ".join(ENGINES)}, not {engine!r}')
+        self.engine = engine
+        self.sim = simulator(parameters, speed, inputs=inputs, speed_hold='ideal',
                              rtol=rtol, atol=atol, fall_lean=fall_lean,
                              equations=equations)
-        self.forced_by = sorted(inputs or ())
+        self.forcing = dict(inputs or {})
+        self.forced_by = sorted(self.forcing)
         self.parameters, self.speed = parameters, float(speed)
         self.rtol, self.atol, self.fall_lean = rtol, atol, fall_lean
         eq, sim = self.sim.eq, self.sim
-        free, ind = list(eq.free), list(sim.independent)
         coords = [c for c in _COORDS if c in eq.index]
         self.names = tuple(coords) + tuple(_SPEEDS[c] for c in coords)
-        nf = len(free)
-        self.rows = np.array([free.index(eq.index[c]) for c in coords]
-                             + [nf + ind.index(eq.index[c]) for c in coords])
-        self.speed_row = nf + ind.index(eq.index['theta_R'])
+        self.rows = np.array([sim.state_index(c) for c in coords]
+                             + [sim.state_index(c, rate=True) for c in coords])
+        self.speed_row = sim.state_index('theta_R', rate=True)
         self.m = len(self.rows)
         self.base = sim.y.copy()
         self._qbase = sim.warm_start
         self._rate = sim.reference_state(1.0)[1][eq.index['theta_R']]  # per m/s
-        self._psi = free.index(eq.index['psi_b'])
-        self._xy = (free.index(eq.index['x_b']), free.index(eq.index['y_b']))
+        self._lean = sim.state_index('phi_b')
+        self._psi = sim.state_index('psi_b')
+        self._xy = (sim.state_index('x_b'), sim.state_index('y_b'))
 
     def set_inputs(self, inputs):
         """Change the forcing {name: float or callable of t}."""
         self.sim.set_inputs(inputs)
-        self.forced_by = sorted(inputs or ())
+        self.forcing = dict(inputs or {})
+        self.forced_by = sorted(self.forcing)
 
     # -- the flow -------------------------------------------------------------------
     def state(self, r, speed=None) -> np.ndarray:
@@ -255,19 +281,50 @@ class Shooter:
     def _f(self, t, y):
         return self.sim.derivative(t, y)
 
+    def derivative(self, t: float, y) -> np.ndarray:
+        """Return y' of an integrated state y at time t (the forcing's inputs)."""
+        return self._f(float(t), np.asarray(y, dtype=float))
+
+    def reduced_field(self, r, speed: Optional[float] = None, t: float = 0.0) -> np.ndarray:
+        """
+        Return r' = g(r) of the reduced states r at speed v and time t.
+
+        The reduced part of Eqs. (27)-(29) with the speed held by the ideal motor, the
+        dependent coordinates solved from the straight motion's configuration on.
+        """
+        self.reset_warm_start()
+        return self._f(float(t), self.state(r, speed))[self.rows]
+
     def flow(self, y0, period, variational=True, dense=False, with_speed=False):
         """
-        Integrate y from t = 0 to ``period``; return (y(T), Phi or None, solution).
+        Integrate y from t = 0 to ``period``; return (y(T), Phi or None, samples).
 
         Phi = dy_P(T)/dy_P(0) over P = the reduced rows (and with ``with_speed`` the
         theta_R' row last: the sensitivity to the speed), from the variational
-        equations with the central-difference Jacobian of the field.
+        equations with the central-difference Jacobian of the field.  With ``dense``,
+        ``samples`` = (t, y(t)) at :data:`SAMPLES` times over the period (y(t) one
+        column per time), else None.
         """
         sim = self.sim
         self.reset_warm_start()
         ny = len(y0)
         cols = np.concatenate([self.rows, [self.speed_row]]) if with_speed else self.rows
         k = len(cols)
+        lean = self._lean
+        if not abs(y0[lean]) < self.fall_lean:
+            raise PeriodicError(f'the vehicle fell: the period starts at |phi_b| = '
+                                f'{abs(y0[lean]):.4g} rad, past the fall limit '
+                                f'{self.fall_lean:.4g} rad')
+        times = np.linspace(0.0, float(period), SAMPLES) if dense else np.zeros(0)
+        if self.engine == 'compiled':
+            try:
+                yT, phi, ys = sim.flow(y0, float(period), cols if variational else (),
+                                       FD_STEP, PHI_ATOL, times)
+            except FallError as err:
+                text = str(err)
+                raise PeriodicError(f'the vehicle {text}' if text.startswith('fell') else
+                                    f'the vehicle fell within the period: {text}') from None
+            return yT, phi, (times, ys.T) if dense else None
 
         def rhs(t, Y):
             y = Y[:ny]
@@ -289,11 +346,6 @@ class Shooter:
             return np.concatenate([f, (A @ phi).ravel()])
 
         Y0 = np.concatenate([y0, np.eye(k).ravel()]) if variational else y0
-        lean = list(self.sim.eq.free).index(self.sim.eq.index['phi_b'])
-        if not abs(y0[lean]) < self.fall_lean:
-            raise PeriodicError(f'the vehicle fell: the period starts at |phi_b| = '
-                                f'{abs(y0[lean]):.4g} rad, past the fall limit '
-                                f'{self.fall_lean:.4g} rad')
 
         def fall(t, Y):
             return self.fall_lean - abs(Y[lean])
@@ -312,23 +364,32 @@ class Shooter:
             raise PeriodicError(f'integration failed: {sol.message}')
         yT = sol.y[:ny, -1]
         phi = sol.y[ny:, -1].reshape(k, k) if variational else None
-        return yT, phi, sol
+        return yT, phi, (times, sol.sol(times)[:ny]) if dense else None
 
     # -- the linear model on the reduced states ---------------------------------------
     def reset_warm_start(self) -> None:
         """Start the next Newton solve of x_d from the straight motion's configuration."""
         self.sim.warm_start = self._qbase
 
+    def _torques(self, torques) -> None:
+        """Set constant lean and steer torques (N m) in place of the forcing, or restore."""
+        self.sim.set_inputs(self.forcing if torques is None else
+                            dict(zip(('lean_torque', 'steer_torque'), torques)))
+
     def reduced_jacobian(self, speed=None) -> np.ndarray:
         """Return A = dr'/dr of the straight motion (central differences of the field)."""
         key = self.speed if speed is None else float(speed)
         if getattr(self, '_jacobian', (None,))[0] != key:
             def g(r):
-                self.reset_warm_start()
-                return self._f(0.0, self.state(r, key))[self.rows]
-            g0 = g(np.zeros(self.m))
-            h = FD_STEP
-            A = np.column_stack([(g(h * e) - g(-h * e)) / (2 * h) for e in np.eye(self.m)])
+                return self.reduced_field(r, key)
+            self._torques((0.0, 0.0))  # the straight motion: no forcing
+            try:
+                g0 = g(np.zeros(self.m))
+                h = FD_STEP
+                A = np.column_stack([(g(h * e) - g(-h * e)) / (2 * h)
+                                     for e in np.eye(self.m)])
+            finally:
+                self._torques(None)
             self._jacobian = (key, A, g0)
         return self._jacobian[1]
 
@@ -344,18 +405,16 @@ class Shooter:
         from scipy.linalg import expm
         A = self.reduced_jacobian()
         g0 = self._jacobian[2]
-        sim, start = self.sim, self.state(np.zeros(self.m))
-        inputs = list(sim._inputs)
         columns = []
         try:
-            for k in range(2):
-                sim._inputs = [(lambda t: 1.0) if j == k else (lambda t: 0.0)
-                               for j in range(2)] + inputs[2:]
-                self.reset_warm_start()
-                columns.append(self._f(0.0, start)[self.rows] - g0)
+            for unit in ((1.0, 0.0), (0.0, 1.0)):
+                self._torques(unit)
+                columns.append(self.reduced_field(np.zeros(self.m)) - g0)
         finally:
-            sim._inputs = inputs
+            self._torques(None)
         B = np.column_stack(columns)
+        inputs = [Simulator._as_function(self.forcing.get(name, 0.0), name)
+                  for name in ('lean_torque', 'steer_torque')]
 
         def rhs(t, r):
             return A @ r + B @ (inputs[0](t), inputs[1](t))
@@ -526,12 +585,10 @@ class Shooter:
     # -- the result -----------------------------------------------------------------
     def _orbit(self, r, speed, period, phi, residual, iterations, autonomous, sol,
                closure):
-        ny = len(self.base)
-        yT = sol.y[:ny, -1]
+        t, ys = sol
+        yT = ys[:, -1]
         monodromy = phi[:self.m, :self.m]
         mu, trivial, exponents, stable = floquet(monodromy, period, phase=autonomous)
-        t = np.linspace(0.0, period, SAMPLES)
-        ys = sol.sol(t)[:ny]
         traj = {n: ys[row] - self.base[row] for n, row in zip(self.names, self.rows)}
         psi = ys[self._psi]
         heading = float(np.mean(psi[:-1]))
@@ -542,9 +599,9 @@ class Shooter:
         sim = self.sim
         self.reset_warm_start()
         for tk, yk in zip(t, ys.T):
-            q, u = sim._state(yk)[:2]
-            sim.warm_start = q
-            torque.append(sim._motor(tk, q, u, 0.0)[0])
+            out = sim.outputs(tk, yk)
+            sim.warm_start = out['q']
+            torque.append(out['inputs'][2])
         traj.update({'psi_b': psi, 'y_b': across, 'motor_torque': np.array(torque)})
         half = (lambda z: 0.5 * float(np.max(z) - np.min(z)))
         amplitudes = {'lean': half(traj['phi_b']), 'steer': half(traj['delta']),
