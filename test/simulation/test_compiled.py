@@ -10,6 +10,7 @@ import math
 
 from escooter_stability.parameters import preset
 from escooter_stability.simulation import compiled, InputTable, simulate_nonlinear
+from escooter_stability.simulation.inputs import Sinusoid
 import numpy as np
 import pytest
 from scipy.linalg import expm
@@ -132,6 +133,27 @@ def test_inputs_and_impulses_agree_with_scipy():
                                    err_msg=name)
     np.testing.assert_allclose(b.inputs['motor_torque'], a.inputs['motor_torque'],
                                rtol=0, atol=1e-7)
+
+
+def test_sinusoidal_inputs_agree_with_scipy():
+    # A slalom's forcing (Sinusoid) on both engines, with the ideal motor.
+    p = es2(ALPHA, SUSPENDED)
+    kw = dict(inputs={'steer_torque': Sinusoid(0.4, 0.8, 0.3),
+                      'lean_torque': Sinusoid(-0.2, 1.3)}, speed_hold='ideal', **TIGHT)
+    a = simulate_nonlinear(p, 6.0, 1.5, dt=0.05, engine='scipy', **kw)
+    b = simulate_nonlinear(p, 6.0, 1.5, dt=0.05, engine='compiled', **kw)
+    assert a.fall is None and b.fall is None
+    for name in a.states:
+        np.testing.assert_allclose(b.states[name], a.states[name], rtol=0, atol=1e-9,
+                                   err_msg=name)
+    for name in ('steer_torque', 'lean_torque'):  # A sin(2 pi f t + phase) in both
+        np.testing.assert_allclose(b.inputs[name], a.inputs[name], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(a.inputs['steer_torque'],
+                               0.4 * np.sin(2 * np.pi * 0.8 * a.time + 0.3), atol=1e-15)
+    np.testing.assert_allclose(b.inputs['motor_torque'], a.inputs['motor_torque'],
+                               rtol=0, atol=1e-9)
+    with pytest.raises(ValueError, match='finite'):
+        Sinusoid(1.0, math.inf)
 
 
 def test_input_tables_are_right_continuous_in_both_paths():

@@ -10,8 +10,8 @@ the heading, the commanded speed of the PI controller, and the fall limit.
 import math
 
 from escooter_stability.parameters import preset
-from escooter_stability.simulation import (FallError, simulate_nonlinear, Simulator,
-                                           SpeedController)
+from escooter_stability.simulation import (ENGINES, FallError, simulate_nonlinear,
+                                           Simulator, SpeedController)
 import numpy as np
 import pytest
 from support.simulation_cases import ALPHA, es2, SUSPENDED, TORUS, UNDAMPED
@@ -164,3 +164,22 @@ def test_a_fall_raises_and_keeps_the_last_good_step():
     # What the simulator node catches: a RuntimeError, not a crash.
     with pytest.raises(RuntimeError):
         sim.step()
+
+
+@pytest.mark.parametrize('engine', ['scipy', 'compiled'])
+def test_state_index_finds_the_coordinates_and_rates_in_the_integrated_state(engine):
+    p = es2(ALPHA, SUSPENDED)
+    sim = ENGINES[engine]()(p, 5.0, initial={'phi_b': 0.01, 'omega_delta': 0.2})
+    y, (q, u) = sim.y, sim.configuration(sim.y)
+    for name in ('x_b', 'psi_b', 'phi_b', 'delta', 's', 'theta_R'):
+        assert y[sim.state_index(name)] == q[sim.eq.index[name]]
+    for name in ('phi_b', 'delta', 's', 'theta_SR'):
+        assert y[sim.state_index(name, rate=True)] == u[sim.eq.index[name]]
+    assert y[sim.state_index('phi_b')] == pytest.approx(0.01)
+    assert y[sim.state_index('delta', rate=True)] == pytest.approx(0.2)
+    with pytest.raises(ValueError, match='dependent'):
+        sim.state_index('z_b')  # solved from the contact constraints
+    with pytest.raises(ValueError, match='dependent'):
+        sim.state_index('y_b', rate=True)
+    with pytest.raises(ValueError, match='unknown coordinate'):
+        sim.state_index('phi')

@@ -18,6 +18,15 @@ Periodic orbits by shooting, against references that do not use the shooting cod
   the largest multiplier's eigenvector changes by that multiplier per period, over 10
   periods of a stable orbit and 5 of an unstable one, within 1 %.
 
+* the suspended ES2 (the full preset: torus wheels and both suspensions, 8 reduced
+  states): its orbit closes under direct simulation, its lateral multipliers tend to
+  exp(lambda_i T) of the suspended linear model's lateral modes like the amplitude
+  squared (the in-plane suspension modes are not the linear model's: the ideal motor
+  holds theta_R', which the linear model leaves free, and the suspensions' heave and
+  pitch couple with the forward speed), and the verdict (unstable: a capsize-like real
+  multiplier ~7.9) is the growth of a direct simulation's perturbation;
+* the two engines (compiled and scipy) shoot the same orbit.
+
 The rigid benchmark bicycle (Meijaard et al. 2007) at 5 m/s, above its weave speed
 4.29 m/s, with a 1 Hz steer torque (T = 1 s) keeps the test time short; the unstable
 orbit is at 3 m/s, below it.
@@ -26,12 +35,14 @@ orbit is at 3 m/s, below it.
 import math
 
 from escooter_stability.model import LinearizedModel
+from escooter_stability.model.linearization import SPEED_NAMES
 from escooter_stability.parameters import preset
 from escooter_stability.simulation.integrator import Simulator
 from escooter_stability.simulation.periodic import (first_harmonic, IGNORABLE,
                                                     PeriodicError, Shooter, sine)
 import numpy as np
 import pytest
+from scipy.optimize import linear_sum_assignment
 
 V, FREQUENCY = 5.0, 1.0
 T = 1.0 / FREQUENCY
@@ -143,17 +154,24 @@ def test_multipliers_tend_to_exp_lambda_T_like_the_amplitude_squared(bicycle, sl
     assert gaps[2] / gaps[1] == pytest.approx(4.0, rel=0.03), gaps
 
 
-def run_for(parameters, speed, forcing, r0, duration):
-    """Return the reduced states of a direct simulation (simulate's stepping) at t."""
-    names = ('phi_b', 'delta', 'omega_phi', 'omega_delta')
+def run_for(parameters, speed, forcing, r0, duration, coordinates=('phi_b', 'delta')):
+    """
+    Return the reduced states of a direct simulation (simulate's stepping) at t.
+
+    Deviations of ``coordinates`` from the reference motion, then their rates (the
+    order of ``Shooter.names``).
+    """
+    names = tuple(coordinates) + tuple(SPEED_NAMES[c] for c in coordinates)
     sim = Simulator(parameters, speed, initial=dict(zip(names, r0)), inputs=forcing,
                     speed_hold='ideal', rtol=1e-11, atol=1e-11)
+    reference = sim.reference_state(speed)[0]
     sim.stop_at(duration)
     while not sim.stopped:
         sim.step()
     _, q, u, _ = sim.position
     k = sim.eq.index
-    return np.array([q[k['phi_b']], q[k['delta']], u[k['phi_b']], u[k['delta']]])
+    return np.array([q[k[c]] - reference[k[c]] for c in coordinates]
+                    + [u[k[c]] for c in coordinates])
 
 
 def leading(orbit):
@@ -203,3 +221,101 @@ def test_a_shooting_that_does_not_converge_says_how_far_it_got(bicycle):
     with pytest.raises(PeriodicError, match=r'did not converge in 1 Newton iterations '
                        r'\(residual .* at the start, .* at the end; tolerance 1e-10\)'):
         shooter.forced(T, guess=np.zeros(4), max_iterations=1)
+
+
+def test_the_compiled_and_scipy_engines_shoot_the_same_orbit(bicycle, straight):
+    # The same equations, DOP853 and variational equations on both engines: the flows
+    # agree to round-off, Phi to the accuracy of its central differences (~1e-9: the
+    # round-off 1e-16 |f| / h of each engine's field); so do the orbits.
+    forcing = {'steer_torque': sine(0.2, FREQUENCY)}
+    runs = {e: Shooter(bicycle, V, inputs=forcing, engine=e) for e in ('scipy', 'compiled')}
+    assert runs['compiled'].engine == 'compiled'
+    assert Shooter(bicycle, V).engine == 'compiled'  # the default where it can
+    flows = {e: s.flow(s.state(np.full(s.m, 1e-3)), T, variational=False, dense=True)
+             for e, s in runs.items()}
+    np.testing.assert_allclose(flows['compiled'][0], flows['scipy'][0], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(flows['compiled'][2][0], flows['scipy'][2][0])
+    np.testing.assert_allclose(flows['compiled'][2][1], flows['scipy'][2][1], rtol=0,
+                               atol=1e-12)
+    orbits = {e: s.forced(T, jacobian=straight[1]) for e, s in runs.items()}
+    a, b = orbits['scipy'], orbits['compiled']
+    for name in a.initial_state:
+        assert b.initial_state[name] == pytest.approx(a.initial_state[name], abs=1e-12)
+    np.testing.assert_allclose(np.sort_complex(b.multipliers),
+                               np.sort_complex(a.multipliers), rtol=0, atol=1e-8)
+    np.testing.assert_allclose(b.trajectory['motor_torque'], a.trajectory['motor_torque'],
+                               rtol=0, atol=1e-10)
+    with pytest.raises(ValueError, match='engine'):
+        Shooter(bicycle, V, engine='fortran')
+
+
+def test_an_upper_body_falls_back_to_the_scipy_engine():
+    p = preset('seat-exs-es2', **{'upper_body.mass': 30.0})
+    assert Shooter(p, 6.0).engine == 'scipy'
+    assert Shooter(preset('seat-exs-es2'), 6.0,
+                   inputs={'steer_torque': lambda t: 0.0}).engine == 'scipy'
+
+
+def lateral_exp_lambda_T(parameters, speed, period):
+    """
+    Return exp(lambda_i T) of the linear model's lateral modes (non-zero eigenvalues).
+
+    Lateral: the eigenvector has no part in the in-plane states (the suspensions and
+    the forward speed), which the mirror symmetry decouples at first order.
+    """
+    model = LinearizedModel(parameters)
+    lam, vectors = np.linalg.eig(model.jacobian(speed))
+    plane = [model.states.index(n) for n in ('s', 'theta_SR', 'v_s', 'omega_theta_SR',
+                                             'v_xb')]
+    keep = [k for k in range(len(lam)) if abs(lam[k]) > 1e-9 and np.max(np.abs(
+        vectors[plane, k])) < 1e-9 * np.max(np.abs(vectors[:, k]))]
+    return np.exp(lam[keep] * period)
+
+
+def paired_gap(multipliers, expected):
+    """Return max |mu_i - exp(lambda_i T)| over the closest one-to-one pairing."""
+    cost = np.abs(np.subtract.outer(multipliers, expected))
+    rows, cols = linear_sum_assignment(cost)
+    return float(np.max(cost[rows, cols]))
+
+
+def test_a_suspended_es2_orbit_closes_and_its_multipliers_give_the_verdict():
+    # The full suspended model: torus wheels, front fork and rear swing-arm suspensions.
+    p = preset('seat-exs-es2-full', **{'handlebar.inertia_scale': 0.1})
+    v = 8.0
+    forcing = {'steer_torque': sine(0.2, FREQUENCY)}
+    shooter = Shooter(p, v, inputs=forcing)
+    assert shooter.m == 8 and shooter.names[2:4] == ('s', 'theta_SR')
+    orbit = shooter.forced(T)
+    assert orbit.residual <= 1e-10 and orbit.closure <= 1e-9
+    r0 = np.array([orbit.initial_state[n] for n in shooter.names])
+    coordinates = shooter.names[:4]
+    # Re-integrated by simulate's stepping (the scipy engine), not the shooting's flow.
+    end = run_for(p, v, forcing, r0, T, coordinates)
+    assert np.max(np.abs(end - r0)) <= 1e-9
+    assert orbit.amplitudes['lean'] > 0.005
+    # The lateral multipliers tend to exp(lambda_i T) of the suspended linear model's
+    # lateral modes (castor, a pair, capsize) at second order in the forcing amplitude.
+    expected = lateral_exp_lambda_T(p, v, T)
+    assert len(expected) == 4 and len(exp_lambda_T(p, v, T)) == 8
+    gaps = []
+    for a in (0.05, 0.1):
+        shooter.set_inputs({'steer_torque': sine(a, FREQUENCY)})
+        gaps.append(paired_gap(shooter.forced(T).nontrivial(), expected))
+    gaps.append(paired_gap(orbit.nontrivial(), expected))
+    assert gaps[0] > 1e3 * 1e-9, gaps
+    assert gaps[1] / gaps[0] == pytest.approx(4.0, rel=0.05), gaps
+    assert gaps[2] / gaps[1] == pytest.approx(4.0, rel=0.05), gaps
+    # The verdict: one real multiplier far outside the unit circle (the linear model's
+    # exp(lambda T) ~ 7.86 too), the rest inside; a direct simulation's perturbation
+    # grows by it per period.
+    assert not orbit.is_stable
+    outside = [m for m in orbit.nontrivial() if abs(m) >= 1]
+    assert len(outside) == 1 and abs(outside[0].imag) < 1e-9
+    assert max(abs(expected)) > 1
+    mu, left = leading(orbit)
+    kick = np.zeros(8)
+    kick[shooter.names.index('omega_phi')] = 1e-7
+    end = run_for(p, v, forcing, r0 + kick, 3 * T, coordinates) - r0
+    ratio = abs(left @ end) / abs(left @ kick)
+    assert ratio == pytest.approx(abs(mu) ** 3, rel=0.01)
