@@ -29,6 +29,7 @@ import time
 
 from escooter_stability.model import LinearizedModel
 from escooter_stability.parameters import preset
+from escooter_stability.simulation.compiled import compile_all
 from escooter_stability.simulation.hopf import hopf_fit, limit_cycle_branch
 from escooter_stability.simulation.periodic import Shooter, sine
 import numpy as np
@@ -49,6 +50,7 @@ VARIANTS = (
 
 def presets():
     """One orbit with its multipliers per preset variant, compiled against scipy."""
+    compile_all()  # load numba's cache (or compile) before the timings
     print('one slalom orbit with its multipliers (steer torque 0.2 N m at 1 Hz), compiled '
           'engine against the scipy engine (baseline):', flush=True)
     for label, spec, speed in VARIANTS:

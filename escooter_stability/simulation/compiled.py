@@ -872,8 +872,10 @@ def _flow(system, y0, duration, max_step, rtol, atol, i_phi, fall_lean, times):
                     lo = mid
             return FELL, t, y, ys, index, hi
         while index < times.shape[0] and times[index] <= t_new:
-            ys[index] = y_new if times[index] == t_new else _dense(t, t_new, y, F,
-                                                                     times[index])
+            if times[index] == t_new:
+                ys[index] = y_new
+            else:
+                ys[index] = _dense(t, t_new, y, F, times[index])
             index += 1
         t, y, f = t_new, y_new, f_new
     return OK, t, y, ys, index, nan
