@@ -18,8 +18,11 @@ lift-off and the conditioning of D's dependent block for a change of partition; 
 lean or a lift-off is located inside the step on the dense output (bisection to 1e-10 s).
 
 Inputs are piecewise linear in time (:class:`InputTable`, right-continuous at a repeated
-time, so a step is two points): no step straddles a jump.  The hub motor is driven by
-its table, or by the PI speed controller of :class:`~.integrator.SpeedController`.
+time, so a step is two points): no step straddles a jump; or sinusoids
+(:class:`.Sinusoid`, a slalom's forcing).  The hub motor is driven by its table, by the
+PI speed controller of :class:`~.integrator.SpeedController`, or is the ideal motor
+that holds theta_R'.  :func:`_flow` integrates one stretch with the variational
+equations (:func:`_variational_rhs`), for the shooting of periodic orbits.
 
 Every compiled function lives in this module, in ``_generated.py`` or in
 :mod:`.compiled_linalg`, and this module's are cached on disk (``cache=True``: next to

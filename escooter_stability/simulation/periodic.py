@@ -29,6 +29,11 @@ O(h^2) ~ 1e-12 and the round-off ~ 1e-16 |f| / h ~ 1e-9, so Phi is accurate to a
 1e-8 relative (checked against exp(lambda T) of the linear eigenvalues on the straight
 motion, where it agrees to ~1e-8).
 
+The flow and its variational equations run on the compiled engine
+(:meth:`.CompiledSimulator.flow`, numba) where it has the vehicle and reads the
+forcing (numbers, tables, :class:`.Sinusoid`), else on scipy's ``solve_ivp`` with the
+same DOP853 and the same Jacobian (the upper body, other functions of time).
+
 Floquet multipliers mu_i are the eigenvalues of Phi (of the reduced states).  Trivial
 multipliers, set apart like the trivial eigenvalues: exactly 1 for each ignorable
 coordinate (x_b, y_b, psi_b, theta_R, theta_F: the equations do not depend on them, so
