@@ -304,7 +304,7 @@ class CompiledSimulator(Simulator):
                 'contacts': tuple(float(c) for c in contacts),
                 'holonomic': float(hol), 'nonholonomic': float(non)}
 
-    def flow(self, y0, duration: float, columns=(), step: float = 1e-6,
+    def flow(self, y0, duration: float, columns=(), step: float = 1e-5,
              sensitivity_atol: float = 1e-9, times=()):
         """
         Integrate y from (t = 0, ``y0``) to ``duration``, with its sensitivity matrix.

@@ -507,6 +507,82 @@ class Simulator:
                              + ("'s rate" if rate else '') + ' (a dependent one)')
         return offset + int(where[0])
 
+    def flow(self, y0, duration: float, columns=(), step: float = 1e-5,
+             sensitivity_atol: float = 1e-9, times=()):
+        """
+        Integrate y from (t = 0, ``y0``) to ``duration``, with its sensitivity matrix.
+
+        Parameters
+        ----------
+        y0 : array
+            Integrated state at t = 0 (:attr:`y`'s layout).
+        duration : float
+            End time T (s).
+        columns : sequence of int
+            Rows P of y whose sensitivity Phi = dy_P(T)/dy_P(0) is integrated with y:
+            Phi' = A(t) Phi, A = df_P/dy_P by central differences of step ``step``,
+            their Newton solves of x_d started at the centre's configuration (empty:
+            y alone).
+        sensitivity_atol : float
+            Absolute tolerance of Phi's entries (``atol`` is y's).
+        times : sequence of float
+            Times in [0, T] at which y is sampled (from the steps' dense output).
+
+        Returns
+        -------
+        y_T, Phi, samples : ndarray
+            y(T), Phi (k x k, or None without ``columns``) and y at ``times``
+            (len(times) x len(y)).
+
+        For the shooting of periodic orbits (:class:`~.periodic.Shooter`): one
+        partition throughout (the ideal motor's is fixed), steps at most ``MAX_STEP``.
+        Raises ``FallError`` on a lean past ``fall_lean`` (with its time) or a lost
+        contact.  Only the warm start of x_d changes in the simulator.
+        """
+        from scipy.integrate import solve_ivp
+        y0 = np.asarray(y0, dtype=float)
+        cols = np.asarray(columns, dtype=int)
+        ny, k = y0.size, cols.size
+        lean = self.state_index('phi_b')
+
+        def rhs(t, Y):
+            y = Y[:ny]
+            f = self.derivative(t, y)
+            if not k:
+                return f
+            centre = self.warm_start
+            A = np.empty((k, k))
+            for j, c in enumerate(cols):
+                yp, ym = y.copy(), y.copy()
+                yp[c] += step
+                ym[c] -= step
+                fp = self.derivative(t, yp)
+                self.warm_start = centre
+                fm = self.derivative(t, ym)
+                self.warm_start = centre
+                A[:, j] = (fp[cols] - fm[cols]) / (2 * step)
+            return np.concatenate([f, (A @ Y[ny:].reshape(k, k)).ravel()])
+
+        def fall(t, Y):
+            return self.fall_lean - abs(Y[lean])
+        fall.terminal = True
+        times = np.asarray(times, dtype=float)
+        Y0 = np.concatenate([y0, np.eye(k).ravel()])
+        atol = np.concatenate([np.full(ny, self.atol), np.full(k * k, sensitivity_atol)])
+        try:
+            sol = solve_ivp(rhs, (0.0, float(duration)), Y0, method=_METHODS[self.method],
+                            rtol=self.rtol, atol=atol, max_step=MAX_STEP,
+                            dense_output=bool(times.size), events=fall)
+        except (ConstraintError, np.linalg.LinAlgError) as err:
+            raise FallError(f'lost contact within {float(duration):.4g} s: {err}') from None
+        if sol.status == 1:
+            raise FallError(f'fell at t = {sol.t_events[0][0]:.4g} s: |phi_b| reached the '
+                            f'limit {self.fall_lean:.4g} rad')
+        if sol.status != 0:
+            raise FallError(f'integration failed after t = {sol.t[-1]:.4g} s: {sol.message}')
+        samples = sol.sol(times)[:ny].T if times.size else np.zeros((0, ny))
+        return sol.y[:ny, -1], sol.y[ny:, -1].reshape(k, k) if k else None, samples
+
 
 def sample_times(duration: float, dt: float) -> np.ndarray:
     """Return 0, dt, ..., duration (the last one included if on the grid)."""

@@ -24,15 +24,21 @@ Shooting: Newton on F(r_0) = r(T; r_0) - r_0 = 0.
 
 The monodromy matrix Phi = dr(T)/dr_0 comes from the variational equations
 Phi' = A(t) Phi integrated with the orbit (same steps, same tolerances), A = df/dy by
-central differences of the vector field with step h = 1e-6: the truncation error is
-O(h^2) ~ 1e-12 and the round-off ~ 1e-16 |f| / h ~ 1e-9, so Phi is accurate to about
-1e-8 relative (checked against exp(lambda T) of the linear eigenvalues on the straight
-motion, where it agrees to ~1e-8).
+central differences of the vector field with step h = 1e-5: the truncation error is
+O(h^2) ~ 1e-10 and the round-off ~ 1e-16 |f| / h ~ 1e-11.  Smaller steps are worse on
+the suspended models: each difference solves x_d by Newton's method from the centre's
+configuration, and from an offset of 1e-6 one iteration often lands inside the Newton
+tolerance (1e-13 on C) without converging to round-off, an error that the stiff
+suspensions (entries of A up to ~4e3 1/s^2) and 1/h amplify to ~1e-6 in Phi; from
+1e-5 the second iteration makes it round-off.  Phi is accurate to about 1e-9 on the
+rigid models (its eigenvalues match exp(lambda T) of the linear eigenvalues on the
+straight motion) and 1e-7 on the suspended ones (against differences of the flow).
 
 The flow and its variational equations run on the compiled engine
 (:meth:`.CompiledSimulator.flow`, numba) where it has the vehicle and reads the
-forcing (numbers, tables, :class:`.Sinusoid`), else on scipy's ``solve_ivp`` with the
-same DOP853 and the same Jacobian (the upper body, other functions of time).
+forcing (numbers, tables, :class:`.Sinusoid`), else on scipy's ``solve_ivp``
+(:meth:`.Simulator.flow`) with the same DOP853 and the same Jacobian (the upper body,
+other functions of time).
 
 Floquet multipliers mu_i are the eigenvalues of Phi (of the reduced states).  Trivial
 multipliers, set apart like the trivial eigenvalues: exactly 1 for each ignorable
@@ -68,7 +74,7 @@ _COORDS = ('phi_b', 'delta', 's', 'theta_SR')
 _SPEEDS = {'phi_b': 'omega_phi', 'delta': 'omega_delta', 's': 'v_s',
            'theta_SR': 'omega_theta_SR'}
 #: Central-difference step of the vector field's Jacobian (variational equations).
-FD_STEP = 1e-6
+FD_STEP = 1e-5
 #: Absolute tolerance of the monodromy matrix's entries in the integration: the
 #: accuracy of its finite-difference field (~1e-8), so that Phi does not make the steps
 #: smaller than the state needs.
@@ -222,7 +228,7 @@ class Shooter:
         One of :data:`ENGINES`; by default 'compiled' when it has the vehicle
         (:meth:`.CompiledSimulator.supports`) and reads the inputs, else 'scipy'.  Both
         integrate the same equations with the same DOP853 and the same variational
-        equations; the compiled one keeps the steps at most ``MAX_STEP`` long.
+        equations (:meth:`.Simulator.flow`, :meth:`.CompiledSimulator.flow`).
 
     """
 
@@ -312,64 +318,21 @@ class Shooter:
         """
         sim = self.sim
         self.reset_warm_start()
-        ny = len(y0)
         cols = np.concatenate([self.rows, [self.speed_row]]) if with_speed else self.rows
-        k = len(cols)
         lean = self._lean
         if not abs(y0[lean]) < self.fall_lean:
             raise PeriodicError(f'the vehicle fell: the period starts at |phi_b| = '
                                 f'{abs(y0[lean]):.4g} rad, past the fall limit '
                                 f'{self.fall_lean:.4g} rad')
         times = np.linspace(0.0, float(period), SAMPLES) if dense else np.zeros(0)
-        if self.engine == 'compiled':
-            try:
-                yT, phi, ys = sim.flow(y0, float(period), cols if variational else (),
-                                       FD_STEP, PHI_ATOL, times)
-            except FallError as err:
-                text = str(err)
-                raise PeriodicError(f'the vehicle {text}' if text.startswith('fell') else
-                                    f'the vehicle fell within the period: {text}') from None
-            return yT, phi, (times, ys.T) if dense else None
-
-        def rhs(t, Y):
-            y = Y[:ny]
-            f = self._f(t, y)
-            if not variational:
-                return f
-            centre = sim.warm_start
-            A = np.empty((k, k))
-            for j, c in enumerate(cols):
-                yp, ym = y.copy(), y.copy()
-                yp[c] += FD_STEP
-                ym[c] -= FD_STEP
-                fp = self._f(t, yp)
-                sim.warm_start = centre.copy()
-                fm = self._f(t, ym)
-                sim.warm_start = centre.copy()
-                A[:, j] = (fp[cols] - fm[cols]) / (2 * FD_STEP)
-            phi = Y[ny:].reshape(k, k)
-            return np.concatenate([f, (A @ phi).ravel()])
-
-        Y0 = np.concatenate([y0, np.eye(k).ravel()]) if variational else y0
-
-        def fall(t, Y):
-            return self.fall_lean - abs(Y[lean])
-        fall.terminal = True
         try:
-            atol = (np.concatenate([np.full(ny, self.atol), np.full(k * k, PHI_ATOL)])
-                    if variational else self.atol)
-            sol = solve_ivp(rhs, (0.0, float(period)), Y0, method='DOP853', rtol=self.rtol,
-                            atol=atol, dense_output=dense, events=fall)
-        except (ConstraintError, np.linalg.LinAlgError) as err:
-            raise PeriodicError(f'the vehicle fell within the period: {err}') from None
-        if sol.status == 1:
-            raise PeriodicError(f'the vehicle fell at t = {sol.t_events[0][0]:.4g} s of '
-                                f'the period (|phi_b| reached {self.fall_lean:.4g} rad)')
-        if sol.status != 0:
-            raise PeriodicError(f'integration failed: {sol.message}')
-        yT = sol.y[:ny, -1]
-        phi = sol.y[ny:, -1].reshape(k, k) if variational else None
-        return yT, phi, (times, sol.sol(times)[:ny]) if dense else None
+            yT, phi, ys = sim.flow(y0, float(period), cols if variational else (), FD_STEP,
+                                   PHI_ATOL, times)
+        except FallError as err:
+            text = str(err)
+            raise PeriodicError(f'the vehicle {text}' if text.startswith('fell') else
+                                f'the vehicle fell within the period: {text}') from None
+        return yT, phi, (times, ys.T) if dense else None
 
     # -- the linear model on the reduced states ---------------------------------------
     def reset_warm_start(self) -> None:

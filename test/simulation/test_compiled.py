@@ -9,7 +9,8 @@ core alone the closed form expm(A t) y0 of a linear system.
 import math
 
 from escooter_stability.parameters import preset
-from escooter_stability.simulation import compiled, InputTable, simulate_nonlinear
+from escooter_stability.simulation import (compiled, compiled_simulator, FallError,
+                                           InputTable, simulate_nonlinear, Simulator)
 from escooter_stability.simulation.inputs import Sinusoid
 import numpy as np
 import pytest
@@ -154,6 +155,44 @@ def test_sinusoidal_inputs_agree_with_scipy():
                                rtol=0, atol=1e-9)
     with pytest.raises(ValueError, match='finite'):
         Sinusoid(1.0, math.inf)
+
+
+def test_the_flow_with_its_variational_equations_agrees_with_scipy():
+    # Simulator.flow and its compiled twin on the stiffest case (suspended, torus
+    # wheels): the same steps, so y(T) and the samples to round-off; Phi, from the
+    # central differences of each engine's field, to its accuracy on the suspended
+    # models (~1e-7, periodic.py), checked against differences of the flow itself.
+    p = es2(ALPHA, TORUS, SUSPENDED)
+    kw = dict(inputs={'steer_torque': Sinusoid(0.3, 1.0)}, speed_hold='ideal', rtol=1e-11,
+              atol=1e-11)  # the Shooter's tolerances
+    sims = [Simulator(p, 6.0, initial={'omega_phi': 0.2}, **kw),
+            compiled_simulator.CompiledSimulator(p, 6.0, initial={'omega_phi': 0.2}, **kw)]
+    # The reduced states of a periodic orbit (all that the field depends on but the
+    # held theta_R'): over a subset, Phi' = A_PP Phi would not be dy_P(T)/dy_P(0).
+    names = ('phi_b', 'delta', 's', 'theta_SR')
+    rows = [sims[0].state_index(n) for n in names] + [
+        sims[0].state_index(n, rate=True) for n in names]
+    times = np.linspace(0.0, 0.3, 7)
+    y0 = sims[0].y
+    (ya, phia, sa), (yb, phib, sb) = (sim.flow(y0, 0.3, rows, times=times) for sim in sims)
+    np.testing.assert_allclose(yb, ya, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(sb, sa, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(sb[-1], yb)
+    assert np.max(np.abs(phia - np.eye(len(rows)))) > 0.1  # it moved
+    scale = np.max(np.abs(phib))
+    np.testing.assert_allclose(phib, phia, rtol=0, atol=1e-7 * scale)
+    h = 1e-5
+    for j in range(len(rows)):
+        up, down = y0.copy(), y0.copy()
+        up[rows[j]] += h
+        down[rows[j]] -= h
+        column = (sims[1].flow(up, 0.3)[0] - sims[1].flow(down, 0.3)[0])[rows] / (2 * h)
+        np.testing.assert_allclose(phib[:, j], column, rtol=0, atol=1e-7 * scale,
+                                   err_msg=names[j % 4])
+    for sim in sims:  # a lean limit that the kick passes within the second
+        sim.fall_lean = 1e-3
+        with pytest.raises(FallError, match=r'fell at t = 0\.\d+ s: \|phi_b\| reached'):
+            sim.flow(y0, 1.0)
 
 
 def test_input_tables_are_right_continuous_in_both_paths():
