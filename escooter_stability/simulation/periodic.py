@@ -59,7 +59,7 @@ from typing import Dict, Mapping, Optional
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .equations import ConstraintError, NonlinearEquations
+from .equations import NonlinearEquations
 from .inputs import InputTable, Sinusoid
 from .integrator import FallError, Simulator
 from ..model import FALL_LEAN

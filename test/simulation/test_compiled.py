@@ -163,8 +163,8 @@ def test_the_flow_with_its_variational_equations_agrees_with_scipy():
     # central differences of each engine's field, to its accuracy on the suspended
     # models (~1e-7, periodic.py), checked against differences of the flow itself.
     p = es2(ALPHA, TORUS, SUSPENDED)
-    kw = dict(inputs={'steer_torque': Sinusoid(0.3, 1.0)}, speed_hold='ideal', rtol=1e-11,
-              atol=1e-11)  # the Shooter's tolerances
+    kw = {'inputs': {'steer_torque': Sinusoid(0.3, 1.0)}, 'speed_hold': 'ideal',
+          'rtol': 1e-11, 'atol': 1e-11}  # the Shooter's tolerances
     sims = [Simulator(p, 6.0, initial={'omega_phi': 0.2}, **kw),
             compiled_simulator.CompiledSimulator(p, 6.0, initial={'omega_phi': 0.2}, **kw)]
     # The reduced states of a periodic orbit (all that the field depends on but the
