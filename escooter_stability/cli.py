@@ -36,7 +36,7 @@ from .analysis import AnalysisError
 from .commands import (boundaries, coefficients, dashboard, design_map, draw, eigenvalues,
                        explore, fall_risk, jacobian, modes, monitor, parameters, periodic,
                        replay, rider_population, sensitivity, simulate, slalom_map, study,
-                       study_arms, sweep, turning)
+                       study_arms, study_tyres, sweep, turning)
 from .commands.common import check_output_paths, check_speed_options, InputError, PROG
 from .commands.common import RunError
 from .model import ModelError
@@ -47,7 +47,7 @@ __all__ = ['build_parser', 'main']
 #: The subcommand modules in the order of ``--help``.
 COMMANDS = (sweep, eigenvalues, jacobian, coefficients, boundaries, study, design_map, modes,
             simulate, fall_risk, sensitivity, parameters, rider_population, study_arms,
-            explore, draw, turning, periodic, slalom_map, monitor, replay, dashboard)
+            study_tyres, explore, draw, turning, periodic, slalom_map, monitor, replay, dashboard)
 
 
 def build_parser() -> argparse.ArgumentParser:

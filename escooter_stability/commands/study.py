@@ -1,4 +1,4 @@
-"""``escooter-stability study``: a paper study (Sect. 4), rider-population, arms, upper-body."""
+"""``escooter-stability study``: the paper's studies (Sect. 4) and the studies beyond it."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import io
 import sys
 from typing import List
 
-from . import rider_population, study_arms
+from . import rider_population, study_arms, study_tyres
 from .common import (branch_labels, InputError, parse_assignments, parse_speeds, plot, Progress,
                      ranges_text, speed_step, SPEEDS_HELP, to_json, write)
 from ..analysis import STUDIES
@@ -19,7 +19,8 @@ __all__ = ['register']
 def _refuse_foreign_options(args) -> None:
     """Refuse an option that belongs to other studies than ``args.name``, naming them."""
     owners = {rider_population.NAME: rider_population.OPTIONS,
-              **{name: study_arms.OPTIONS for name in study_arms.NAMES}}
+              **{name: study_arms.OPTIONS for name in study_arms.NAMES},
+              study_tyres.NAME: study_tyres.OPTIONS}
     for option in sorted({o for options in owners.values() for o in options}):
         if option in owners.get(args.name, ()) or getattr(args, option, None) in (None, False):
             continue
@@ -35,9 +36,12 @@ def cmd_study(args) -> int:
         return rider_population.cmd_study(args)
     if args.name in study_arms.NAMES:
         return study_arms.cmd_study(args)
+    if args.name == study_tyres.NAME:
+        return study_tyres.cmd_study(args)
     if args.name not in STUDIES:
         raise InputError(f"unknown study {args.name!r}; known: {', '.join(STUDIES)}, "
-                         f"{rider_population.NAME}, {', '.join(study_arms.NAMES)}")
+                         f"{rider_population.NAME}, {', '.join(study_arms.NAMES)}, "
+                         f'{study_tyres.NAME}')
     speeds = parse_speeds(args.speeds)
     step = speed_step(args.speeds)
     changes = parse_assignments(args.set)
@@ -99,10 +103,10 @@ def study_csv(study) -> str:
 def register(sub, shared) -> None:
     """Add the ``study`` subcommand to the subparsers ``sub``."""
     p = sub.add_parser('study', parents=[shared], help="one of the paper's studies, "
-                       'rider-population, arms or upper-body')
+                       'rider-population, arms, upper-body or tyres')
     p.add_argument('name', metavar='NAME',
                    help='one of: ' + ', '.join([*STUDIES, rider_population.NAME,
-                                                *study_arms.NAMES]))
+                                                *study_arms.NAMES, study_tyres.NAME]))
     p.add_argument('--speeds', default='0:10:0.01', help=SPEEDS_HELP)
     p.add_argument('--plot', metavar='PNG', help='write the figure to this PNG')
     p.add_argument('--csv', metavar='FILE', help='write every curve as CSV')
