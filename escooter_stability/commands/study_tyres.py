@@ -86,7 +86,8 @@ def _print_text(study):
         wobble = study.wobble_speed[s]
         if np.any(np.isfinite(wobble)):
             i, j = np.unravel_index(int(np.nanargmin(wobble)), wobble.shape)
-            print(f'    wobble in {int(np.count_nonzero(np.isfinite(wobble)))} cells, lowest '
+            print(f'    wobble in {int(np.count_nonzero(np.isfinite(wobble)))} of {wobble.size} '
+                  f'cells, lowest '
                   f'{wobble[i, j]:.4f} m/s at C_alpha = {study.cornering[j]:.4g} /rad, '
                   f'sigma = {study.relaxation[i]:g} m')
         else:
