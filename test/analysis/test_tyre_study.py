@@ -34,7 +34,7 @@ def wobble_branch(p, oracle):
 
 
 def test_the_wobble_speed_is_where_the_oracles_wobble_crosses():
-    """sigma = 0.3 m, C_alpha = 15 /rad, t_p = 0: hoop and torus at alpha = 0.1."""
+    """The wobble at sigma = 0.3 m, C_alpha = 15 /rad, t_p = 0: hoop and torus, alpha 0.1."""
     study = tyre_study(preset('seat-exs-es2', **NO_TRAIL), [15.0], [0.3], 0.0, 10.0, 0.05,
                        scenarios=ALPHA_01)
     tyre = to.Tyre(cornering=15.0, camber=0.6, relaxation=0.3)
@@ -53,7 +53,7 @@ def test_the_wobble_speed_is_where_the_oracles_wobble_crosses():
 
 
 def test_a_wobble_unstable_from_rest_has_the_bottom_speed():
-    """C_alpha = 5 /rad, sigma = 0.3 m, torus: the oracle's wobble grows at every speed."""
+    """At C_alpha = 5 /rad, sigma = 0.3 m, torus, the oracle's wobble grows at every speed."""
     p = preset('seat-exs-es2', **{'tyres.model': 'linear'}, **ALPHA_01[1][1], **{
         f'{w}_tyre.{n}': x for w in ('rear', 'front')
         for n, x in (('cornering_coefficient', 5.0), ('relaxation_length', 0.3))})
@@ -65,7 +65,7 @@ def test_a_wobble_unstable_from_rest_has_the_bottom_speed():
 
 
 def test_stiff_tyres_give_the_nonholonomic_range():
-    """sigma = C_gamma = t_p = 0 and C_alpha x 10: the ends' gap falls like 1/C."""
+    """With sigma = C_gamma = t_p = 0 and C_alpha x 10 the ends' gap falls like 1/C."""
     base = preset('seat-exs-es2', **NO_TRAIL, **{
         f'{w}_tyre.camber_coefficient': 0.0 for w in ('rear', 'front')})
     study = tyre_study(base, [150.0, 1500.0, 15000.0], [0.0], 0.0, 10.0, 0.05,
