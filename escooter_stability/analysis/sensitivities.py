@@ -9,10 +9,13 @@ Re lambda(v_b, p) = 0.  By the implicit function theorem
 with the eigenvalue derivatives of a simple eigenvalue from its left and right
 eigenvectors u, w of the lateral block L(v) of J (Eq. 54):
 
-    d lambda / dp = u^H (dL/dp) w / (u^H w),   d lambda / dv = u^H (L1 + 2 v L2) w / (u^H w).
+    d lambda / dp = u^H (dL/dp) w / (u^H w),   d lambda / dv = u^H (dL/dv) w / (u^H w),
 
+dL/dv = L1 + 2 v L2, and - L_{-1} / v^2 with a linear tyre without relaxation
+(J = J_{-1} / v + J0 + v J1 + v^2 J2, :mod:`~escooter_stability.model.linear_tyres`).
 dJ/dp comes from :func:`~escooter_stability.model.derivatives.jacobian_derivatives`
-(complex step through the generated code).  One :func:`~.boundaries.stability` call
+(complex step through the generated code; with ``tyres.model: linear`` the tyre
+coefficients are ranked with the other parameters).  One :func:`~.boundaries.stability` call
 finds the boundaries; no sweep is repeated per parameter.  The elasticity is
 (p / v_b) dv_b/dp: the percentage change of the speed per percent change of p.
 """
@@ -27,7 +30,7 @@ from scipy.linalg import eig
 
 from .blocks import blocks_of, check_model
 from .boundaries import stability
-from .results import AnalysisError, StabilityResult, WEAVE
+from .results import AnalysisError, CAPSIZE, CASTERING, StabilityResult, WEAVE
 from ..model.derivatives import jacobian_derivatives
 
 __all__ = ['BoundarySensitivity', 'Sensitivities', 'sensitivities']
@@ -91,15 +94,27 @@ class Sensitivities:
 
 
 def _crossing_eigen(L, mode):
-    """Eigenvalue of L nearest the imaginary axis of the crossing's type, u and w."""
+    """
+    Return the eigenvalue of L on the imaginary axis, and its left and right vectors u, w.
+
+    The one nearest the axis (of a pair, the one with Im > 0); among those within
+    rounding of it, one of the crossing's type (a complex pair for the weave, a real
+    one for the capsize and the castering), so that two crossings at one speed are told
+    apart by the mode's name, but a mode named after its branch that crosses as the
+    other type (a tracked branch that has turned complex) is not taken for another.
+    """
     values, left, right = eig(L, left=True, right=True)
+    upper = [j for j in range(len(values)) if values[j].imag >= 0]
+    nearest = min(abs(values[j].real) for j in upper)
+    near = [j for j in upper if abs(values[j].real) <= nearest + 1e-9 * max(
+        1.0, float(np.max(np.abs(values))))]
     if mode == WEAVE:  # a complex pair through the imaginary axis (Hopf)
-        candidates = [j for j in range(len(values)) if values[j].imag > 0]
-    else:  # a real eigenvalue through zero
-        candidates = [j for j in range(len(values)) if values[j].imag == 0]
-    if not candidates:
-        candidates = list(range(len(values)))
-    j = min(candidates, key=lambda i: abs(values[i].real))
+        typed = [j for j in near if values[j].imag > 0]
+    elif mode in (CAPSIZE, CASTERING):  # a real eigenvalue through zero
+        typed = [j for j in near if values[j].imag == 0]
+    else:  # the tyre modes and the wobble: a pair when the tyre relaxes, else real
+        typed = near
+    j = min(typed or near, key=lambda i: abs(values[i].real))
     return values[j], left[:, j], right[:, j]
 
 
@@ -146,7 +161,10 @@ def sensitivities(model, v_min: float = 0.0, v_max: float = 10.0,
         L = model.jacobian(speed)[np.ix_(lat, lat)]
         lam, u, w = _crossing_eigen(L, mode)
         scale = u.conj() @ w
-        dL_dv = (model.J1 + 2.0 * speed * model.J2)[np.ix_(lat, lat)]
+        dJ_dv = model.J1 + 2.0 * speed * model.J2
+        if model.J_inverse is not None:
+            dJ_dv = dJ_dv - model.J_inverse / (speed * speed)
+        dL_dv = dJ_dv[np.ix_(lat, lat)]
         dlam_dv = (u.conj() @ dL_dv @ w) / scale
         if dlam_dv.real == 0.0:
             raise AnalysisError(f'the {mode} crossing at {speed:g} m/s is tangential: '

@@ -1,6 +1,14 @@
 """
 Derivatives of J(v) = J0 + v J1 + v^2 J2 with respect to every model parameter.
 
+With linear tyres (``tyres.model: linear``, :mod:`.linear_tyres`) J(v) = J_{-1} / v +
+J0 + v J1 + v^2 J2, and the tyre coefficients C_alpha, C_gamma, sigma, t_p of both
+tyres are parameters too: their derivatives are complex steps of the coefficients
+themselves through :func:`~.linear_tyres.tyre_terms`, which also carries the complex
+generated inputs of the other parameters (the slip rows, the camber and aligning rows,
+the normal loads F_z = -Lambda^0 and the projection).  A relaxation length of 0 is not
+differentiable: a positive one adds the force state (another model).
+
 J depends on the parameters p (the dotted names of :mod:`..parameters`) only through
 the inputs x of the generated code (``_generated.PARAMETERS``: masses, inertias and the
 Appendix A geometry) and, with suspensions, through the equilibrium (theta_0,
@@ -22,13 +30,14 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 import types
-from typing import Tuple
+from typing import NamedTuple, Optional, Tuple
 
 import numpy as np
 
-from .linearization import (generated_case, generated_module, LinearizedModel,
-                            numeric_parameters, Partition)
-from .tyres import require_nonholonomic
+from .linear_tyres import COEFFICIENTS, tyre_terms
+from .linearization import (AD_COORDINATES, AI_COORDINATES, generated_case, generated_module,
+                            LinearizedModel, numeric_parameters, Partition, SPEED_NAMES)
+from .tyres import linear_tyres
 from ..parameters import ParameterError, ScooterParameters
 
 __all__ = ['JacobianDerivatives', 'jacobian_derivatives', 'parameter_names', 'parameter_value',
@@ -133,7 +142,9 @@ class JacobianDerivatives:
     dJ0/dp, dJ1/dp, dJ2/dp for each parameter of ``names`` (arrays (P, n, n)).
 
     ``values`` are the parameters' values; ``skipped`` names the parameters that cannot
-    be changed either way without leaving the valid set (no derivative).
+    be changed either way without leaving the valid set, or not without changing the
+    model (no derivative).  ``dJ_inverse`` is dJ_{-1}/dp of a model with a tyre without
+    relaxation, else None.
     """
 
     names: Tuple[str, ...]
@@ -142,10 +153,30 @@ class JacobianDerivatives:
     dJ1: np.ndarray
     dJ2: np.ndarray
     skipped: Tuple[str, ...]
+    dJ_inverse: Optional[np.ndarray] = None
 
     def at(self, v: float) -> np.ndarray:
         """Return dJ(v)/dp, (P, n, n)."""
-        return self.dJ0 + v * self.dJ1 + (v * v) * self.dJ2
+        out = self.dJ0 + v * self.dJ1 + (v * v) * self.dJ2
+        return out if self.dJ_inverse is None else out + self.dJ_inverse / v
+
+
+class _Tyre(NamedTuple):
+    """A tyre's coefficients that may be complex (a complex step of one of them)."""
+
+    cornering_coefficient: complex
+    camber_coefficient: complex
+    relaxation_length: complex
+    pneumatic_trail: complex
+
+
+assert _Tyre._fields == COEFFICIENTS  # the same coefficients as LinearTyre's
+
+
+def _tyre_coefficient(name: str) -> bool:
+    """Tell whether ``name`` is a linear tyre coefficient (``rear_tyre.pneumatic_trail``)."""
+    group, _, field = name.partition('.')
+    return group in _TYRES and field in COEFFICIENTS
 
 
 def jacobian_derivatives(model: LinearizedModel) -> JacobianDerivatives:
@@ -160,15 +191,21 @@ def jacobian_derivatives(model: LinearizedModel) -> JacobianDerivatives:
     Returns
     -------
     JacobianDerivatives
-        One (n, n) derivative of each of J0, J1, J2 per name of
-        :func:`parameter_names`, in that order.
+        One (n, n) derivative of each of J0, J1, J2 (and J_{-1} with a tyre without
+        relaxation) per name of :func:`parameter_names`, in that order.
 
     """
     p = model.parameters
-    require_nonholonomic(p, 'the derivatives of J (sensitivities)')
+    tyres = model.tyres is not None
     x0 = np.array(numeric_parameters(p))
-    names, rows, skipped = [], [], []
+    names, rows, skipped, direct = [], [], [], []
     for name in parameter_names(p):
+        if tyres and _tyre_coefficient(name):
+            if name.endswith('.relaxation_length') and parameter_value(p, name) == 0.0:
+                skipped.append(name)
+            else:
+                direct.append(name)
+            continue
         d = _value_derivative(p, name, x0)
         if d is None or not np.all(np.isfinite(d)):
             skipped.append(name)
@@ -179,15 +216,35 @@ def jacobian_derivatives(model: LinearizedModel) -> JacobianDerivatives:
     used = np.nonzero(np.any(dxdp != 0.0, axis=0))[0]
     k = len(used)
     n = model.size
-    if k == 0:
-        zero = np.zeros((len(names), n, n))
-        return JacobianDerivatives(tuple(names), np.array([parameter_value(p, q) for q in
-                                                           names]), zero, zero, zero,
-                                   tuple(skipped))
+    powers = 4 if tyres else 3  # (J_{-1},) J0, J1, J2
+    columns = k + (1 if direct else 0)  # the last: no input moved, for the tyres' steps
+    if columns == 0:
+        dJ = np.zeros((len(names), powers, n, n))
+    else:
+        X = np.repeat(x0[:, None] + 0j, columns, axis=1)
+        X[used, np.arange(k)] += 1j * _H_COMPLEX
+        steps = (_tyre_steps if tyres else _steps)(model, X, columns)
+        dJ = np.einsum('pk,kqab->pqab', dxdp[:, used], steps(None, k))
+        if direct:
+            dJ = np.concatenate([dJ, np.stack([steps(name, k) for name in direct])])
+    order = [q for q in parameter_names(p) if q not in skipped]
+    index = {q: i for i, q in enumerate(names + direct)}
+    dJ = dJ[[index[q] for q in order]]
+    return JacobianDerivatives(
+        names=tuple(order), values=np.array([parameter_value(p, q) for q in order]),
+        dJ0=dJ[:, -3], dJ1=dJ[:, -2], dJ2=dJ[:, -1], skipped=tuple(skipped),
+        dJ_inverse=dJ[:, 0] if tyres and model.J_inverse is not None else None)
+
+
+def _complex_case(model, X, k):
+    """
+    Return the complex-stepped case: (coords, F0, Cx, B, Lambda^0, theta, s_0, dyn).
+
+    Each array has the ``k`` columns of X in front; ``dyn(v)`` is (M, C, K, N) at v.
+    """
+    p = model.parameters
     h = _H_COMPLEX
-    X = x0[:, None] + 0j
-    X = np.repeat(X, k, axis=1)
-    X[used, np.arange(k)] += 1j * h
+    x0 = X[:, -1].real
     coords, constraint_terms, dynamic_terms, _ = generated_case(p)
     gen = generated_module(p)  # the paper's generated model, or the one with U
     ref = model.reference
@@ -204,16 +261,63 @@ def jacobian_derivatives(model: LinearizedModel) -> JacobianDerivatives:
         theta, s_0 = (0.0, 0.0), X[gen.PARAMETERS.index('s_star')]
     F0, Cx, B = (_front(a) for a in _batched(constraint_terms, k)(X, theta + (s_0, 0.0)))
     D = np.concatenate([Cx, B], axis=1)
-    lam = np.linalg.solve(D @ np.swapaxes(D, 1, 2), -D @ F0)[:, :6, 0]
+    lam = np.linalg.solve(D @ np.swapaxes(D, 1, 2), -D @ F0)[:, :, 0]
+    batched = _batched(dynamic_terms, k)
+
+    def dyn(v):
+        return tuple(_front(a) for a in batched(X, theta + (s_0, v), lam[:, :6].T))
+    return coords, F0, Cx, B, lam, theta, s_0, dyn
+
+
+def _steps(model, X, k):
+    """Return steps(None, k) -> (k, 3, n, n): dJ0, dJ1, dJ2 / dx of each column of X."""
+    coords, _, Cx, B, _, _, _, dyn = _complex_case(model, X, k)
     partition = Partition(coords, Cx, B)
-    dyn = _batched(dynamic_terms, k)
-    J = {v: partition.reduce(*(_front(a) for a in dyn(X, theta + (s_0, v), lam.T)))[0]
-         for v in (0.0, 1.0, -1.0)}
-    dJ0 = J[0.0].imag / h
-    dJ1 = (J[1.0].imag - J[-1.0].imag) / (2 * h)
-    dJ2 = (J[1.0].imag + J[-1.0].imag) / (2 * h) - dJ0
-    chain = dxdp[:, used]
-    return JacobianDerivatives(
-        names=tuple(names), values=np.array([parameter_value(p, q) for q in names]),
-        dJ0=np.einsum('pk,kab->pab', chain, dJ0), dJ1=np.einsum('pk,kab->pab', chain, dJ1),
-        dJ2=np.einsum('pk,kab->pab', chain, dJ2), skipped=tuple(skipped))
+    J = {v: partition.reduce(*dyn(v))[0].imag / _H_COMPLEX for v in (0.0, 1.0, -1.0)}
+    out = np.stack([J[0.0], (J[1.0] - J[-1.0]) / 2, (J[1.0] + J[-1.0]) / 2 - J[0.0]],
+                   axis=1)
+    return lambda name, used: out
+
+
+def _tyre_steps(model, X, k):
+    """
+    Return steps(name, used): the complex steps of d(J_{-1}, J0, J1, J2).
+
+    ``name`` None: (used, 4, n, n), the first ``used`` columns' steps of the generated
+    inputs; a tyre coefficient (``front_tyre.relaxation_length``): (4, n, n), the step
+    of that coefficient on the last column of X (real inputs).
+    """
+    p = model.parameters
+    coords, _, Cx, B, lam, theta, s_0, dyn = _complex_case(model, X, k)
+    gen = generated_module(p)
+    tag = 'suspended' if p.suspension_enabled else 'rigid'
+    camber, aligning = (_front(a) for a in _batched(getattr(gen, f'tyre_terms_{tag}'), k)(
+        X, theta + (s_0, 0.0)))
+    speeds = {v: dyn(v) for v in (0.0, 1.0, -1.0)}
+    E = generated_case(p)[3](tuple(X[:, -1].real), (model.reference.theta_0,
+                                                    model.reference.theta_SR0,
+                                                    model.reference.s_0, 0.0))
+    base = {wheel: _Tyre(*(getattr(tyre, c) for c in COEFFICIENTS))
+            for wheel, tyre in linear_tyres(p).items()}
+
+    def column(i, tyres):
+        module = types.SimpleNamespace(
+            REPLACED_CONSTRAINTS=gen.REPLACED_CONSTRAINTS,
+            **{f'tyre_terms_{tag}': lambda values, reference: (camber[i], aligning[i])})
+        reference = types.SimpleNamespace(theta_0=None, theta_SR0=None, s_0=None,
+                                          multipliers=lam[i])
+        terms = tyre_terms(p, module, None, coords, Cx[i], B[i],
+                           lambda v: tuple(a[i] for a in speeds[v]), E, reference,
+                           AI_COORDINATES, AD_COORDINATES, SPEED_NAMES, Partition,
+                           tyres=tyres)
+        return np.stack([A.imag / _H_COMPLEX for A in terms.J])
+
+    def steps(name, used):
+        if name is None:
+            return np.stack([column(i, base) for i in range(used)]) if used else \
+                np.zeros((0, 4) + model.J0.shape)
+        group, _, field = name.partition('.')
+        wheel = group.split('_')[0]
+        tyre = base[wheel]._replace(**{field: getattr(base[wheel], field) + 1j * _H_COMPLEX})
+        return column(k - 1, dict(base, **{wheel: tyre}))
+    return steps

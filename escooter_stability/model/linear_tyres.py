@@ -33,17 +33,20 @@ block (phi_b, delta[, phi_U], rates, w_yb, omega_psi, forces) has no structural 
 
 from __future__ import annotations
 
+from dataclasses import fields
 from typing import Dict, NamedTuple, Tuple
 
 import numpy as np
 
-from .tyres import linear_tyres
+from .tyres import linear_tyres, LinearTyre
 
-__all__ = ['HEADING_VELOCITY', 'TyreTerms', 'tyre_terms']
+__all__ = ['COEFFICIENTS', 'HEADING_VELOCITY', 'TyreTerms', 'tyre_terms']
 
 #: Name of the heading-frame lateral velocity state w_yb = y_b' - v psi_b.
 HEADING_VELOCITY = 'w_yb'
 _WHEEL_NAMES = {'R': 'rear', 'F': 'front'}
+#: The coefficients of a :class:`~.tyres.LinearTyre` (its fields but the name).
+COEFFICIENTS = tuple(f.name for f in fields(LinearTyre) if f.compare)
 
 
 class TyreTerms(NamedTuple):
@@ -71,7 +74,7 @@ class TyreTerms(NamedTuple):
 
 
 def tyre_terms(p, module, values, coords, Cx, B, dynamic, E, reference, base_ai, ad,
-               speed_names, partition_class) -> TyreTerms:
+               speed_names, partition_class, tyres=None) -> TyreTerms:
     """
     Return the :class:`TyreTerms` of the parameter set ``p``.
 
@@ -80,7 +83,9 @@ def tyre_terms(p, module, values, coords, Cx, B, dynamic, E, reference, base_ai,
     ``coords``, ``Cx``, ``B`` the case's coordinates and constraint Jacobians,
     ``dynamic(v)`` its (M, C, K, N) at speed v, ``E`` the input forces, ``reference``
     the :class:`ReferenceMotion`; ``base_ai`` the nonholonomic x_ai, ``ad`` its x_ad,
-    ``partition_class`` the :class:`Partition` of ``model.linearization``.
+    ``partition_class`` the :class:`Partition` of ``model.linearization``; ``tyres``
+    {'rear': ..., 'front': ...} the coefficients (default ``linear_tyres(p)``; the
+    derivatives pass complex ones, and every input may be complex: the complex step).
     """
     laws = module.REPLACED_CONSTRAINTS
     rows = [row for _, row, _ in laws.values()]
@@ -94,11 +99,12 @@ def tyre_terms(p, module, values, coords, Cx, B, dynamic, E, reference, base_ai,
     tag = 'suspended' if p.suspension_enabled else 'rigid'
     camber, aligning = getattr(module, f'tyre_terms_{tag}')(
         values, (reference.theta_0, reference.theta_SR0, reference.s_0, 0.0))
-    tyres = linear_tyres(p)
+    tyres = linear_tyres(p) if tyres is None else tyres
     wheels = [wheel for wheel, _, _ in laws.values()]
     coefficients = [tyres[_WHEEL_NAMES[w]] for w in wheels]
     loads = tuple(-reference.multipliers[k] for k in range(len(wheels)))
-    relaxed = tuple(w for w, c in zip(wheels, coefficients) if c.relaxation_length > 0.0)
+    relaxed = tuple(w for w, c in zip(wheels, coefficients)
+                    if c.relaxation_length.real > 0.0)
 
     speeds = (0.0, 1.0, -1.0)
     terms = [dynamic(v) for v in speeds]
@@ -123,7 +129,9 @@ def tyre_terms(p, module, values, coords, Cx, B, dynamic, E, reference, base_ai,
     A = np.linalg.solve(Mr, T.T @ W)
 
     n = n_x + len(relaxed)
-    J = [np.zeros((n, n)) for _ in range(4)]   # powers -1, 0, 1, 2 of v
+    dtype = np.result_type(J0b, A, V0, V1, gamma, *loads, *(
+        getattr(c, name) for c in coefficients for name in COEFFICIENTS))
+    J = [np.zeros((n, n), dtype) for _ in range(4)]   # powers -1, 0, 1, 2 of v
     for k in range(3):
         J[k + 1][:n_x, :n_x] = base[k]
     acc = slice(n_ai, 2 * n_ai)
@@ -139,15 +147,15 @@ def tyre_terms(p, module, values, coords, Cx, B, dynamic, E, reference, base_ai,
             J[2][j, :n_x] = (slip1 + camber_row) / sigma
             J[2][j, j] = -1.0 / sigma
             J[1][acc, j] = A[:, k]
-            rows_k = [np.zeros(n), np.eye(n)[j], np.zeros(n)]
+            rows_k = [np.zeros(n, dtype), np.eye(n, dtype=dtype)[j], np.zeros(n, dtype)]
             j += 1
         else:
             J[0][acc, :n_x] += np.outer(A[:, k], slip0)
             J[1][acc, :n_x] += np.outer(A[:, k], slip1 + camber_row)
-            rows_k = [np.zeros(n) for _ in range(3)]
+            rows_k = [np.zeros(n, dtype) for _ in range(3)]
             rows_k[0][:n_x], rows_k[1][:n_x] = slip0, slip1 + camber_row
         force_rows.append(rows_k)
-    G = np.zeros((n, E.shape[1]))
+    G = np.zeros((n, E.shape[1]), dtype)
     G[acc] = np.linalg.solve(Mr, T.T @ E)
 
     # Heading frame: w_yb = y_b' - v psi_b replaces y_b' (S J S^-1, S = I - v e_w e_psi^T).

@@ -62,3 +62,44 @@ def test_derivatives_of_J_equal_finite_differences(name, changes, refused):
         checked += 1
     assert skipped == refused
     assert checked == len(d.names) - len(refused)
+
+
+def stacked_with_tyres(p):
+    m = LinearizedModel(p)
+    inverse = np.zeros_like(m.J0) if m.J_inverse is None else m.J_inverse
+    return np.stack([inverse, m.J0, m.J1, m.J2])
+
+
+@pytest.mark.parametrize('changes, skipped', [
+    ({}, set()),
+    # A rear tyre without relaxation (J_{-1} / v), suspensions and a toroidal front wheel.
+    ({'rear_tyre.relaxation_length': 0.0, 'suspension.enabled': True,
+      'front_wheel.torus_aspect_ratio': 0.3, 'front_wheel.ellipse_aspect_ratio': 1.0},
+     {'rear_tyre.relaxation_length'})])
+def test_derivatives_of_J_with_tyres_equal_finite_differences(changes, skipped):
+    """With linear tyres: J_{-1} too, and the tyre coefficients among the parameters."""
+    p = preset('seat-exs-es2', **{'tyres.model': 'linear'}, **changes)
+    model = LinearizedModel(p)
+    d = jacobian_derivatives(model)
+    assert set(d.names) | set(d.skipped) == set(parameter_names(p))
+    tyre = {n for n in parameter_names(p) if '_tyre.' in n}
+    assert len(tyre) >= 8 and tyre & set(d.skipped) == skipped
+    assert (d.dJ_inverse is None) == (model.J_inverse is None)
+    inverse = np.zeros_like(d.dJ0) if d.dJ_inverse is None else d.dJ_inverse
+    ours = np.stack([inverse, d.dJ0, d.dJ1, d.dJ2], axis=1)
+    checked = set()
+    for k, param in enumerate(d.names):
+        q = parameter_value(p, param)
+        h = 1e-3 * max(abs(q), 0.01)
+        try:
+            J = {i: stacked_with_tyres(with_value(p, param, q + i * h)) for i in (1, -1, 2, -2)}
+        except ParameterError:
+            continue
+        fd = (4 * (J[1] - J[-1]) / (2 * h) - (J[2] - J[-2]) / (4 * h)) / 3
+        scale = max(np.max(np.abs(fd)), np.max(np.abs(stacked_with_tyres(p))) * 1e-9 / h)
+        assert np.max(np.abs(ours[k] - fd)) <= 1e-6 * scale, param
+        checked.add(param)
+    assert tyre - skipped <= checked
+    # at(v) is J_{-1} / v + J0 + v J1 + v^2 J2 of the derivatives.
+    assert np.allclose(d.at(3.0), inverse / 3.0 + d.dJ0 + 3.0 * d.dJ1 + 9.0 * d.dJ2,
+                       rtol=1e-14, atol=0.0)
