@@ -104,7 +104,6 @@ def test_no_boundary_no_sensitivity_and_bad_model():
         sensitivities(object())
 
 
-
 _TYRES = {'tyres.model': 'linear', 'handlebar.inertia_scale': 0.1}
 _NO_TRAIL = {f'{w}_tyre.pneumatic_trail': 0.0 for w in ('rear', 'front')}
 _RELAXED = {f'{w}_tyre.relaxation_length': 0.3 for w in ('rear', 'front')}
