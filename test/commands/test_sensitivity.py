@@ -30,3 +30,18 @@ def test_table_chart_and_bad_input(capsys, tmp_path):
     assert path.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     code, _, err = run(capsys, 'sensitivity', '--set', 'rear_body.mass=-1')
     assert code == 2 and 'rear_body.mass' in err
+
+
+def test_linear_tyres_are_ranked_with_the_rest(capsys):
+    """tyres.model linear: the tyre coefficients are in the JSON and the table."""
+    changes = ['--set', 'handlebar.inertia_scale=0.1', '--set', 'tyres.model=linear']
+    doc = run_json(capsys, 'sensitivity', *changes, '--format', 'json')
+    p = preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.1, 'tyres.model': 'linear'})
+    assert doc == sensitivities(LinearizedModel(p)).as_dict()
+    ranked = [r['parameter'] for r in doc['ranking']]
+    for wheel in ('rear', 'front'):
+        for name in ('cornering_coefficient', 'camber_coefficient', 'relaxation_length',
+                     'pneumatic_trail'):
+            assert f'{wheel}_tyre.{name}' in ranked
+    code, out, err = run(capsys, 'sensitivity', *changes, '--top', '4')
+    assert code == 0 and 'front_tyre.pneumatic_trail' in out, err
