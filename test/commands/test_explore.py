@@ -157,3 +157,33 @@ def test_defect_23_the_default_scheduler_is_chosen_by_the_work(capsys, tmp_path,
                          '--speeds', '0:10:0.5', '--out', str(tmp_path / 'x'), '--quiet')
     assert code == 0, err
     assert used == ['serial']
+
+
+@pytest.mark.parametrize('vary, values', [
+    ('rear_tyre.cornering_coefficient=5:40:3', [5.0, 22.5, 40.0]),
+    # sigma = 0 has no force state: a set of another size, in the same run.
+    ('front_tyre.relaxation_length=0:0.3:3', [0.0, 0.15, 0.3])])
+def test_a_tyre_coefficient_varied_with_linear_tyres(capsys, tmp_path, vary, values):
+    """Sets with tyres are not batchable: explored one by one, each as stability() has it."""
+    from escooter_stability.analysis import stability
+    from escooter_stability.model import LinearizedModel
+    from escooter_stability.parameters import preset
+    from support.cli_runner import run
+    out = tmp_path / 'tyres'
+    code, text, err = run(capsys, 'explore', '--vary', vary, '--method', 'grid',
+                          '--set', 'tyres.model=linear', '--set', 'handlebar.inertia_scale=0.1',
+                          '--speeds', '0:10:0.05', '--scheduler', 'serial', '--out', str(out),
+                          '--quiet')
+    assert code == 0 and '3 valid' in text, err
+    frame, _ = read_dataset(out)
+    name = vary.split('=')[0]
+    assert frame[name].tolist() == values
+    widths = []
+    for value, row in zip(values, frame.itertuples(index=False)):
+        p = preset('seat-exs-es2', **{'tyres.model': 'linear', 'handlebar.inertia_scale': 0.1,
+                                      name: value})
+        ranges = stability(LinearizedModel(p), 0.0, 10.0, 0.05).stable_ranges
+        stored = [list(r) for r in zip(row.range_low, row.range_high)]
+        assert stored == [list(r) for r in ranges]
+        widths.append(row.widest_width)
+    assert len(set(widths)) == 3  # the coefficient reached each set
