@@ -3,7 +3,8 @@ Benchmark the sensitivities of the self-stable range against finite differences.
 
 Figures: ``sensitivities()`` (one stability() call, dJ/dp by the complex step for
 every parameter, eigenvalue perturbation at each boundary) for the ES2 at alpha = 0.1
-and the benchmark bicycle; baseline measured in the same run: the finite-difference
+(also with linear tyres, whose coefficients are parameters too) and the benchmark
+bicycle; baseline measured in the same run: the finite-difference
 route, two stability() calls on re-built models per parameter (central differences).
 Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_sensitivities.py``.
 """
@@ -49,6 +50,8 @@ def main():
     print('sensitivities of every boundary to every parameter (machine shared: ratios '
           'are the figures)')
     for name, changes in (('seat-exs-es2', {'handlebar.inertia_scale': 0.1}),
+                          ('seat-exs-es2', {'handlebar.inertia_scale': 0.1,
+                                            'tyres.model': 'linear'}),
                           ('meijaard2007-bicycle', {})):
         p = preset(name, **changes)
         model = LinearizedModel(p)
