@@ -72,3 +72,20 @@ def test_defect_29_sensitivity_green_means_a_wider_range(figures, tmp_path):
             colour = to_hex(bar.get_facecolor())
             positive = bar.get_width() > 0
             assert colour == (WIDENS if positive == widen_if_positive else NARROWS), name
+
+
+def test_tyre_study_shows_the_scenarios_with_a_range_or_a_wobble(figures, tmp_path):
+    from escooter_stability.analysis.tyre_study import tyre_study
+    from escooter_stability.plotting.tyres import plot_tyre_study
+    no_trail = {f'{w}_tyre.pneumatic_trail': 0.0 for w in ('rear', 'front')}
+    base = preset('seat-exs-es2', **no_trail)
+    study = tyre_study(base, [10.0, 40.0], [0.0, 0.3], 0.0, 10.0, 0.05)
+    plot_tyre_study(study, str(tmp_path / 'tyres.png'))
+    fig = figures[0]
+    maps = [ax for ax in fig.axes if ax.get_xlabel()]  # not the colour bars
+    assert len(maps) == 3 * 2  # alpha = 0.1 hoop and torus; alpha = 1 has neither
+    assert 'alpha = 1, hoop; alpha = 1, torus: never self-stable' in fig._suptitle.get_text()
+    assert maps[0].get_title().startswith('alpha = 0.1, hoop')
+    assert all(ax.get_xscale() == 'log' for ax in maps)
+    upper = maps[2].collections[0].get_clim()  # hoop, upper end: the wobble closes it
+    assert upper == (np.nanmin(study.upper[2]), np.nanmax(study.upper[2]))
