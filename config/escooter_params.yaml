@@ -46,11 +46,17 @@ escooter_stability:
     rear_tyre.camber_coefficient: 0.6  # 1/rad
     rear_tyre.relaxation_length: 0.02  # m
     rear_tyre.pneumatic_trail: 0.005  # m
+    rear_tyre.peak_friction: 0.8
+    rear_tyre.shape_factor: 1.3
+    rear_tyre.curvature_factor: 0.0
 
     front_tyre.cornering_coefficient: 15.0  # 1/rad
     front_tyre.camber_coefficient: 0.6  # 1/rad
     front_tyre.relaxation_length: 0.02  # m
     front_tyre.pneumatic_trail: 0.005  # m
+    front_tyre.peak_friction: 0.8
+    front_tyre.shape_factor: 1.3
+    front_tyre.curvature_factor: 0.0
 
     rear_wheel.radius: 0.096  # m
     rear_wheel.mass: 0.65  # kg

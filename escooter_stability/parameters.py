@@ -31,6 +31,7 @@ __all__ = [
     'MODEL_SPECS',
     'ParameterError',
     'PRESETS',
+    'MAGIC_FORMULA_COEFFICIENTS',
     'PRESET_TYRE_COEFFICIENTS',
     'TYRE_COEFFICIENTS',
     'RearBody',
@@ -105,6 +106,9 @@ _ES2_TYRE = PRESET_TYRE_COEFFICIENTS['seat-exs-es2']
 #: The linear tyre's coefficients, the names of ``rear_tyre.*`` and ``front_tyre.*``.
 TYRE_COEFFICIENTS = ('cornering_coefficient', 'camber_coefficient', 'relaxation_length',
                      'pneumatic_trail')
+#: The magic formula's reduced set (``model.tyres.MagicFormulaTyre``) beyond the linear
+#: tyre's: ``rear_tyre.*`` and ``front_tyre.*`` too.
+MAGIC_FORMULA_COEFFICIENTS = ('peak_friction', 'shape_factor', 'curvature_factor')
 
 
 @dataclass(frozen=True)
@@ -197,8 +201,10 @@ class ScooterParameters:
     tyres_model: str = _field(
         'nonholonomic', 'tyres.model', '-', 'Lateral contact of both wheels: nonholonomic = '
         "rolling without lateral slip (the paper's Eq. 14); linear = tyre forces F_ss = F_z "
-        '(-C_alpha alpha + C_gamma gamma) with relaxation and M_z = -t_p F_y (docs/tyres.md; '
-        'the linear analysis only for now).', choices=('nonholonomic', 'linear'))
+        '(-C_alpha alpha + C_gamma gamma) with relaxation and M_z = -t_p F_y; magic-formula '
+        "= Pacejka's saturating F_y with the same slope at zero slip, in the simulator and the "
+        'steady turns (the linear analysis uses its slope). See docs/tyres.md.',
+        choices=('nonholonomic', 'linear', 'magic-formula'))
     rear_tyre_cornering_coefficient: float = _field(
         _ES2_TYRE['cornering_coefficient'], 'rear_tyre.cornering_coefficient', '1/rad',
         'Cornering coefficient C_alpha of the rear tyre: its cornering stiffness divided by '
@@ -216,6 +222,19 @@ class ScooterParameters:
         _ES2_TYRE['pneumatic_trail'], 'rear_tyre.pneumatic_trail', 'm',
         'Pneumatic trail t_p of the rear tyre: the self-aligning moment M_z = -t_p F_y about '
         'the ground normal.', minimum=0.0)
+    rear_tyre_peak_friction: float = _field(
+        _ES2_TYRE['peak_friction'], 'rear_tyre.peak_friction', '-',
+        "Peak friction mu of the rear tyre: the magic formula's peak D = mu F_z of |F_y| "
+        '(tyres.model magic-formula).', minimum=0.0, minimum_exclusive=True)
+    rear_tyre_shape_factor: float = _field(
+        _ES2_TYRE['shape_factor'], 'rear_tyre.shape_factor', '-',
+        "Shape factor C of the rear tyre's magic formula, in (0, 2): the force saturates "
+        'at mu F_z sin(C pi / 2) at large slip.', minimum=0.0, minimum_exclusive=True,
+        maximum=2.0, maximum_exclusive=True)
+    rear_tyre_curvature_factor: float = _field(
+        _ES2_TYRE['curvature_factor'], 'rear_tyre.curvature_factor', '-',
+        "Curvature factor E of the rear tyre's magic formula, <= 1 (E > 1 makes the force "
+        'reverse at large slip).', maximum=1.0)
     front_tyre_cornering_coefficient: float = _field(
         _ES2_TYRE['cornering_coefficient'], 'front_tyre.cornering_coefficient', '1/rad',
         'Cornering coefficient C_alpha of the front tyre: its cornering stiffness divided by '
@@ -233,6 +252,19 @@ class ScooterParameters:
         _ES2_TYRE['pneumatic_trail'], 'front_tyre.pneumatic_trail', 'm',
         'Pneumatic trail t_p of the front tyre: the self-aligning moment M_z = -t_p F_y '
         'about the ground normal.', minimum=0.0)
+    front_tyre_peak_friction: float = _field(
+        _ES2_TYRE['peak_friction'], 'front_tyre.peak_friction', '-',
+        "Peak friction mu of the front tyre: the magic formula's peak D = mu F_z of |F_y| "
+        '(tyres.model magic-formula).', minimum=0.0, minimum_exclusive=True)
+    front_tyre_shape_factor: float = _field(
+        _ES2_TYRE['shape_factor'], 'front_tyre.shape_factor', '-',
+        "Shape factor C of the front tyre's magic formula, in (0, 2): the force saturates "
+        'at mu F_z sin(C pi / 2) at large slip.', minimum=0.0, minimum_exclusive=True,
+        maximum=2.0, maximum_exclusive=True)
+    front_tyre_curvature_factor: float = _field(
+        _ES2_TYRE['curvature_factor'], 'front_tyre.curvature_factor', '-',
+        "Curvature factor E of the front tyre's magic formula, <= 1 (E > 1 makes the force "
+        'reverse at large slip).', maximum=1.0)
     rear_wheel_radius: float = _field(
         0.096, 'rear_wheel.radius', 'm', 'Rear wheel radius R_R = rho_R + a_R (Eq. 6).',
         minimum=0.0, minimum_exclusive=True)
@@ -768,7 +800,7 @@ def _meijaard2007_bicycle() -> ScooterParameters:
         rear_suspension_mass=0.0, front_suspension_mass=0.0, suspension_enabled=False,
         gravity=9.81, **{f'{wheel}_tyre_{name}': PRESET_TYRE_COEFFICIENTS[
             'meijaard2007-bicycle'][name] for wheel in ('rear', 'front')
-            for name in TYRE_COEFFICIENTS})
+            for name in TYRE_COEFFICIENTS + MAGIC_FORMULA_COEFFICIENTS})
 
 
 PRESETS = {

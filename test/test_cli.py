@@ -212,7 +212,6 @@ def test_jacobian_json_has_the_input_matrix(capsys):
 
 
 @pytest.mark.parametrize('argv, where', [
-    (('simulate', '--speed', '5'), 'the nonlinear simulator'),
     (('turn', '--speed', '5', '--radius', '10'), 'the steady turns'),
     (('hands-free',), 'the steady turns'),
     (('fall-risk', '--speeds', '3:5:1', '--kick', 'omega_phi', '--quiet'), 'fall-risk'),

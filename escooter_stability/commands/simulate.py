@@ -15,7 +15,8 @@ free|pi|ideal``, ``--speed-command V [--gains KP,KI]``, ``--engine compiled|scip
 * ``--engine``: 'compiled' (the default: numba, the same equations and integrator,
   compiled once and cached on disk, ``make compile``) or 'scipy' (inputs may be any
   function of time; a lift-off is checked at the samples only; the default with an
-  upper body, ``upper_body.mass`` > 0, which the compiled engine does not have);
+  upper body, ``upper_body.mass`` > 0, or tyres, ``tyres.model`` linear or
+  magic-formula, which the compiled engine does not have);
 * ``--bag DIR`` writes the run as the simulator node's ``record.path`` does: a rosbag2
   MCAP bag with ``odom``, ``joint_states`` (at each output time) and ``cmd_vel`` (the
   speed command, once at t = 0), stamped from t = 0 (:mod:`..ros.core.recording`);
@@ -35,7 +36,8 @@ states are the deviations from the reference motion at the starting speed (the
 linear model's states); it adds "coordinates" (all 15 of Eq. 1), "forward_speed" (of
 the rear contact point), "energy" (total mechanical), "contacts" (rear_x, rear_y,
 front_x, front_y), "normal_forces" (rear, front), "residuals", "fall" (null, or why the
-run ended early), with ``--compare-linear`` "linear": {"states": {...}}, and an input
+run ended early), with tyres "tyres" ({rear,front}_{lateral_force,slip_angle,camber}),
+with ``--compare-linear`` "linear": {"states": {...}}, and an input
 "motor_torque"; in the CSV these follow the states as ``coordinates.<name>``,
 ``forward_speed``, ``energy``, the contacts and ``linear.<state>``, the inputs last.
 
@@ -58,7 +60,8 @@ import numpy as np
 from . import common
 from ..analysis import Impulse, MAX_TIMES, simulate_linear, Step
 from ..model import FALL_LEAN
-from ..simulation import ConstraintError, ENGINES, InputTable, simulate_nonlinear
+from ..simulation import (ConstraintError, default_engine, ENGINES, InputTable,
+                          simulate_nonlinear)
 from ..simulation import SpeedController
 
 __all__ = ['SIMULATORS', 'parse_initial', 'parse_input', 'register', 'time_grid', 'unit']
@@ -206,6 +209,7 @@ class NonlinearCliResponse:
         cols['forward_speed'], cols['energy'] = r.forward_speed, r.energy
         cols.update(r.contacts)
         cols.update({f'normal_force.{k}': v for k, v in r.normal_forces.items()})
+        cols.update({f'tyres.{k}': v for k, v in r.tyres.items()})
         if self.linear is not None:
             cols.update({f'linear.{n}': self.linear.state(n)
                          for n in self.linear.state_names})
@@ -225,6 +229,9 @@ class NonlinearCliResponse:
                'units': {'speed': 'm/s', 'time': 's', 'states': 'SI (m, rad, m/s, rad/s)',
                          'inputs': 'N m', 'coordinates': 'm, rad', 'forward_speed': 'm/s',
                          'energy': 'J', 'contacts': 'm', 'normal_forces': 'N'}}
+        if r.tyres:
+            doc['tyres'] = {n: v.tolist() for n, v in r.tyres.items()}
+            doc['units']['tyres'] = 'N (lateral_force), rad (slip_angle, camber)'
         if self.linear is not None:
             doc['linear'] = {'states': self.linear.as_dict()['states']}
         return doc
@@ -245,7 +252,7 @@ def _nonlinear(args):
             params, args.speed, float(times[-1]), args.dt, times=times, initial=initial,
             inputs=functions, impulses=impulses, controller=_controller(args),
             speed_hold=speed_hold(args), drive=args.drive, fall_lean=args.fall_lean,
-            engine=args.engine or ('scipy' if params.has_upper_body else 'compiled'),
+            engine=args.engine or default_engine(params),
             progress=common.Progress('simulate', args.quiet, unit=' s simulated',
                                      always=False))
     except ConstraintError as exc:
@@ -270,6 +277,8 @@ SIMULATORS: Dict[str, Callable] = {'nonlinear': _nonlinear, 'linear': _linear}
 #: Units of the columns by name (the last part of a dotted name): lengths, speeds, rates.
 _METRES = {'x_b', 'y_b', 'z_b', 's', 'rear_x', 'rear_y', 'front_x', 'front_y'}
 _UNIT_OF = {'forward_speed': 'm/s', 'energy': 'J', 'v_xb': 'm/s', 'v_s': 'm/s',
+            'v_yb': 'm/s', 'F_yR': 'N', 'F_yF': 'N', 'rear_lateral_force': 'N',
+            'front_lateral_force': 'N',
             'lean_torque': 'N m', 'steer_torque': 'N m', 'motor_torque': 'N m'}
 
 

@@ -55,7 +55,7 @@ class FallRiskSpec:
 
     def __post_init__(self):
         """Refuse a base set the simulator cannot run (linear tyres), before any task."""
-        require_nonholonomic(self.base(), 'the fall-risk maps (the nonlinear simulator)')
+        require_nonholonomic(self.base(), 'the fall-risk maps (the compiled simulator)')
 
     def base(self):
         """Return the parameter set the varied quantities change."""

@@ -336,7 +336,7 @@ class LinearizedModel:
         #: J_{-1} of a tyre without relaxation (``tyres.model: linear``), else None.
         self.J_inverse = None
         self.tyres = None
-        if parameters.tyres_model == 'linear':
+        if parameters.tyres_model != 'nonholonomic':  # a magic formula: its slope at 0
             self._init_tyres(values, coords, Cx, B, dynamic_terms, E)
             self._check_finite()
             return

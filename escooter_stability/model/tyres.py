@@ -37,12 +37,13 @@ from typing import Dict
 import numpy as np
 from scipy.optimize import brentq
 
-from ..parameters import PRESET_TYRE_COEFFICIENTS, TYRE_COEFFICIENTS
+from ..parameters import (MAGIC_FORMULA_COEFFICIENTS, PRESET_TYRE_COEFFICIENTS,
+                          TYRE_COEFFICIENTS)
 from ..specs import ParameterError
 
 __all__ = ['LinearTyre', 'MagicFormulaTyre', 'PRESET_TYRES', 'linear_lateral_force',
            'linear_tyres', 'magic_formula_lateral_force', 'relaxation_rate',
-           'require_nonholonomic', 'self_aligning_moment', 'slip_angle']
+           'require_nonholonomic', 'self_aligning_moment', 'slip_angle', 'tyre_laws']
 
 
 def slip_angle(lateral_velocity, rolling_speed):
@@ -213,6 +214,14 @@ class MagicFormulaTyre:
             alpha, gamma, normal_load, self.cornering_coefficient, self.camber_coefficient,
             self.peak_friction, self.shape_factor, self.curvature_factor)
 
+    def steady_force(self, alpha, gamma, normal_load):
+        """Return the steady F_y (N): :meth:`lateral_force`, as :class:`LinearTyre` names it."""
+        return self.lateral_force(alpha, gamma, normal_load)
+
+    def force_rate(self, force, steady_force, speed):
+        """Return dF_y/dt = (v / sigma) (F_ss - F_y) (requires sigma > 0)."""
+        return relaxation_rate(force, steady_force, speed, self.relaxation_length)
+
     def linearized(self) -> LinearTyre:
         """Return the linear tyre with this one's slope at zero slip (the analysis's)."""
         return LinearTyre(self.cornering_coefficient, self.camber_coefficient,
@@ -227,22 +236,45 @@ PRESET_TYRES: Dict[str, Dict[str, MagicFormulaTyre]] = {
     for preset, values in PRESET_TYRE_COEFFICIENTS.items()}
 
 
-def require_nonholonomic(p, where: str) -> None:
+def require_nonholonomic(p, where: str,
+                         why: str = 'it has no tyre forces (it rolls without slip)') -> None:
     """
-    Refuse a parameter set with tyres where they are not built yet (``where``).
+    Refuse a parameter set with tyres where there are none (``where``).
 
-    The linear tyres are in the linear analysis only (``model.linear_tyres``); the
-    nonlinear simulator and the steady turns still roll without slip, and must not
-    answer for a ``tyres.model: linear`` set as if it were nonholonomic.
+    What rolls without slip (the compiled simulator, Meijaard's matrices) must not
+    answer for a set with tyres as if it were nonholonomic.
     """
     if p.tyres_model != 'nonholonomic':
         raise ParameterError(
-            f'tyres.model = {p.tyres_model!r} is refused by {where}: its tyre forces are not '
-            'built yet (issue 21: the linear analysis only); use tyres.model nonholonomic')
+            f'tyres.model = {p.tyres_model!r} is refused by {where}: {why}; use tyres.model '
+            'nonholonomic')
 
 
 def linear_tyres(p) -> Dict[str, LinearTyre]:
-    """Return {'rear': LinearTyre, 'front': LinearTyre} of the parameter set ``p``."""
+    """
+    Return {'rear': LinearTyre, 'front': LinearTyre} of the parameter set ``p``.
+
+    With ``tyres.model: magic-formula`` these are its slopes at zero slip
+    (:meth:`MagicFormulaTyre.linearized`): the tyres of the linear analysis.
+    """
     return {wheel: LinearTyre(*(p.get(f'{wheel}_tyre.{name}') for name in TYRE_COEFFICIENTS),
                               name=f'{wheel}_tyre')
+            for wheel in ('rear', 'front')}
+
+
+def tyre_laws(p) -> Dict[str, object]:
+    """
+    Return {'rear': law, 'front': law}: the force laws of the nonlinear model of ``p``.
+
+    :class:`LinearTyre` for ``tyres.model: linear``, :class:`MagicFormulaTyre` for
+    ``magic-formula`` (the simulator and the steady turns); both have ``steady_force``,
+    ``force_rate`` and ``aligning_moment``.  Refuses ``nonholonomic`` (no tyre forces).
+    """
+    if p.tyres_model == 'linear':
+        return linear_tyres(p)
+    if p.tyres_model != 'magic-formula':
+        raise ParameterError(f'tyres.model = {p.tyres_model!r} has no tyre forces')
+    names = TYRE_COEFFICIENTS + MAGIC_FORMULA_COEFFICIENTS
+    return {wheel: MagicFormulaTyre(**{name: p.get(f'{wheel}_tyre.{name}') for name in names},
+                                    name=f'{wheel}_tyre')
             for wheel in ('rear', 'front')}

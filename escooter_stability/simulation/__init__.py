@@ -11,7 +11,7 @@ suspension equilibrium) plus perturbations named like the linear model's states;
 from .equations import ConstraintError, INPUTS, NonlinearEquations
 from .inputs import InputTable
 from .integrator import FallError, Simulator, SPEED_HOLDS, SpeedController, state_names
-from .trajectory import ENGINES, NonlinearResponse, simulate_nonlinear
+from .trajectory import default_engine, ENGINES, NonlinearResponse, simulate_nonlinear
 
 
 def __getattr__(name):
@@ -24,4 +24,5 @@ def __getattr__(name):
 
 __all__ = ['CompiledSimulator', 'ConstraintError', 'ENGINES', 'FallError', 'INPUTS',
            'InputTable', 'NonlinearEquations', 'NonlinearResponse', 'Simulator',
-           'SPEED_HOLDS', 'SpeedController', 'simulate_nonlinear', 'state_names']
+           'SPEED_HOLDS', 'SpeedController', 'default_engine', 'simulate_nonlinear',
+           'state_names']

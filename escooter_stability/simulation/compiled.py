@@ -63,7 +63,7 @@ __all__ = ['COMPILE_SECONDS', 'InputTable', 'SOURCES_SHA256', 'announce_compilat
 
 #: sha256 of the files this module compiles in (:func:`sources_hash`) that its on-disk
 #: cache was built for.
-SOURCES_SHA256 = 'f1c1f6b7bde37d38a641c29712c853eb9b03ff91cd12f0ba152c69575120083f'
+SOURCES_SHA256 = '0a767e6146bbc1882e1f4fb77d50f0c881ffa4b3112e25fa1b2eb273db4076f1'
 
 
 def sources_hash() -> str:

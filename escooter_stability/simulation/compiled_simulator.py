@@ -66,6 +66,9 @@ class CompiledSimulator(Simulator):
                              '(use the scipy engine for other methods)')
         if not (rtol > 0 and atol > 0):
             raise ValueError('rtol and atol must be > 0')
+        if parameters.tyres_model != 'nonholonomic':
+            raise ValueError(f'tyres.model {parameters.tyres_model} runs on the scipy engine '
+                             'only: the compiled engine rolls without slip')
         cc.announce_compilation()
         eq = equations if equations is not None else NonlinearEquations(parameters, drive)
         self._model = cc.model_tuple(eq)

@@ -16,6 +16,12 @@ conjugate to the driven wheel's angle (theta_R or theta_F, reacted by its carrie
 The dependent coordinates of Eq. (50), x_d = (z_b, theta_b, xi_R, xi_F, eta_R, eta_F),
 are found by Newton's method on C(x) = 0; the velocities follow from a chosen set of
 independent speeds by D x' = 0 (:meth:`NonlinearEquations.velocities`).
+
+With tyres (``tyres.model`` linear or magic-formula) the lateral rows of B give way to
+the tyre forces of :class:`~escooter_stability.simulation.tyre_contact.TyreContact`: D is
+[C_x; t . B_P; t . B_Q], the rates of y_b and psi_b become independent speeds, and the
+forces enter Q (pass ``tyre`` = :meth:`NonlinearEquations.tyre_forces` to the
+evaluations).
 """
 
 from __future__ import annotations
@@ -26,8 +32,8 @@ import numpy as np
 
 from . import _generated as gen
 from . import _generated_upper_body as gen_upper
-from ..model.linearization import numeric_parameters
-from ..model.tyres import require_nonholonomic
+from .tyre_contact import TyreContact
+from ..model.linearization import numeric_parameters, reference_motion
 from ..parameters import ScooterParameters
 
 __all__ = ['ConstraintError', 'DEPENDENT', 'INPUTS', 'NonlinearEquations']
@@ -67,7 +73,6 @@ class NonlinearEquations:
     def __init__(self, parameters: ScooterParameters, drive: str = 'rear'):
         if drive not in ('rear', 'front'):
             raise ValueError(f"drive must be 'rear' or 'front', not {drive!r}")
-        require_nonholonomic(parameters, 'the nonlinear simulator')
         self.parameters = parameters
         self.rigid = not parameters.suspension_enabled
         tag = 'rigid' if self.rigid else 'suspended'
@@ -93,6 +98,13 @@ class NonlinearEquations:
         self._build_body_matrices(bodies)
         self.drive = drive
         self._motor = self.index['theta_R' if drive == 'rear' else 'theta_F']
+        #: The tyres (:class:`TyreContact`), or None for rolling without slip.
+        self.tyres = None
+        self._B_cache = (None, None)
+        if parameters.tyres_model != 'nonholonomic':
+            loads = [-m for m in reference_motion(parameters).multipliers[:2]]
+            self.tyres = TyreContact(parameters, getattr(gen_case, f'tyres_{tag}'), self.p,
+                                     self.sigma, loads)
 
     def _build_body_matrices(self, bodies):
         """Block-diagonal mass/inertia matrix of the stacked rows V = [H_j; G_j]."""
@@ -152,10 +164,45 @@ class NonlinearEquations:
         return C[:, 0], Cx
 
     def constraint_matrix(self, q: np.ndarray, Cx: np.ndarray = None) -> np.ndarray:
-        """Return D(x) = [C_x; B] (10 x n) of the velocity constraints D x' = 0."""
+        """
+        Return D(x) = [C_x; B] (10 x n) of the velocity constraints D x' = 0.
+
+        With tyres [C_x; t . B_P; t . B_Q] (8 x n): the rolling rows only.
+        """
         if Cx is None:
             Cx = self.holonomic(q)[1]
+        if self.tyres is not None:
+            return np.vstack([Cx, self.tyres.rolling_rows(q, self._tyre_B(q))])
         return np.vstack([Cx, self._nonholonomic(q, self.p, self.sigma)])
+
+    def _tyre_B(self, q):
+        # B of Eq. (14) at q, shared by the rolling rows and the slip of one evaluation.
+        key = q.tobytes()
+        if self._B_cache[0] != key:
+            self._B_cache = (key, self._nonholonomic(q, self.p, self.sigma))
+        return self._B_cache[1]
+
+    def tyre_forces(self, q, u, states=()):
+        """
+        Return (kinematics, F_y, F_y' of the relaxed tyres) at a state (tyres only).
+
+        ``states`` are the forces of the relaxed tyres (``tyres.relaxed``); pass the
+        first two as ``tyre`` to :meth:`evaluate` and :meth:`evaluate_held`.
+        """
+        kin = self.tyres.kinematics(q, u, self._tyre_B(q))
+        force, rates = self.tyres.forces(kin, states)
+        return kin, force, rates
+
+    def _tyred(self, q, u, gamma, Q, tyre):
+        """Return (bias, Q) with the tyres' constraint bias and forces."""
+        if self.tyres is None:
+            return gamma[:, 0], Q
+        if tyre is None:
+            raise ValueError('a model with tyres needs their forces: pass '
+                             'tyre=NonlinearEquations.tyre_forces(q, u, states)[:2]')
+        kin, force = tyre[:2]
+        return (self.tyres.constraint_bias(kin, gamma[:, 0]),
+                Q + self.tyres.generalized_force(kin, force))
 
     def solve_configuration(self, q: np.ndarray, previous: np.ndarray = None
                             ) -> Tuple[np.ndarray, np.ndarray]:
@@ -242,26 +289,28 @@ class NonlinearEquations:
             Q[self._motor] += inputs[2]
         return Q
 
-    def accelerations(self, q, u, T, dep, D_dep, inputs=None):
+    def accelerations(self, q, u, T, dep, D_dep, inputs=None, tyre=None):
         """
         Return (u_i', x'') on the constraint manifold, Eqs. (27)-(29).
 
         x'' = T u_i' + w with D w = -d(D x')/dx x' (w_i = 0), and the multipliers
-        eliminated by projecting on T: T^T M T u_i' = T^T (Q - M w).
+        eliminated by projecting on T: T^T M T u_i' = T^T (Q - M w).  ``tyre`` is
+        (kinematics, F_y) of :meth:`tyre_forces` for a model with tyres.
         """
-        return self.evaluate(q, u, T, dep, D_dep, inputs)[:2]
+        return self.evaluate(q, u, T, dep, D_dep, inputs, tyre)[:2]
 
-    def evaluate(self, q, u, T, dep, D_dep, inputs=None):
+    def evaluate(self, q, u, T, dep, D_dep, inputs=None, tyre=None):
         """Return (u_i', x'', M, Q, V) at a state (see :meth:`accelerations`)."""
         V, bias, gamma, E, Qe = self._dynamics(q, u, self.p, self.sigma)
         M = V.T @ self.body_mass @ V
         Q = self.generalized_forces(q, u, V, bias, E, inputs, Qe)
+        gamma, Q = self._tyred(q, u, gamma, Q, tyre)
         w = np.zeros(self.n)
-        w[dep] = -np.linalg.solve(D_dep, gamma[:, 0])
+        w[dep] = -np.linalg.solve(D_dep, gamma)
         du_i = np.linalg.solve(T.T @ M @ T, T.T @ (Q - M @ w))
         return du_i, T @ du_i + w, M, Q, V
 
-    def evaluate_held(self, q, u, T, dep, D_dep, inputs=None):
+    def evaluate_held(self, q, u, T, dep, D_dep, inputs=None, tyre=None):
         """
         Return (u_i', x'', M, Q, V, tau) with the first independent speed held constant.
 
@@ -271,14 +320,15 @@ class NonlinearEquations:
         c = T^T e_m (the motor's generalized force, on the driven wheel's angle),
         A u_i' = b + c tau and u_i'[0] = 0 make the square system
         [A_{:,1:}, -c] (u_i'[1:], tau) = b.  Q includes tau.  The motor torque of
-        ``inputs`` is ignored.
+        ``inputs`` is ignored; ``tyre`` as in :meth:`accelerations`.
         """
         V, bias, gamma, E, Qe = self._dynamics(q, u, self.p, self.sigma)
         M = V.T @ self.body_mass @ V
         lean, steer = (0.0, 0.0) if inputs is None else inputs[:2]
         Q = self.generalized_forces(q, u, V, bias, E, (lean, steer, 0.0), Qe)
+        gamma, Q = self._tyred(q, u, gamma, Q, tyre)
         w = np.zeros(self.n)
-        w[dep] = -np.linalg.solve(D_dep, gamma[:, 0])
+        w[dep] = -np.linalg.solve(D_dep, gamma)
         du_i, tau = self.held_solve(T.T @ M @ T, T.T @ (Q - M @ w), T[self._motor])
         Q[self._motor] += tau
         return du_i, T @ du_i + w, M, Q, V, tau

@@ -14,6 +14,10 @@ heading is across x (x_b' no longer measures the forward motion), so after every
 the condition number is watched and, when it has grown tenfold, the forward speed among
 x_b', y_b' and theta_R' that conditions D best is taken and the integrator restarted.
 
+With tyres (``tyres.model`` linear or magic-formula) the rates of y_b and psi_b are
+independent speeds too, and the forces of the tyres with relaxation are states:
+y = (x_f, u_i, F_y, z).
+
 The method is scipy's DOP853 (explicit Runge-Kutta of order 8 with dense output), with
 rtol = 1e-10 and atol = 1e-10 by default: the equations are not stiff at the dampers of
 the presets, and the high order keeps the step large at tight tolerances.
@@ -29,6 +33,7 @@ import numpy as np
 from scipy.integrate import DOP853, LSODA, Radau, RK45
 
 from .equations import ConstraintError, NonlinearEquations
+from .tyre_contact import FREED_SPEEDS
 from ..model import FALL_LEAN
 from ..model.linearization import (AD_COORDINATES, AI_COORDINATES, reference_motion,
                                    RIGID_STATES, SPEED_NAMES, SUSPENDED_STATES)
@@ -50,19 +55,27 @@ _FORWARD = ('x_b', 'y_b', 'theta_R')
 #: the speed names of the linear model's states (``LinearizedModel.states``).
 _AI = AI_COORDINATES
 _AD = AD_COORDINATES
+#: The speeds' names of the nonholonomic model and of the tyres' freed rates.
+_SPEED_NAMES = {**SPEED_NAMES, **FREED_SPEEDS}
 
 
-def state_names(rigid: bool, coordinates=None):
+def state_names(rigid: bool, coordinates=None, tyres=None):
     """
     Return the state names of the linear model (Eqs. 55-68) for the case.
 
     ``coordinates`` (those of :class:`NonlinearEquations`) selects the added bodies'
-    coordinates that the case has; without them the paper's model.
+    coordinates that the case has; without them the paper's model.  With ``tyres`` (a
+    :class:`~.tyre_contact.TyreContact`) y_b and psi_b join x_ai, with the speeds
+    v_yb, omega_psi, and the relaxed tyres' forces (F_yR, F_yF) close the list.
     """
     if coordinates is None:
         return RIGID_STATES if rigid else SUSPENDED_STATES
     ai = [n for n in _AI if n in coordinates]
-    return tuple(ai) + tuple(SPEED_NAMES[n] for n in ai) + _AD
+    if tyres is None:
+        return tuple(ai) + tuple(SPEED_NAMES[n] for n in ai) + _AD
+    ai += list(FREED_SPEEDS)
+    return (tuple(ai) + tuple(_SPEED_NAMES[n] for n in ai)
+            + tuple(n for n in _AD if n not in FREED_SPEEDS) + tyres.force_names)
 
 
 class FallError(RuntimeError):
@@ -170,7 +183,10 @@ class Simulator:
         self.method, self.rtol, self.atol = method, rtol, atol
         self.fall_lean = fall_lean
         self.controller = controller
-        self.states = state_names(self.eq.rigid, self.eq.coordinates)
+        self.states = state_names(self.eq.rigid, self.eq.coordinates, self.eq.tyres)
+        tyres = self.eq.tyres
+        #: Forces of the relaxed tyres (N), the states after u_i (none without tyres).
+        self._F = np.zeros(0 if tyres is None else len(tyres.relaxed))
         self.set_inputs(inputs)
         self.reference = reference_motion(parameters)
         self.reset(speed, initial)
@@ -227,17 +243,19 @@ class Simulator:
                              'perturb the other speeds')
         q, u = self.reference_state(speed)
         k = self.eq.index
-        eq50 = [k[n] for n in _AI if n in k]
-        if self.speed_hold == 'ideal':  # theta_R' = v / r_R instead of x_b' = v
-            eq50[0] = k['theta_R']
+        eq50 = self._eq50()
         u_i = u[eq50].copy()
+        self._F = np.zeros_like(self._F)
+        forces = () if self.eq.tyres is None else self.eq.tyres.force_names
         for name, value in initial.items():
             if not math.isfinite(float(value)):
                 raise ValueError(f'{name} must be finite')
             if name in k:
                 q[k[name]] += float(value)
+            elif name in forces:
+                self._F[forces.index(name)] += float(value)
             else:
-                coordinate = next(c for c, s in SPEED_NAMES.items() if s == name)
+                coordinate = next(c for c, s in _SPEED_NAMES.items() if s == name)
                 u_i[eq50.index(k[coordinate])] += float(value)
         heading = q[k['psi_b']]
         q[k['psi_b']] = 0.0
@@ -255,19 +273,32 @@ class Simulator:
         self._bound = np.inf
         self._start(0.0, q, u, 0.0, choose=True)
 
+    def _eq50(self):
+        """
+        Return the indices of the independent speeds of Eq. (50) of this simulator.
+
+        (x_b', phi_b', delta'[, s', theta_SR'][, phi_U']), with theta_R' first under the
+        ideal motor, and y_b', psi_b' last with tyres.
+        """
+        k = self.eq.index
+        eq50 = [k[n] for n in _AI if n in k]
+        if self.speed_hold == 'ideal':  # theta_R' = v / r_R instead of x_b' = v
+            eq50[0] = k['theta_R']
+        if self.eq.tyres is not None:
+            eq50 += [k[n] for n in FREED_SPEEDS]
+        return eq50
+
     def perturb(self, **changes):
         """Add {speed name: value} (e.g. omega_phi=0.5) to the current speeds."""
         k = self.eq.index
-        eq50 = [k[n] for n in _AI if n in k]
-        if self.speed_hold == 'ideal':
-            eq50 = [k['theta_R']] + eq50[1:]
+        eq50 = self._eq50()
         u_i = self._u[eq50].copy()
         for name, value in changes.items():
-            coordinate = next((c for c, s in SPEED_NAMES.items() if s == name), None)
+            coordinate = next((c for c, s in _SPEED_NAMES.items() if s == name), None)
             if coordinate is None or k.get(coordinate) not in eq50:
                 if self.speed_hold == 'ideal' and name == 'v_xb':
                     raise ValueError('v_xb is held by the ideal motor (speed_hold ideal)')
-                names = [SPEED_NAMES[self.eq.coordinates[i]] for i in eq50]
+                names = [_SPEED_NAMES[self.eq.coordinates[i]] for i in eq50]
                 raise ValueError(f'can only kick the speeds {", ".join(names)}')
             u_i[eq50.index(k[coordinate])] += float(value)
         u = self.eq.velocities(self._q, u_i, eq50)
@@ -299,7 +330,7 @@ class Simulator:
         q, u = self._q, self._u
         D = eq.constraint_matrix(q)
         T, dep, D_dep = eq.velocity_basis(D, self.independent)
-        M = eq.evaluate(q, u, T, dep, D_dep, None)[2]
+        M = eq.evaluate(q, u, T, dep, D_dep, None, self._tyre(q, u, self._F))[2]
         force = eq.input_matrix(q, u)[:, column]
         if self.speed_hold == 'ideal':
             if name == 'motor_torque':
@@ -318,12 +349,17 @@ class Simulator:
         D = self.eq.constraint_matrix(q)
         k = self.eq.index
         rest = [k[n] for n in _AI[1:] if n in k]
+        # With tyres y_b' and psi_b' are independent; x_b' may stand in for y_b'
+        # when the ideal motor holds theta_R' and the heading is across x.
+        lateral = [] if self.eq.tyres is None else [[k[n] for n in FREED_SPEEDS]]
         if self.speed_hold == 'ideal':  # the held rate is an independent speed
-            ind = [k['theta_R']] + rest
-            return np.array(ind), np.linalg.cond(D[:, self.eq.dependent_speeds(ind)])
+            options = [[k['theta_R']] + rest + side for side in lateral or [[]]]
+            options += [[k['theta_R']] + rest + [k['x_b'], k['psi_b']]] if lateral else []
+        else:
+            side = lateral[0] if lateral else []
+            options = [[k[name]] + rest + side for name in _FORWARD if k[name] not in side]
         conds = []
-        for name in _FORWARD:
-            ind = [k[name]] + rest
+        for ind in options:
             conds.append((np.linalg.cond(D[:, self.eq.dependent_speeds(ind)]), ind))
         best = min(conds, key=lambda c: c[0])
         if conds[0][0] < 10 * best[0]:  # Eq. (50) unless ten times worse
@@ -340,16 +376,27 @@ class Simulator:
                 self.partitions.append((t, names))
         self._qdep = q.copy()
         self.t, self._q, self._u, self._z = t, q, u, z
-        y0 = np.concatenate([q[self.eq.free], u[self.independent], [z]])
+        y0 = np.concatenate([q[self.eq.free], u[self.independent], self._F, [z]])
         method = _METHODS[self.method]
         self._solver = method(self._rhs, t, y0, max(self._bound, t), rtol=self.rtol,
                               atol=self.atol, max_step=MAX_STEP)
 
-    def _motor(self, t, q, u, z):
+    def _tyre(self, q, u, forces):
+        """Return (kinematics, F_y) of the tyres for the evaluations, None without."""
+        if self.eq.tyres is None:
+            return None
+        return self.eq.tyre_forces(q, u, forces)[:2]
+
+    def _forces(self, y):
+        """Return the relaxed tyres' forces of an integrated state y."""
+        start = len(self.eq.free) + len(self.independent)
+        return y[start:start + len(self._F)]
+
+    def _motor(self, t, q, u, z, tyre=None):
         if self.speed_hold == 'ideal':
             *_, T, dep, D_dep = self._partition(q)
             tau = self.eq.evaluate_held(q, u, T, dep, D_dep,
-                                        (self._inputs[0](t), self._inputs[1](t)))[5]
+                                        (self._inputs[0](t), self._inputs[1](t)), tyre)[5]
             return tau, 0.0
         if self.controller is None:
             return self._inputs[2](t), 0.0
@@ -364,7 +411,8 @@ class Simulator:
         q, Cx = eq.solve_configuration(q, self._qdep)
         D = eq.constraint_matrix(q, Cx)
         T, dep, D_dep = eq.velocity_basis(D, self.independent)
-        u = T @ y[len(eq.free):-1]
+        start = len(eq.free)
+        u = T @ y[start:start + len(self.independent)]
         return q, u, D, T, dep, D_dep
 
     def _partition(self, q):
@@ -390,14 +438,18 @@ class Simulator:
     def _rhs(self, t, y):
         q, u, _, T, dep, D_dep = self._state(y)
         self._qdep = q
+        tyre, dF = None, self._F[:0]
+        if self.eq.tyres is not None:
+            kin, force, dF = self.eq.tyre_forces(q, u, self._forces(y))
+            tyre = (kin, force)
         if self.speed_hold == 'ideal':
             du_i = self.eq.evaluate_held(q, u, T, dep, D_dep,
-                                         (self._inputs[0](t), self._inputs[1](t)))[0]
-            return np.concatenate([u[self.eq.free], du_i, [0.0]])
-        motor, dz = self._motor(t, q, u, y[-1])
+                                         (self._inputs[0](t), self._inputs[1](t)), tyre)[0]
+            return np.concatenate([u[self.eq.free], du_i, dF, [0.0]])
+        motor, dz = self._motor(t, q, u, y[-1], tyre)
         inputs = (self._inputs[0](t), self._inputs[1](t), motor)
-        du_i = self.eq.accelerations(q, u, T, dep, D_dep, inputs)[0]
-        return np.concatenate([u[self.eq.free], du_i, [dz]])
+        du_i = self.eq.accelerations(q, u, T, dep, D_dep, inputs, tyre)[0]
+        return np.concatenate([u[self.eq.free], du_i, dF, [dz]])
 
     # -- stepping ------------------------------------------------------------------
     def step(self):
@@ -422,6 +474,7 @@ class Simulator:
         dense = solver.dense_output()
         q, u, D, *_ = self._state(solver.y)
         self.t, self._q, self._u, self._z = solver.t, q, u, solver.y[-1]
+        self._F = self._forces(solver.y).copy()
         dep = self.eq.dependent_speeds(self.independent)
         self._repartition = bool(np.linalg.cond(D[:, dep]) > 10 * self._cond)
         return t_old, dense
@@ -445,9 +498,15 @@ class Simulator:
         """Return (t, q, u, z) at the end of the last step."""
         return self.t, self._q, self._u, self._z
 
-    def inputs_at(self, t, q, u, z):
-        """Return (lean, steer, motor) torques at a state."""
-        return (self._inputs[0](t), self._inputs[1](t), self._motor(t, q, u, z)[0])
+    @property
+    def tyre_states(self) -> np.ndarray:
+        """Return the relaxed tyres' forces F_y (N) at the end of the last step (a copy)."""
+        return self._F.copy()
+
+    def inputs_at(self, t, q, u, z, tyre_states=None):
+        """Return (lean, steer, motor) torques at a state (with its tyre forces)."""
+        tyre = self._tyre(q, u, self._F if tyre_states is None else tyre_states)
+        return (self._inputs[0](t), self._inputs[1](t), self._motor(t, q, u, z, tyre)[0])
 
     def check_fall(self, q):
         """Return a message if q is a fall (|phi_b| past the limit), else None."""
@@ -462,23 +521,32 @@ class Simulator:
         Return the outputs of a state y of the dense output, in one evaluation.
 
         A dict with q, u, z, the inputs, the energy, the forward speed, the normal
-        contact forces (rear, front; N) and the constraint residuals.
+        contact forces (rear, front; N) and the constraint residuals; with tyres also
+        ``tyres``: {lateral_force (N), slip_angle, camber (rad)}, each (rear, front).
         """
         eq = self.eq
         q, u, D, T, dep, D_dep = self._state(y)
         z = y[-1]
+        forces = self._forces(y)
+        tyre = self._tyre(q, u, forces)
         if self.speed_hold == 'ideal':
             _, a, M, Q, V, tau = eq.evaluate_held(q, u, T, dep, D_dep,
-                                                  (self._inputs[0](t), self._inputs[1](t)))
+                                                  (self._inputs[0](t), self._inputs[1](t)),
+                                                  tyre)
             inputs = (self._inputs[0](t), self._inputs[1](t), tau)
         else:
-            inputs = self.inputs_at(t, q, u, z)
-            _, a, M, Q, V = eq.evaluate(q, u, T, dep, D_dep, inputs)
+            inputs = self.inputs_at(t, q, u, z, forces)
+            _, a, M, Q, V = eq.evaluate(q, u, T, dep, D_dep, inputs, tyre)
         lam = eq.multipliers(D, M, Q, a)
-        return {'q': q, 'u': u, 'z': z, 'inputs': inputs, 'energy': eq.energy(q, u, V),
-                'forward_speed': eq.forward_speed(q, u), 'normal': (-lam[0], -lam[1]),
-                'holonomic': float(np.max(np.abs(eq.holonomic(q)[0]))),
-                'nonholonomic': float(np.max(np.abs(D[6:] @ u)))}
+        out = {'q': q, 'u': u, 'z': z, 'inputs': inputs, 'energy': eq.energy(q, u, V),
+               'forward_speed': eq.forward_speed(q, u), 'normal': (-lam[0], -lam[1]),
+               'holonomic': float(np.max(np.abs(eq.holonomic(q)[0]))),
+               'nonholonomic': float(np.max(np.abs(D[6:] @ u)))}
+        if tyre is not None:
+            kin, force = tyre
+            out['tyres'] = {'lateral_force': tuple(force), 'slip_angle': tuple(kin.slip_angle),
+                            'camber': tuple(kin.camber)}
+        return out
 
 
 def sample_times(duration: float, dt: float) -> np.ndarray:

@@ -51,6 +51,7 @@ from scipy.integrate import solve_ivp
 from .equations import ConstraintError, NonlinearEquations
 from .integrator import Simulator
 from ..model import FALL_LEAN
+from ..model.tyres import require_nonholonomic
 from ..parameters import ScooterParameters
 
 __all__ = ['IGNORABLE', 'PeriodicError', 'PeriodicOrbit', 'Shooter', 'first_harmonic',
@@ -214,6 +215,8 @@ class Shooter:
                  equations: Optional[NonlinearEquations] = None):
         if inputs and 'motor_torque' in inputs:
             raise ValueError('motor_torque is set by the ideal motor')
+        require_nonholonomic(parameters, 'the periodic orbits',
+                             'the shooting does not carry the tyre states yet')
         self.sim = Simulator(parameters, speed, inputs=inputs, speed_hold='ideal',
                              rtol=rtol, atol=atol, fall_lean=fall_lean,
                              equations=equations)

@@ -21,10 +21,10 @@ from scipy.optimize import brentq
 from ._generated import SUSPENDED_COORDINATES as COORDINATES
 from .equations import NonlinearEquations
 from .integrator import FallError, sample_times, Simulator, SPEED_NAMES, SpeedController
-from ..model.tyres import require_nonholonomic
+from .tyre_contact import FREED_SPEEDS
 from ..parameters import ScooterParameters
 
-__all__ = ['ENGINES', 'NonlinearResponse', 'simulate_nonlinear']
+__all__ = ['ENGINES', 'NonlinearResponse', 'default_engine', 'simulate_nonlinear']
 
 
 def _compiled():
@@ -37,6 +37,19 @@ def _compiled():
 _STEPS_PER_REPORT = 4
 #: The simulator classes by engine name (the compiled one imported on first use).
 ENGINES = {'compiled': _compiled, 'scipy': lambda: Simulator}
+
+
+def default_engine(parameters: ScooterParameters) -> str:
+    """
+    Return the engine a parameter set runs on by default: 'compiled' or 'scipy'.
+
+    The compiled engine has the paper's bodies rolling without slip: the upper body
+    (``upper_body.mass`` > 0) and tyres (``tyres.model`` linear, magic-formula) run on
+    scipy's, the same equations.
+    """
+    if parameters.has_upper_body or parameters.tyres_model != 'nonholonomic':
+        return 'scipy'
+    return 'compiled'
 
 
 @dataclass
@@ -71,6 +84,10 @@ class NonlinearResponse:
     velocities : dict
         The time derivative of each of the 15 coordinates (0 for s and theta_SR when
         rigid): the generalized speeds u, e.g. psi_b' the yaw rate.
+    tyres : dict
+        With tyres: ``rear_lateral_force``, ``front_lateral_force`` (N),
+        ``rear_slip_angle``, ``front_slip_angle``, ``rear_camber``, ``front_camber``
+        (rad); empty without.
 
     """
 
@@ -87,6 +104,7 @@ class NonlinearResponse:
     fall: Optional[str] = None
     partitions: list = field(default_factory=list)
     velocities: Dict[str, np.ndarray] = field(default_factory=dict)
+    tyres: Dict[str, np.ndarray] = field(default_factory=dict)
 
 
 class _Recorder:
@@ -95,6 +113,7 @@ class _Recorder:
     def __init__(self, sim: Simulator):
         self.sim = sim
         self.rows = []
+        self.tyres = []
         self.worst = {'holonomic': 0.0, 'nonholonomic': 0.0}
 
     def record(self, t, y):
@@ -110,6 +129,8 @@ class _Recorder:
             track = (rear[0], rear[1], front[0], front[1])
         self.rows.append((t, q, out['u'], out['forward_speed'], out['energy'], track,
                           normal, out['inputs']))
+        if 'tyres' in out:
+            self.tyres.append(out['tyres'])
         return self._lifted(t, normal)
 
     def record_block(self, block):
@@ -150,10 +171,18 @@ def _response(sim: Simulator, rec: _Recorder, fall) -> NonlinearResponse:
     ref = sim.reference
     base = {'x_b': v * t, 'theta_R': v * t / p.rear_wheel_radius,
             'theta_F': v * t / p.front_wheel_radius, 's': ref.s_0, 'theta_SR': ref.theta_SR0}
+    tyres = {}
+    for key in ('lateral_force', 'slip_angle', 'camber'):
+        for j, wheel in enumerate(('rear', 'front')):
+            if rec.tyres:
+                tyres[f'{wheel}_{key}'] = np.array([row[key][j] for row in rec.tyres])
     states = {}
-    speed_of = {rate: (c, v if c == 'x_b' else 0.0) for c, rate in SPEED_NAMES.items()}
+    speed_of = {rate: (c, v if c == 'x_b' else 0.0)
+                for c, rate in {**SPEED_NAMES, **FREED_SPEEDS}.items()}
     for name in sim.states:
-        if name in speed_of:
+        if name in ('F_yR', 'F_yF'):
+            states[name] = tyres[('rear' if name == 'F_yR' else 'front') + '_lateral_force']
+        elif name in speed_of:
             coordinate, offset = speed_of[name]
             states[name] = u[:, k[coordinate]] - offset
         else:
@@ -171,7 +200,7 @@ def _response(sim: Simulator, rec: _Recorder, fall) -> NonlinearResponse:
         inputs={'lean_torque': torques[:, 0], 'steer_torque': torques[:, 1],
                 'motor_torque': torques[:, 2]},
         residuals=dict(rec.worst), fall=fall, partitions=list(sim.partitions),
-        velocities=velocities)
+        velocities=velocities, tyres=tyres)
 
 
 def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: float,
@@ -230,7 +259,6 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
         Sampled up to ``duration``, or up to the fall with ``fall`` set.
 
     """
-    require_nonholonomic(parameters, 'the nonlinear simulator')  # before a compilation
     if times is None:
         times = sample_times(duration, dt)
     else:
@@ -245,6 +273,9 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
     if parameters.has_upper_body and engine != 'scipy':
         raise ValueError('the upper body (upper_body.mass > 0) runs on the scipy engine '
                          "only; the compiled engine has the paper's bodies")
+    if parameters.tyres_model != 'nonholonomic' and engine != 'scipy':
+        raise ValueError(f'tyres.model {parameters.tyres_model} runs on the scipy engine '
+                         'only; the compiled engine rolls without slip')
     if speed_hold == 'pi' and controller is None:
         controller = SpeedController(command=float(speed))
     options['speed_hold'] = speed_hold
@@ -259,7 +290,8 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
     pending = _apply_due(sim, pending)
     rec = _Recorder(sim)
     t0, q0, u0, z0 = sim.position
-    fall = rec.record(0.0, np.concatenate([q0[sim.eq.free], u0[sim.independent], [z0]]))
+    fall = rec.record(0.0, np.concatenate([q0[sim.eq.free], u0[sim.independent],
+                                           getattr(sim, 'tyre_states', ()), [z0]]))
     index = 1
     while fall is None and index < len(times):
         if sim.stopped:

@@ -19,7 +19,12 @@ coordinates and their rates in the model's order, ``p`` the parameters of
   the same as the linearization's;
 * ``outputs_<case>(q, p, sig)``: heights of the centres of mass and the contact points
   P, Q, the Jacobian of the ground position of P (for its forward speed) and the
-  potential energy of the force elements.
+  potential energy of the force elements;
+* ``tyres_<case>(q, p, sig)``: what the tyre forces of ``derivation.REPLACED_CONSTRAINTS``
+  need besides B (issue 21): the axes a = R_wheel e_y of the rear and front wheel (their
+  heading lines and cambers), the Jacobians of their angular velocities in the ground
+  frame (the self-aligning moment's partial velocities, the heading rates) and of the
+  contact points r_P, r_Q (the rolling speed of the geometric contact point).
 
 Each other variant of ``derivation.VARIANTS`` (a model with added bodies, such as the
 rider's upper body) is written to ``_generated_<variant>.py`` with the same functions,
@@ -87,8 +92,19 @@ def case_terms(rigid: bool, added=()):
         'outputs': {'heights': sm.Matrix(heights), 'contacts': sm.Matrix.vstack(r_P, r_Q),
                     'rear_contact_jacobian': r_P[:2, 0].jacobian(q),
                     'potential': sm.Matrix([kin.potential])},
+        'tyres': _tyre_terms(kin, r_P, r_Q),
     }
     return kin, bodies, terms
+
+
+def _tyre_terms(kin, r_P, r_Q):
+    """Return the wheel axes, angular-velocity and contact-point Jacobians (tyres)."""
+    bodies = {b.name: b for b in kin.bodies}
+    wheels = [bodies[law.wheel] for law in dv.REPLACED_CONSTRAINTS]
+    axes = sm.Matrix.vstack(*(w.frame * dv.E_Y for w in wheels))
+    spin = sm.Matrix.vstack(*((w.frame * w.angular_velocity).jacobian(kin.u) for w in wheels))
+    contacts = sm.Matrix.vstack(r_P, r_Q).jacobian(kin.q)
+    return {'axes': axes, 'angular_velocity': spin, 'contact_jacobian': contacts}
 
 
 def _contact_points(kin):
@@ -130,9 +146,12 @@ def generate(added=()) -> str:
                 'nonholonomic': 'Return B of the contact velocities B u (Eq. 14)',
                 'dynamics': 'Return V = [H; G], d(V u)/dx u, d(D u)/dx u, E, Qe',
                 'outputs': ('Return the heights of the centres of mass, r_P, r_Q, '
-                            'd(x_P, y_P)/dx and the elements\' potential')}
+                            'd(x_P, y_P)/dx and the elements\' potential'),
+                'tyres': ('Return the wheel axes a_R, a_F, d(omega_R; omega_F)/dx\' '
+                          '(ground frame) and d(r_P; r_Q)/dx')}
         inputs = {'holonomic': [q, p, sig], 'nonholonomic': [q, p, sig],
-                  'dynamics': [q, u, p, sig], 'outputs': [q, p, sig]}
+                  'dynamics': [q, u, p, sig], 'outputs': [q, p, sig],
+                  'tyres': [q, p, sig]}
         for kind, outputs in terms.items():
             scalar, _ = function_sources(f'{kind}_{tag}', f'{docs[kind]} ({tag} case).',
                                   inputs[kind], outputs)

@@ -78,23 +78,22 @@ def build_simulator(values):
     """
     Return a CompiledSimulator at straight running for ``values`` ({name: value}).
 
-    With an upper body (``upper_body.mass`` > 0) a scipy Simulator, the compiled engine
-    having only the paper's bodies.
+    With an upper body (``upper_body.mass`` > 0) or tyres a scipy Simulator
+    (``simulation.default_engine``), the compiled engine having only the paper's
+    bodies rolling without slip.
 
     :raises ParameterError, ModelError, ValueError, ConstraintError: when the values
         do not describe a scooter that can be simulated.
     """
     # Here, not at import: numba loads only when a simulation is built (the CLI and the
     # stability node import these specs and no numba).
-    from escooter_stability.simulation import CompiledSimulator, Simulator
+    from escooter_stability.simulation import CompiledSimulator, default_engine, Simulator
     checked = {name: spec.check(values[name]) for name, spec in _SPECS.items()}
     parameters = ScooterParameters().updated({name: values[name] for name in MODEL_NAMES})
     controller = SpeedController(checked['initial_speed'], checked['speed_controller.k_p'],
                                  checked['speed_controller.k_i'],
                                  checked['speed_controller.max_torque'])
-    # The compiled engine has the paper's bodies: with an upper body, scipy's (the same
-    # equations and integrator, ``_generated_upper_body.py``).
-    engine = Simulator if parameters.has_upper_body else CompiledSimulator
+    engine = CompiledSimulator if default_engine(parameters) == 'compiled' else Simulator
     return engine(parameters, checked['initial_speed'], controller=controller,
                   drive=checked['motor.drive'], fall_lean=checked['fall_lean'],
                   inputs={'steer_torque': checked['steer_torque']})

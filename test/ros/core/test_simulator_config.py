@@ -60,7 +60,8 @@ def test_an_upper_body_is_simulated_by_the_scipy_engine():
     assert isinstance(sim, Simulator) and 'omega_phi_U' in sim.states
 
 
-def test_linear_tyres_are_refused_by_the_simulator():
-    """The simulator has no tyre forces yet: tyres.model linear is refused, named."""
-    with pytest.raises(ParameterError, match=r'tyres\.model .*nonlinear simulator'):
-        build_simulator(values(**{'tyres.model': 'linear'}))
+def test_tyres_run_on_the_scipy_simulator():
+    """tyres.model linear: a scipy Simulator with the relaxed tyres' forces as states."""
+    from escooter_stability.simulation import Simulator
+    sim = build_simulator(values(**{'tyres.model': 'linear'}))
+    assert isinstance(sim, Simulator) and sim.states[-2:] == ('F_yR', 'F_yF')
