@@ -12,6 +12,8 @@ equations and integrator in numba, issue 23) the rhs <= 10 us and <= 10x jacobia
 (measured inside compiled code, as the integrator calls it; from Python numba's dispatch
 adds its own cost, printed too),
 >= 200x real time rigid, >= 100x full; the compiled/scipy ratios are of the same run.
+With tyres (issue 21: linear and magic-formula, scipy engine; target >= 2x real time for
+the full model), beside the same run's nonholonomic scipy figure.
 Run: ``make bench`` or
 ``.venv/bin/python benchmarks/bench_simulation.py [--duration 10]``.
 """
@@ -94,6 +96,25 @@ def main():
                       'us (numba dispatch)')
         print(f'{name:22s} compiled/scipy: rhs {rows["scipy"][0] / rows["compiled"][0]:6.1f}x '
               f'faster, simulation {rows["compiled"][1] / rows["scipy"][1]:6.1f}x faster')
+        tyres(name, p, rows['scipy'], jac, args.duration)
+
+
+def tyres(name, p, nonholonomic, jac, duration):
+    """Print the scipy engine with linear and magic-formula tyres beside rolling."""
+    for model in ('linear', 'magic-formula'):
+        q = p.updated({'tyres.model': model})
+        sim = Simulator(q, SPEED, initial=KICK)
+        y = sim.y
+        rhs = per_call(lambda: sim.derivative(0.0, y), 500)
+        start = time.perf_counter()
+        r = simulate_nonlinear(q, SPEED, duration, dt=0.01, initial=KICK, engine='scipy')
+        factor = r.time[-1] / (time.perf_counter() - start)
+        verdict = ('' if name != 'seat-exs-es2-full' else
+                   f'  target >= 2x: {"met" if factor >= 2.0 else "NOT met"}')
+        print(f'{name:22s} {"tyres " + model:20s} rhs {rhs * 1e6:8.1f} us = '
+              f'{rhs / nonholonomic[0]:5.2f} x rolling; {factor:6.2f}x real time = '
+              f'{factor / nonholonomic[1]:5.2f} x rolling{" (fell: " + r.fall + ")" if r.fall else ""}'
+              f'{verdict}')
 
 
 if __name__ == '__main__':

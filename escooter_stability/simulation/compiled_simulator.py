@@ -57,7 +57,7 @@ class CompiledSimulator(Simulator):
                  initial: Optional[Mapping[str, float]] = None,
                  inputs: Optional[Mapping[str, object]] = None,
                  controller: Optional[SpeedController] = None, drive: str = 'rear',
-                 fall_lean: float = FALL_LEAN, method: str = 'DOP853',
+                 fall_lean: float = FALL_LEAN, method: Optional[str] = 'DOP853',
                  rtol: float = 1e-10, atol: float = 1e-10,
                  equations: Optional[NonlinearEquations] = None,
                  speed_hold: Optional[str] = None):

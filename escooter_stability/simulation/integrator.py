@@ -153,7 +153,9 @@ class Simulator:
     fall_lean : float
         |phi_b| (rad) at which the vehicle counts as fallen.
     method, rtol, atol
-        scipy integrator and tolerances.
+        scipy integrator and tolerances; the default method is DOP853, LSODA with tyres
+        (their fast modes make the explicit method take ~10x the steps; LSODA, switching
+        to BDF where the problem is stiff, measured 3x faster at the same tolerances).
 
     """
 
@@ -161,10 +163,14 @@ class Simulator:
                  initial: Optional[Mapping[str, float]] = None,
                  inputs: Optional[Mapping[str, object]] = None,
                  controller: Optional[SpeedController] = None, drive: str = 'rear',
-                 fall_lean: float = FALL_LEAN, method: str = 'DOP853',
+                 fall_lean: float = FALL_LEAN, method: Optional[str] = None,
                  rtol: float = 1e-10, atol: float = 1e-10,
                  equations: Optional[NonlinearEquations] = None,
                  speed_hold: Optional[str] = None):
+        self.eq = equations if equations is not None else NonlinearEquations(
+            parameters, drive)
+        if method is None:  # the tyres' fast modes make DOP853 crawl: LSODA switches
+            method = 'DOP853' if self.eq.tyres is None else 'LSODA'
         if speed_hold is None:
             speed_hold = 'pi' if controller is not None else 'free'
         if speed_hold not in SPEED_HOLDS:
@@ -177,8 +183,6 @@ class Simulator:
             raise ValueError(f'unknown method {method!r}; known: {", ".join(_METHODS)}')
         if not fall_lean > 0:
             raise ValueError('fall_lean must be > 0')
-        self.eq = equations if equations is not None else NonlinearEquations(
-            parameters, drive)
         self.parameters = parameters
         self.method, self.rtol, self.atol = method, rtol, atol
         self.fall_lean = fall_lean

@@ -50,10 +50,11 @@ def _gap(p, speed, kick, duration=1.0):
     J = model.jacobian(speed)
     x0 = np.zeros(len(model.states))
     x0[model.states.index('omega_phi')] = kick
-    # Tolerances below the default: a 1e-4 kick must not meet the integration error.
+    # DOP853 at tolerances below the default: a 1e-4 kick must not meet the integration
+    # error (LSODA, the default with tyres, controls it less tightly: a 3e-8 floor).
     r = simulate_nonlinear(p, speed, duration=duration, dt=duration / 4,
-                           initial={'omega_phi': kick}, engine='scipy', rtol=1e-12,
-                           atol=1e-12)
+                           initial={'omega_phi': kick}, engine='scipy', method='DOP853',
+                           rtol=1e-12, atol=1e-12)
     assert r.fall is None
     lateral = [model.states.index(n) for n in LATERAL if n in model.states]
     linear = np.array([(expm(J * t) @ x0)[lateral] for t in r.time])
