@@ -85,7 +85,8 @@ class TyreStudy:
     NaN, 0 when there is none), ``total_width`` all of them, ``n_ranges`` how many;
     ``wobble_speed``, ``weave_speed`` and ``capsize_speed`` are as
     :func:`wobble_speed` and :class:`~.results.StabilityResult` have them (NaN: none).
-    ``nonholonomic`` holds each scenario's stable ranges without tyres.
+    ``nonholonomic`` holds each scenario's stable ranges without tyres (None where that
+    set has no steady motion).
     """
 
     scenarios: Tuple[str, ...]
@@ -102,7 +103,7 @@ class TyreStudy:
     capsize_speed: np.ndarray
     valid: np.ndarray
     errors: Dict[tuple, str]
-    nonholonomic: Tuple[Tuple[Tuple[float, float], ...], ...]
+    nonholonomic: Tuple[Optional[Tuple[Tuple[float, float], ...]], ...]
     v_min: float
     v_max: float
     step: float
@@ -123,7 +124,8 @@ class TyreStudy:
             'v_min': self.v_min, 'v_max': self.v_max, 'step': self.step,
             'scenarios': [{
                 'label': label, 'changes': changes,
-                'nonholonomic_stable_ranges': [list(r) for r in ranges],
+                'nonholonomic_stable_ranges': (None if ranges is None
+                                               else [list(r) for r in ranges]),
                 **{name: grid(getattr(self, name)[s]) for name in fields},
                 'n_ranges': self.n_ranges[s].tolist(), 'valid': self.valid[s].tolist(),
                 'errors': [{'row': i, 'column': j, 'reason': r}
@@ -199,9 +201,9 @@ def tyre_study(base: ScooterParameters, cornering: Sequence[float] = CORNERING,
         try:
             ranges = stability(LinearizedModel(b.updated({'tyres.model': 'nonholonomic'})),
                                v_min, v_max, step).stable_ranges
+            nonholonomic.append(tuple(tuple(r) for r in ranges))
         except (ModelError, AnalysisError):
-            ranges = []
-        nonholonomic.append(tuple(tuple(r) for r in ranges))
+            nonholonomic.append(None)
         for i, row in enumerate(cells[s]):
             for j, p in enumerate(row):
                 try:

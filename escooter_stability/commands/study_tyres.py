@@ -75,7 +75,9 @@ def _print_text(study):
     for s, label in enumerate(study.scenarios):
         width = study.width[s]
         stable = int(np.count_nonzero(width > 0))
-        ranges = common.ranges_text([list(r) for r in study.nonholonomic[s]])
+        rolling = study.nonholonomic[s]
+        ranges = 'invalid' if rolling is None else common.ranges_text([list(r) for r in
+                                                                       rolling])
         print(f'  {label}: {stable} of {width.size} cells self-stable; nonholonomic: '
               f'{ranges}')
         if stable:
@@ -90,7 +92,7 @@ def _print_text(study):
                   f'cells, lowest '
                   f'{wobble[i, j]:.4f} m/s at C_alpha = {study.cornering[j]:.4g} /rad, '
                   f'sigma = {study.relaxation[i]:g} m')
-        else:
+        elif np.any(study.valid[s]):
             print('    no wobble')
     for (s, i, j), reason in sorted(study.errors.items())[:3]:
         print(f'  invalid in {study.scenarios[s]} at C_alpha = {study.cornering[j]:g}, '

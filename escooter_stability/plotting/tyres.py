@@ -33,8 +33,8 @@ def plot_tyre_study(study, path: str, title: str = '') -> str:
     for k, s in enumerate(shown):
         label = study.scenarios[s]
         ranges = study.nonholonomic[s]
-        rolling = (', '.join(f'{lo:.2f}-{hi:.2f}' for lo, hi in ranges) + ' m/s'
-                   if ranges else 'none')
+        rolling = ('invalid' if ranges is None else ', '.join(
+            f'{lo:.2f}-{hi:.2f}' for lo, hi in ranges) + ' m/s' if ranges else 'none')
         width = study.width[s]
         edge = np.any(width > 0) and np.any(width == 0) and len(x) > 1 and len(y) > 1
         for r, (name, what) in enumerate(_ROWS):

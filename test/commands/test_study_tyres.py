@@ -64,3 +64,16 @@ def test_bad_input_exits_2_with_one_line(capsys, argv, reason):
 def test_tyre_options_are_refused_for_other_studies(capsys):
     code, out, err = run(capsys, 'study', 'arms', '--relaxation', '0.1')
     assert code == 2 and '--relaxation is an option of the tyres study only' in err
+
+
+def test_a_base_without_steady_motion_gives_invalid_cells(capsys):
+    """Springs that cannot carry the load: every cell invalid, with the reason, exit 0."""
+    bad = ['--cornering', '15', '--relaxation', '0.1', '--quiet', '--set',
+           'suspension.enabled=true', '--set', 'front_suspension.stiffness=10']
+    doc = run_json(capsys, 'study', 'tyres', *bad, '--format', 'json')
+    for scenario in doc['scenarios']:
+        assert scenario['valid'] == [[False]] and scenario['nonholonomic_stable_ranges'] is None
+        assert 'no equilibrium of the suspensions' in scenario['errors'][0]['reason']
+    code, out, err = run(capsys, 'study', 'tyres', *bad)
+    assert code == 0 and 'nonholonomic: invalid' in out and 'invalid in alpha = 1, hoop' in out
+    assert 'no wobble' not in out
