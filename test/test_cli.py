@@ -212,8 +212,7 @@ def test_jacobian_json_has_the_input_matrix(capsys):
 
 
 @pytest.mark.parametrize('argv, where', [
-    (('turn', '--speed', '5', '--radius', '10'), 'the steady turns'),
-    (('hands-free',), 'the steady turns'),
+    (('hands-free',), 'hands-free'),
     (('fall-risk', '--speeds', '3:5:1', '--kick', 'omega_phi', '--quiet'), 'fall-risk'),
     (('sensitivity', '--set', 'handlebar.inertia_scale=0.1', '--set',
       'rear_tyre.pneumatic_trail=0', '--set', 'front_tyre.pneumatic_trail=0'),

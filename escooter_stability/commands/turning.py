@@ -7,6 +7,9 @@ Steady turns on the command line: ``turn``, ``turn-map`` and ``hands-free``.
   "eigenvalues": [[re, im], ...] (physical), "modes": [name per eigenvalue],
   "trivial": [[re, im]] (the zero of the family of turns), "margin", "is_stable",
   "units"}; lean > 0 is to the right (the model's phi_b), steer > 0 to the left.
+  With tyres (``tyres.model`` linear or magic-formula) also "slip_angles" and
+  "lateral_forces" {"rear", "front"} (rad, N; alpha > 0 slips to the wheel's left) and
+  "motor_torque" (N m, the hub motor's torque that holds the speed).
 * ``turn-map --speeds A:B[:STEP] --radii R1,R2,... | START:STOP:COUNT``: the stable
   region over (v, R) as a plot (``--plot``), a CSV (``--csv``) and JSON (``--format
   json``: {"speeds", "radii", "lean", "steer", "steer_torque", "margin" (rows per
@@ -35,6 +38,7 @@ __all__ = ['register']
 _UNITS = {'speed': 'm/s', 'radius': 'm', 'lean': 'rad', 'steer': 'rad', 'pitch': 'rad',
           'steer_torque': 'N m', 'yaw_rate': 'rad/s', 'eigenvalues': '1/s',
           'margin': '1/s'}
+_TYRE_UNITS = {'slip_angles': 'rad', 'lateral_forces': 'N', 'motor_torque': 'N m'}
 
 
 def _solver(args):
@@ -46,12 +50,18 @@ def _solver(args):
 
 def turn_dict(turn):
     """Return the JSON object of a :class:`SteadyTurn`."""
-    return {'speed': turn.speed, 'radius': turn.radius, 'lean': turn.lean,
-            'steer': turn.steer, 'pitch': turn.pitch, 'steer_torque': turn.steer_torque,
-            'yaw_rate': turn.yaw_rate,
-            'eigenvalues': [common.pair(z) for z in turn.eigenvalues],
-            'modes': list(turn.modes), 'trivial': [common.pair(z) for z in turn.trivial],
-            'margin': turn.margin, 'is_stable': turn.is_stable, 'units': dict(_UNITS)}
+    doc = {'speed': turn.speed, 'radius': turn.radius, 'lean': turn.lean,
+           'steer': turn.steer, 'pitch': turn.pitch, 'steer_torque': turn.steer_torque,
+           'yaw_rate': turn.yaw_rate,
+           'eigenvalues': [common.pair(z) for z in turn.eigenvalues],
+           'modes': list(turn.modes), 'trivial': [common.pair(z) for z in turn.trivial],
+           'margin': turn.margin, 'is_stable': turn.is_stable, 'units': dict(_UNITS)}
+    if turn.slip_angles is not None:
+        doc['slip_angles'] = dict(zip(('rear', 'front'), turn.slip_angles))
+        doc['lateral_forces'] = dict(zip(('rear', 'front'), turn.lateral_forces))
+        doc['motor_torque'] = turn.motor_torque
+        doc['units'].update(_TYRE_UNITS)
+    return doc
 
 
 def check_turn_input(speed: float, radius: float) -> None:
@@ -85,6 +95,10 @@ def cmd_turn(args) -> int:
           f'pitch {turn.pitch:.6g} rad')
     print(f'steer torque {turn.steer_torque:.6g} N m; margin {turn.margin:.6g} 1/s, '
           f'{"stable" if turn.is_stable else "unstable"}')
+    if turn.slip_angles is not None:
+        (a_r, a_f), (f_r, f_f) = turn.slip_angles, turn.lateral_forces
+        print(f'slip angles {a_r:.6g}, {a_f:.6g} rad (rear, front; > 0 to the left), lateral '
+              f'forces {f_r:.6g}, {f_f:.6g} N, motor torque {turn.motor_torque:.6g} N m')
     print(f'{"mode":<18}{"Re [1/s]":>16}{"Im [1/s]":>16}')
     for z, m in zip(turn.eigenvalues, turn.modes):
         print(f'{m:<18}{z.real:>16.8f}{z.imag:>16.8f}')

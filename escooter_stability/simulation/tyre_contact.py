@@ -26,6 +26,7 @@ F_y = F_ss.
 
 from __future__ import annotations
 
+import copy
 from typing import NamedTuple, Tuple
 
 import numpy as np
@@ -99,11 +100,25 @@ class TyreContact:
             return self._cache[1]
         axes, omega, contacts = self._tyres(q, self._values, self._sigma)
         a = axes[:, 0].reshape(2, 3)
-        h = np.hypot(a[:, 0], a[:, 1])
+        h = np.sqrt(a[:, 0] ** 2 + a[:, 1] ** 2)  # complex-safe (the turns' complex step)
         heading = np.column_stack([a[:, 1], -a[:, 0]]) / h[:, None]
         lateral = a[:, :2] / h[:, None]
         self._cache = (key, (a, h, heading, lateral, omega, contacts))
         return self._cache[1]
+
+    def with_loads(self, normal_loads, tyres=None) -> 'TyreContact':
+        """
+        Return a copy with the normal loads F_z (N) and, if given, the generated terms.
+
+        The steady turns hold the tyres at the turn's own loads (the cornering
+        coefficient follows the load) and evaluate them with complex-safe code.
+        """
+        other = copy.copy(self)
+        other.normal_loads = tuple(normal_loads)
+        if tyres is not None:
+            other._tyres = tyres
+        other._cache = (None, None)
+        return other
 
     def rolling_rows(self, q, B) -> np.ndarray:
         """Return the rolling rows t . B_P (2 x n) that replace the four rows of B."""
@@ -123,11 +138,14 @@ class TyreContact:
         a_rate_x = w[:, 1] * a[:, 2] - w[:, 2] * a[:, 1]
         a_rate_y = w[:, 2] * a[:, 0] - w[:, 0] * a[:, 2]
         heading_rate = (a[:, 0] * a_rate_y - a[:, 1] * a_rate_x) / h ** 2
+        if np.iscomplexobj(slip) or np.iscomplexobj(rolling):
+            alpha = np.arctan(slip / rolling)  # the same for v_x > 0, and complex-safe
+        else:
+            alpha = slip_angle(slip, rolling)
         return TyreKinematics(
             heading=heading, lateral_rows=lateral_rows, spin_rows=omega[[2, 5]],
-            slip_velocity=slip, rolling_speed=rolling,
-            slip_angle=slip_angle(slip, rolling), camber=np.arcsin(-a[:, 2]),
-            heading_rate=heading_rate)
+            slip_velocity=slip, rolling_speed=rolling, slip_angle=alpha,
+            camber=np.arcsin(-a[:, 2]), heading_rate=heading_rate)
 
     def constraint_bias(self, kin: TyreKinematics, gamma) -> np.ndarray:
         """Return d(D x')/dx x' of [C_x; rolling rows] from the generated one of [C_x; B]."""
@@ -143,11 +161,15 @@ class TyreContact:
         """
         Return (F_y, F_y' of the relaxed tyres): the states' forces, F_ss for the others.
 
-        ``states`` are the forces of :attr:`relaxed`, in order.
+        ``states`` are the forces of :attr:`relaxed`, in order; None is the steady
+        state (every F_y = F_ss).
         """
         steady = self.steady_forces(kin)
+        if states is None:  # steady state: every force at F_ss, no rate
+            return steady, np.zeros(len(self.relaxed), dtype=steady.dtype)
         force = steady.copy()
-        rates = np.empty(len(self.relaxed))
+        complex_ = np.iscomplexobj(steady) or np.iscomplexobj(states)
+        rates = np.empty(len(self.relaxed), dtype=complex if complex_ else float)
         for j, k in enumerate(self.relaxed):
             force[k] = states[j]
             rates[j] = self.laws[k].force_rate(states[j], steady[k], abs(kin.rolling_speed[k]))

@@ -22,6 +22,7 @@ from .equations import complex_step_jacobian
 from .steady import TurnError, TurnSolver
 from ..analysis import stability
 from ..model import FALL_LEAN
+from ..model.tyres import require_nonholonomic
 from ..simulation.equations import ConstraintError
 
 __all__ = ['HandsFreeBranch', 'hands_free_branch']
@@ -124,6 +125,8 @@ def hands_free_branch(parameters, v_max: float = 12.0, step: float = 0.02,
             raise TurnError(f'{name} must be a finite number > 0, got {value!r}')
     if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 1:
         raise TurnError(f'max_points must be an integer >= 1, got {max_points!r}')
+    require_nonholonomic(solver.parameters if solver else parameters, 'hands-free',
+                         'its branch continuation does not carry the slip unknowns yet')
     solver = solver or TurnSolver(parameters)
     k = solver.k
     v_c = stability(solver.model, 0.0, v_max, 0.05).capsize_speed

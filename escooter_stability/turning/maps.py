@@ -73,8 +73,7 @@ def turn_map(parameters, speeds: Sequence[float], radii: Sequence[float],
 
 def _side(solver, v, radii, cols, i, out, errors):
     """Continue along one side (left or right turns) of one speed."""
-    y = solver._straight.copy()
-    point, failed = (0.0, y, solver.equations.configuration(y[:solver.k])), None
+    point, failed = solver.start(v), None
     for j in cols:
         if failed is not None:
             errors[i][j] = failed
@@ -85,7 +84,7 @@ def _side(solver, v, radii, cols, i, out, errors):
             _, y, q = point
             A, Z = solver.linearize(y, v, q)
             margin = float(np.max(solver.split(A)[0].real))
-            normal = solver.normal_forces(q, Z, y[-1])
+            normal = solver.normal_forces(q, Z, y[-1], solver.motor_torque(y))
             if min(normal) <= 0.0:
                 raise TurnError('no steady turn: a wheel lifts off')
         except TurnError as err:

@@ -9,6 +9,13 @@ starts from the linear static solution of J(v) and G and continues in the curvat
 kappa = 1/R from straight running, halving the step where Newton stalls.  Along the
 way the eigenvalues of the reduced equations, linearized with T_delta held, are
 tracked from those of J(v), so the modes keep their straight-running names.
+
+With tyres the unknowns are y = (x_s, w, v_l, r, tau, T_delta) (the lateral velocity
+and the yaw rate of G_B, the hub motor's torque that makes up for the tyres'
+dissipation; :mod:`.equations`), the tyres' loads are the turn's own normal forces
+(solved by a fixed point around Newton), the turn reports its ``slip_angles``, and its
+linearization holds T_delta and tau; the family's near-zero eigenvalue set apart as
+``trivial`` is then the speed mode at the held motor torque.
 """
 
 from __future__ import annotations
@@ -23,15 +30,18 @@ from .equations import complex_step_jacobian, TurnEquations
 from ..analysis import eigenvalues as straight_eigenvalues, MODES
 from ..analysis.tracking import greedy_match
 from ..model import FALL_LEAN, LinearizedModel
-from ..model.tyres import require_nonholonomic
 from ..simulation.equations import ConstraintError
 from ..specs import finite_number
 
-__all__ = ['SteadyTurn', 'TurnError', 'TurnSolver', 'TurnStability', 'linear_turn',
-           'steady_turn']
+__all__ = ['SteadyTurn', 'TurnError', 'TurnSolver', 'TurnStability', 'linear_slip_turn',
+           'linear_turn', 'steady_turn']
 
 _TOL = 1e-12
+_FLOOR_TOL = 1e-10
 _ITERATIONS = 25
+#: Fixed-point iterations of the tyres' loads, and their relative tolerance.
+_LOAD_ITERATIONS = 30
+_LOAD_TOL = 1e-13
 _STEPS = 8
 _MIN_FRACTION = 1.0 / 512
 _RIGHT_ANGLE = math.pi / 2
@@ -82,6 +92,11 @@ class SteadyTurn(TurnStability):
     normal_forces: Tuple[float, float]
     state: np.ndarray = field(repr=False)
     jacobian: np.ndarray = field(repr=False)
+    #: With tyres: the slip angles alpha (rad), lateral forces F_y (N) of the rear and
+    #: front tyre and the hub motor's torque (N m) that holds the speed; else None.
+    slip_angles: Optional[Tuple[float, float]] = None
+    lateral_forces: Optional[Tuple[float, float]] = None
+    motor_torque: Optional[float] = None
 
     @property
     def radius(self) -> float:
@@ -108,6 +123,27 @@ def linear_turn(model: LinearizedModel, speed: float, curvature: float):
     return float(solution[0]), float(delta), float(solution[-1])
 
 
+def linear_slip_turn(model: LinearizedModel, speed: float, curvature: float):
+    """
+    Return (phi_b, delta, w_yb, T_delta) of the linear model with tyres in a steady turn.
+
+    Constant phi_b, delta[, phi_U], w_yb and forces with omega_psi = v kappa: the rows of
+    their rates vanish (y_b and psi_b are cyclic in the heading frame of
+    ``model.linear_tyres``).
+    """
+    s = {n: i for i, n in enumerate(model.states)}
+    J, G = model.jacobian(speed), model.input_matrix()
+    lean = ['phi_U'] if 'phi_U' in s else []
+    forces = [n for n in ('F_yR', 'F_yF') if n in s]
+    unknowns = [s[n] for n in ['phi_b', 'delta'] + lean + ['w_yb'] + forces]
+    rows = [s[n] for n in ['omega_phi', 'omega_delta'] + ['omega_phi_U' for _ in lean]
+            + ['w_yb', 'omega_psi'] + forces]
+    A = np.column_stack([J[rows][:, unknowns], G[rows, 1]])
+    solution = np.linalg.solve(A, -J[rows, s['omega_psi']] * speed * curvature)
+    return (float(solution[0]), float(solution[1]), float(solution[2 + len(lean)]),
+            float(solution[-1]))
+
+
 def _finite(name, x):
     return finite_number(name, x, TurnError)
 
@@ -120,17 +156,51 @@ class TurnSolver:
     ----------
     parameters : ScooterParameters
         The vehicle.
+    tyre_loads : str
+        With tyres: 'turn' (the default) holds them at the turn's own normal forces
+        (the cornering coefficient follows the load), 'reference' at the loads of
+        straight running, as the linear analysis and the simulator do.
 
     """
 
-    def __init__(self, parameters):
-        require_nonholonomic(parameters, 'the steady turns')
+    def __init__(self, parameters, tyre_loads: str = 'turn'):
+        if tyre_loads not in ('turn', 'reference'):
+            raise TurnError(f"tyre_loads must be 'turn' or 'reference', not {tyre_loads!r}")
+        self.tyre_loads = tyre_loads
         self.parameters = parameters
         self.model = LinearizedModel(parameters)
         self.equations = TurnEquations(parameters)
         eq = self.equations
         self.k = eq.k
+        self.slips = eq.slips
         self._straight = np.concatenate([eq.straight_shape, [0.0]])
+        if self.slips:
+            self._reference_loads = eq.eq.tyres.normal_loads
+
+    def start(self, speed):
+        """
+        Return the point (0, y, q) of straight running at ``speed`` that paths start from.
+
+        With tyres it also puts their loads back to straight running's.
+        """
+        if self.slips:
+            self.equations.set_loads(self._reference_loads)
+        y = self.straight(speed)
+        return 0.0, y, self.equations.configuration(y[:self.k])
+
+    def motor_torque(self, y) -> float:
+        """Return the hub motor's torque tau of the unknowns y (0 without tyres)."""
+        return y[self.k + 3] if self.slips else 0.0
+
+    def straight(self, speed):
+        """Return the unknowns y of straight running at ``speed``."""
+        if not self.slips:
+            return self._straight.copy()
+        eq = self.equations
+        q = eq.configuration(eq.straight_shape)
+        T = eq.velocity_basis(q)[0]
+        w = speed / eq.kinematics(q, T)[1]
+        return np.concatenate([eq.straight_shape, [w, 0.0, 0.0, 0.0, 0.0]])
 
     # -- equilibria ----------------------------------------------------------------
     def _check(self, y):
@@ -156,9 +226,30 @@ class TurnSolver:
         """
         Solve the steady-turn conditions from y = (x_s, T_delta); return (y, q, residual).
 
-        Raises TurnError when Newton does not converge or leaves the admissible set
-        (|lean| or |steer| past 90 degrees; :meth:`path` ends the turns at FALL_LEAN).
+        With tyres y is (x_s, w, v_l, r, tau, T_delta), and the tyres' normal loads are
+        iterated to the turn's own normal forces (to 1e-13 relative).  Raises TurnError
+        when Newton does not converge or leaves the admissible set (|lean| or |steer|
+        past 90 degrees; :meth:`path` ends the turns at FALL_LEAN).
         """
+        if not self.slips or self.tyre_loads == 'reference':
+            return self._newton(y, speed, curvature, q)
+        eq = self.equations
+        for _ in range(_LOAD_ITERATIONS):
+            y, q, residual = self._newton(y, speed, curvature, q)
+            loads = eq.eq.tyres.normal_loads
+            normal = self.normal_forces(q, eq.state(y, speed, q)[2], y[-1],
+                                        self.motor_torque(y))
+            if max(abs(a - b) for a, b in zip(normal, loads)) <= _LOAD_TOL * max(normal):
+                return y, q, residual
+            if min(normal) <= 0.0:
+                raise TurnError('no steady turn: a wheel lifts off (normal forces '
+                                f'{normal[0]:.5g}, {normal[1]:.5g} N)')
+            eq.set_loads(normal)
+        raise TurnError(f'no steady turn: the tyre loads did not settle at speed {speed:g} '
+                        f'm/s, curvature {curvature:g} 1/m')
+
+    def _newton(self, y, speed, curvature, q=None):
+        """Newton on the steady-turn conditions at the tyres' loads held (see newton)."""
         eq = self.equations
         y = np.array(y, dtype=float)
         guess = q
@@ -174,6 +265,12 @@ class TurnSolver:
                 step = np.linalg.solve(jac, r)
             except (ConstraintError, np.linalg.LinAlgError) as err:
                 raise TurnError(f'no steady turn: lost contact ({err})') from None
+            # Stiff tyres (F_z C_alpha alpha) put the rounding of the residual above
+            # _TOL: a step at the rounding of y with the residual under 1e-10 is converged.
+            if (np.max(np.abs(r)) < _FLOOR_TOL
+                    and np.max(np.abs(step)) <= 1e-15 * max(1.0, np.max(np.abs(y)))):
+                q = eq.configuration(y[:self.k], guess)
+                return y, q, float(np.max(np.abs(r)))
             y = y - step
             if not np.all(np.isfinite(y)):
                 break
@@ -197,8 +294,7 @@ class TurnSolver:
         speed = _finite('speed', speed)
         curvature = _finite('curvature', curvature)
         if start is None:
-            y = self._straight.copy()
-            start = (0.0, y, self.equations.configuration(y[:self.k]))
+            start = self.start(speed)
             yield start
         kappa, y_prev, q = start
         kappa0, span = kappa, curvature - kappa
@@ -207,7 +303,13 @@ class TurnSolver:
             f = min(1.0, done + fraction)
             target = curvature if f == 1.0 else kappa0 + f * span
             h = target - kappa
-            if slope is None:
+            if slope is None and self.slips:
+                phi, delta, lateral, torque = linear_slip_turn(self.model, speed, h)
+                guess = y_prev.copy()
+                guess[:2] += (phi, delta)
+                guess[self.k + 1:self.k + 3] += (lateral, speed * h)
+                guess[-1] += torque
+            elif slope is None:
                 phi, delta, torque = linear_turn(self.model, speed, h)
                 guess = y_prev.copy()
                 guess[:2] += (phi, delta)
@@ -231,7 +333,8 @@ class TurnSolver:
         """Return (A, Z) of the reduced equations about the turn y, T_delta held."""
         eq = self.equations
         q, _, Z = eq.state(y, speed, q)
-        A = complex_step_jacobian(lambda z: eq.rates(z, y[-1], q), Z)
+        tau = self.motor_torque(y)
+        A = complex_step_jacobian(lambda z: eq.rates(z, y[-1], q, tau), Z)
         return A, Z
 
     @staticmethod
@@ -275,7 +378,8 @@ class TurnSolver:
     def _result(self, speed, curvature, y, q, values, names, trivial, A, Z):
         eq = self.equations
         index = eq.eq.index
-        normal = self.normal_forces(q, Z, y[-1])
+        tau = self.motor_torque(y)
+        normal = self.normal_forces(q, Z, y[-1], tau)
         if min(normal) <= 0.0:
             raise TurnError('no steady turn: a wheel lifts off (normal forces '
                             f'{normal[0]:.5g}, {normal[1]:.5g} N)')
@@ -284,24 +388,32 @@ class TurnSolver:
                        key=lambda j: (rank[names[j]], -values[j].imag))
         residual = float(np.max(np.abs(eq.steady_residual(y, speed, curvature, q))))
         T = eq.velocity_basis(q)[0]
+        tyres = {}
+        if self.slips:
+            kin, force, _ = eq.tyre_state(q, T @ eq.speeds(Z), None)
+            tyres = {'slip_angles': tuple(float(a) for a in kin.slip_angle),
+                     'lateral_forces': tuple(float(f) for f in force),
+                     'motor_torque': float(tau)}
         return SteadyTurn(
             speed=speed, curvature=curvature, lean=float(y[0]), steer=float(y[1]),
             pitch=float(q[index['theta_b']]), steer_torque=float(y[-1]),
-            yaw_rate=float((T[:, 0] * Z[self.k])[index['psi_b']]),
+            yaw_rate=float((T @ eq.speeds(Z))[index['psi_b']]), **tyres,
             coordinates={n: float(q[i]) for n, i in index.items()},
             eigenvalues=values[order], modes=tuple(names[j] for j in order),
             trivial=trivial, residual=residual, normal_forces=normal, state=Z,
             jacobian=A)
 
-    def normal_forces(self, q, Z, torque) -> Tuple[float, float]:
+    def normal_forces(self, q, Z, torque, motor_torque=0.0) -> Tuple[float, float]:
         """Return the normal contact forces (rear, front; N) of the turn (Eq. 41)."""
-        nl = self.equations.eq
-        k = self.k
-        ind = self.equations.independent
+        eq = self.equations
+        nl = eq.eq
         D = nl.constraint_matrix(q)
-        T, dep, D_dep = nl.velocity_basis(D, ind)
-        u = T @ Z[k:]
-        _, a, M, Q, _ = nl.evaluate(q, u, T, dep, D_dep, (0.0, torque, 0.0))
+        T, dep, D_dep = nl.velocity_basis(D, eq.independent)
+        u = T @ eq.speeds(Z)
+        tyre = None
+        if self.slips:
+            tyre = nl.tyre_forces(q, u, Z[2 * self.k + 3:])[:2]
+        _, a, M, Q, _ = nl.evaluate(q, u, T, dep, D_dep, (0.0, torque, motor_torque), tyre)
         lam = nl.multipliers(D, M, Q, a)
         return float(-lam[0]), float(-lam[1])
 

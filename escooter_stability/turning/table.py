@@ -24,6 +24,7 @@ import numpy as np
 from .steady import linear_turn, TurnError, TurnSolver, TurnStability
 from ..analysis import eigenvalues as straight_eigenvalues
 from ..analysis.tracking import greedy_match
+from ..model.tyres import require_nonholonomic
 
 __all__ = ['TurnLookup', 'TurnTable']
 
@@ -72,6 +73,8 @@ class TurnTable:
 
     def __init__(self, solver: TurnSolver, speeds, max_acceleration: float = 6.0,
                  acceleration_points: int = 13, check_every: int = 2, pause=None):
+        require_nonholonomic(solver.parameters, 'the turn table',
+                             "it interpolates the rolling model's turns only")
         self.speeds = np.asarray(speeds, dtype=float)
         self._pause = pause
         if (self.speeds.ndim != 1 or self.speeds.size < 2 or np.any(np.diff(self.speeds) <= 0)

@@ -142,3 +142,101 @@ def test_defect_22_no_turn_past_the_fall_lean():
     with pytest.raises(TurnError):  # the continuation stops at the limit too
         points.extend(s.path(12.0, 1 / 5.0))
     assert len(points) > 2 and all(abs(y[0]) < FALL_LEAN for _, y, _ in points)
+
+
+# -- tyres that slip (issue 21) ------------------------------------------------------
+TYRES = {'tyres.model': 'linear'}
+TYRE_TURNS = [('bicycle', 6.0, 10.0, TYRES), ('es2-hoop', 6.0, -20.0, TYRES),
+              ('es2-full', 5.0, 12.0, TYRES),
+              ('es2-hoop', 6.0, 15.0, {'tyres.model': 'magic-formula'})]
+
+
+@pytest.mark.parametrize('name,speed,radius,tyres', TYRE_TURNS)
+def test_a_turn_on_tyres_is_a_steady_circular_motion_of_the_simulator(
+        name, speed, radius, tyres):
+    # The turn put into the simulator's equations (NonlinearEquations with the tyre
+    # forces of simulation.tyre_contact, at the turn's loads and its motor torque):
+    # uniform rotation at the yaw rate, the relaxed forces at rest, the normal forces
+    # equal to the loads the tyres were held at, the rear contact at v on radius R.
+    from escooter_stability.turning import TurnSolver
+    from support.turn_cases import VEHICLES
+    s = TurnSolver(VEHICLES[name]().updated(tyres))
+    turn = s.turn(speed, radius=radius)
+    eq = s.equations.eq
+    eq.tyres = eq.tyres.with_loads(turn.normal_forces)
+    k = eq.index
+    q = np.array([turn.coordinates[n] for n in eq.coordinates])
+    ind = list(s.equations.independent)
+    D = eq.constraint_matrix(q)
+    T, dep, D_dep = eq.velocity_basis(D, ind)
+    u = T @ s.equations.speeds(turn.state)
+    states = turn.state[2 * s.k + 3:]
+    kin, force, rates = eq.tyre_forces(q, u, states)
+    inputs = (0.0, turn.steer_torque, turn.motor_torque)
+    _, a, M, Q, _ = eq.evaluate(q, u, T, dep, D_dep, inputs, (kin, force))
+    yaw = u[k['psi_b']]
+    steady = np.zeros(eq.n)
+    steady[k['x_b']], steady[k['y_b']] = -yaw * u[k['y_b']], yaw * u[k['x_b']]
+    assert np.max(np.abs(a - steady)) < 1e-10
+    assert np.max(np.abs(rates), initial=0.0) < 1e-8  # N/s, forces of ~100 N
+    assert np.max(np.abs(D @ u)) < 1e-12
+    lam = eq.multipliers(D, M, Q, a)
+    np.testing.assert_allclose((-lam[0], -lam[1]), turn.normal_forces, rtol=1e-10)
+    v_P = eq.contacts(q)  # the rear contact's speed |v_P| and the path's radius
+    jac = eq._outputs(q, eq.p, eq.sigma)[2]
+    speed_P = float(np.hypot(*(jac @ u)))
+    assert speed_P == pytest.approx(speed, rel=1e-10)
+    assert speed_P / yaw == pytest.approx(radius, rel=1e-10)
+    assert turn.residual < 1e-10 and v_P is not None
+    np.testing.assert_allclose(turn.slip_angles, kin.slip_angle, rtol=1e-12)
+
+
+def test_stiff_tyres_turn_like_rolling_wheels():
+    # C_alpha x 10, x 100 (sigma = C_gamma = t_p = 0): the lean, steer and steer
+    # torque of the turn converge to the rolling turn's, the gap shrinking like 1/C.
+    # (Stiffer, Newton's residual meets the rounding of F_z C_alpha alpha.)
+    from escooter_stability.turning import TurnSolver
+    from support.turn_cases import VEHICLES
+    base = VEHICLES['es2-hoop']()
+    rolling = solver('es2-hoop').turn(6.0, radius=15.0)
+    gaps, slips = [], []
+    for scale in (10.0, 100.0):
+        tyres = {'tyres.model': 'linear'}
+        for w in ('rear', 'front'):
+            tyres.update({f'{w}_tyre.cornering_coefficient': 15.0 * scale,
+                          f'{w}_tyre.camber_coefficient': 0.0,
+                          f'{w}_tyre.relaxation_length': 0.0,
+                          f'{w}_tyre.pneumatic_trail': 0.0})
+        turn = TurnSolver(base.updated(tyres)).turn(6.0, radius=15.0)
+        gaps.append(max(abs(turn.lean - rolling.lean) / abs(rolling.lean),
+                        abs(turn.steer - rolling.steer) / abs(rolling.steer),
+                        abs(turn.steer_torque - rolling.steer_torque)
+                        / abs(rolling.steer_torque)))
+        slips.append(max(abs(a) for a in turn.slip_angles))
+    assert gaps[1] < 1e-2
+    assert slips[0] / slips[1] == pytest.approx(10.0, rel=0.05)  # alpha = F / (F_z C)
+    assert gaps[0] / gaps[1] == pytest.approx(10.0, rel=0.05)
+
+
+@pytest.mark.parametrize('trail', [0.0, 0.005])
+def test_the_motor_makes_up_for_the_tyres_work_in_a_turn(trail):
+    # Energy balance of the steady turn (no other force does work: the shape is at
+    # rest, gravity and springs do not move): tau theta_R' + F_y v_y + M_z omega_z = 0.
+    # With t_p = 0 the tyres only dissipate (F_y v_y < 0) and the motor drives; with
+    # t_p > 0, M_z about the ground normal also acts on the spin of the leaned wheel
+    # (omega_z = psi' + spin sin(gamma)) and feeds it, and the motor brakes.
+    from escooter_stability.turning import TurnSolver
+    from support.turn_cases import VEHICLES
+    trails = {f'{w}_tyre.pneumatic_trail': trail for w in ('rear', 'front')}
+    s = TurnSolver(VEHICLES['es2-hoop']().updated({'tyres.model': 'linear', **trails}))
+    turn = s.turn(6.0, radius=20.0)
+    eq = s.equations.eq
+    q = np.array([turn.coordinates[n] for n in eq.coordinates])
+    T = s.equations.velocity_basis(q)[0]
+    u = T @ s.equations.speeds(turn.state)
+    kin, force, _ = eq.tyre_forces(q, u, turn.state[2 * s.k + 3:])
+    motor = turn.motor_torque * u[eq.motor_index]
+    slip_power = float(force @ kin.slip_velocity)
+    assert motor + eq.tyres.power(kin, force, u) == pytest.approx(0.0, abs=1e-10 * abs(motor))
+    assert slip_power < 0.0
+    assert (turn.motor_torque > 0.0) == (trail == 0.0)
