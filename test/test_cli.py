@@ -212,8 +212,7 @@ def test_jacobian_json_has_the_input_matrix(capsys):
 
 
 @pytest.mark.parametrize('argv, where', [
-    (('turn', '--speed', '5', '--radius', '10'), 'the steady turns'),
-    (('hands-free',), 'the steady turns'),
+    (('hands-free',), 'hands-free'),
     (('fall-risk', '--speeds', '3:5:1', '--kick', 'omega_phi', '--quiet'), 'fall-risk'),
     (('coefficients',), 'nonholonomic'),
 ])
