@@ -86,7 +86,8 @@ class TyreStudy:
     ``wobble_speed``, ``weave_speed`` and ``capsize_speed`` are as
     :func:`wobble_speed` and :class:`~.results.StabilityResult` have them (NaN: none).
     ``nonholonomic`` holds each scenario's stable ranges without tyres (None where that
-    set has no steady motion).
+    set has no steady motion); ``base_tyre`` the base set's (C_alpha, sigma) of the rear
+    tyre, the preset's values unless changed (the figure marks it).
     """
 
     scenarios: Tuple[str, ...]
@@ -107,6 +108,7 @@ class TyreStudy:
     v_min: float
     v_max: float
     step: float
+    base_tyre: Tuple[float, float] = (math.nan, math.nan)
 
     def as_dict(self) -> Dict[str, Any]:
         """Return a JSON-serializable dict (NaN as None), speeds in m/s."""
@@ -122,6 +124,7 @@ class TyreStudy:
             'units': {x: _UNITS[f'rear_tyre.{X_NAME}'], y: _UNITS[f'rear_tyre.{Y_NAME}'],
                       **{name: 'm/s' for name in fields}},
             'v_min': self.v_min, 'v_max': self.v_max, 'step': self.step,
+            'base_tyre': {x: self.base_tyre[0], y: self.base_tyre[1]},
             'scenarios': [{
                 'label': label, 'changes': changes,
                 'nonholonomic_stable_ranges': (None if ranges is None
@@ -231,4 +234,6 @@ def tyre_study(base: ScooterParameters, cornering: Sequence[float] = CORNERING,
                      total_width=total, n_ranges=n_ranges, wobble_speed=speeds['wobble'],
                      weave_speed=speeds['weave'], capsize_speed=speeds['capsize'],
                      valid=valid, errors=errors, nonholonomic=tuple(nonholonomic),
-                     v_min=float(v_min), v_max=float(v_max), step=float(step))
+                     v_min=float(v_min), v_max=float(v_max), step=float(step),
+                     base_tyre=(float(base.get(f'rear_tyre.{X_NAME}')),
+                                float(base.get(f'rear_tyre.{Y_NAME}'))))

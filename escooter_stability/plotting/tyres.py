@@ -20,7 +20,8 @@ def plot_tyre_study(study, path: str, title: str = '') -> str:
     One column per scenario (alpha, wheels) and three heat maps over (C_alpha, sigma):
     the widest stable interval's lower and upper ends (the white line is the edge of
     the self-stable region) and the wobble speed, blank where there is none; under
-    each column its nonholonomic stable range, the stiff-tyre limit.  A scenario with
+    each column its nonholonomic stable range, the stiff-tyre limit.  A red cross marks
+    the base set's tyre (the preset's estimate unless changed).  A scenario with
     neither a stable interval nor a wobble in any cell gets no column: the title says so.
     """
     plt = pyplot()
@@ -53,6 +54,9 @@ def plot_tyre_study(study, path: str, title: str = '') -> str:
             if edge:
                 ax.contour(x, y, (width > 0).astype(float), levels=[0.5], colors='w',
                            linewidths=1.0)
+            c0, s0 = study.base_tyre
+            if x.min() <= c0 <= x.max() and y.min() <= s0 <= y.max():
+                ax.plot([c0], [s0], marker='+', color='r', ms=9, mew=1.5)
             if len(x) > 1 and x.min() > 0:
                 ax.set_xscale('log')
                 ticks = [t for t in (5, 10, 20, 50, 100, 200, 500) if x.min() <= t <= x.max()]
