@@ -54,13 +54,16 @@ def parameter_names(p: ScooterParameters) -> Tuple[str, ...]:
 
     Arrays give one name per component, ``rear_body.inertia[3]``; an empty wheel
     inertia (derived from the torus) has none; booleans are not differentiable; the
-    tyres' coefficients are left out with ``tyres.model: nonholonomic``.
+    tyres' coefficients are left out with ``tyres.model: nonholonomic``, and the magic
+    formula's beyond the linear tyre's always (the linear analysis uses its slope at
+    zero slip, which they do not change).
     """
     names = []
     for f in dataclasses.fields(ScooterParameters):
         spec = f.metadata['spec']
-        if spec.name.split('.')[0] in _TYRES and p.tyres_model == 'nonholonomic':
-            continue  # the tyres' coefficients do not enter the nonholonomic model
+        group, _, field = spec.name.partition('.')
+        if group in _TYRES and (p.tyres_model == 'nonholonomic' or field not in COEFFICIENTS):
+            continue  # coefficients that do not enter J(v)
         if spec.kind == 'double':
             names.append(spec.name)
         elif spec.kind == 'double[]':

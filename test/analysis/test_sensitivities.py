@@ -175,7 +175,7 @@ def test_sensitivities_with_tyres_equal_finite_differences(name, changes, modes,
     assert [b.speed for b in result.boundaries] == speeds_of(p)
     assert {b.mode for b in result.boundaries if b.kind == 'stable_range_end'} == modes
     tyre = [n for n in parameter_names(p) if '_tyre.' in n]
-    assert len(tyre) >= 8 and set(tyre) & set(result.skipped) == skipped
+    assert len(tyre) == 8 and set(tyre) & set(result.skipped) == skipped
     assert set(tyre) - skipped <= {n for n, _ in result.ranking}
     lat = np.ix_(model.lateral_indices, model.lateral_indices)
     crossings = []

@@ -83,7 +83,8 @@ def test_derivatives_of_J_with_tyres_equal_finite_differences(changes, skipped):
     d = jacobian_derivatives(model)
     assert set(d.names) | set(d.skipped) == set(parameter_names(p))
     tyre = {n for n in parameter_names(p) if '_tyre.' in n}
-    assert len(tyre) >= 8 and tyre & set(d.skipped) == skipped
+    # C_alpha, C_gamma, sigma, t_p of both tyres; not the magic formula's mu, C, E.
+    assert len(tyre) == 8 and tyre & set(d.skipped) == skipped
     assert (d.dJ_inverse is None) == (model.J_inverse is None)
     inverse = np.zeros_like(d.dJ0) if d.dJ_inverse is None else d.dJ_inverse
     ours = np.stack([inverse, d.dJ0, d.dJ1, d.dJ2], axis=1)
@@ -103,3 +104,7 @@ def test_derivatives_of_J_with_tyres_equal_finite_differences(changes, skipped):
     # at(v) is J_{-1} / v + J0 + v J1 + v^2 J2 of the derivatives.
     assert np.allclose(d.at(3.0), inverse / 3.0 + d.dJ0 + 3.0 * d.dJ1 + 9.0 * d.dJ2,
                        rtol=1e-14, atol=0.0)
+    # A magic-formula set is analysed at its slope at zero slip: the same derivatives.
+    magic = jacobian_derivatives(LinearizedModel(p.updated({'tyres.model': 'magic-formula'})))
+    assert magic.names == d.names
+    np.testing.assert_array_equal(magic.dJ0, d.dJ0)
