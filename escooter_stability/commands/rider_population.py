@@ -93,5 +93,5 @@ def register(sub, shared) -> None:
         'and statures (1.50-1.95 m), default 20x20')
     sub.choices['study'].add_argument(
         '--allow-long', action='store_true',
-        help=f'{NAME} and arms only: run a grid estimated to take over '
+        help=f'{NAME}, arms and tyres only: run a grid estimated to take over '
         f'{common.LONG_RUN / 60:.0f} min (refused otherwise, with the estimate)')

@@ -54,4 +54,4 @@ def test_defect_12_a_huge_grid_is_refused_with_an_estimate(capsys):
     assert code == 2 and out == ''
     assert '4000000 cells would take about' in err and ' h here' in err, err
     code, out, err = run(capsys, 'study', 'steer-axis-tilt', '--allow-long')
-    assert code == 2 and 'rider-population, arms and upper-body studies only' in err
+    assert code == 2 and 'rider-population, arms, upper-body and tyres studies only' in err
