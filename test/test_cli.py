@@ -224,3 +224,14 @@ def test_linear_tyres_where_they_are_not_built_are_refused(capsys, argv, where):
     code, out, err = run(capsys, *argv, '--set', 'tyres.model=linear')
     lines = [line for line in err.splitlines() if line.startswith('escooter-stability')]
     assert code == 2 and out == '' and len(lines) == 1 and where in lines[0], err
+
+
+@pytest.mark.parametrize('change', ['rear_tyre.shape_factor=2', 'front_tyre.curvature_factor=1.5',
+                                    'rear_tyre.peak_friction=0'])
+def test_a_magic_formula_that_does_not_saturate_is_refused_by_name(capsys, change):
+    """Exit 2 and one line naming the coefficient; no simulation runs."""
+    code, out, err = run(capsys, 'simulate', '--speed', '5', '--duration', '0.1', '--set',
+                         'tyres.model=magic-formula', '--set', change)
+    lines = [line for line in err.splitlines() if line.startswith('escooter-stability')]
+    assert code == 2 and out == '' and len(lines) == 1, err
+    assert change.split('=')[0] in lines[0]
