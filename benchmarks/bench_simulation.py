@@ -111,10 +111,10 @@ def tyres(name, p, nonholonomic, jac, duration):
         factor = r.time[-1] / (time.perf_counter() - start)
         verdict = ('' if name != 'seat-exs-es2-full' else
                    f'  target >= 2x: {"met" if factor >= 2.0 else "NOT met"}')
+        fell = f' (fell: {r.fall})' if r.fall else ''
         print(f'{name:22s} {"tyres " + model:20s} rhs {rhs * 1e6:8.1f} us = '
               f'{rhs / nonholonomic[0]:5.2f} x rolling; {factor:6.2f}x real time = '
-              f'{factor / nonholonomic[1]:5.2f} x rolling{" (fell: " + r.fall + ")" if r.fall else ""}'
-              f'{verdict}')
+              f'{factor / nonholonomic[1]:5.2f} x rolling{fell}{verdict}')
 
 
 if __name__ == '__main__':

@@ -59,7 +59,7 @@ from . import compiled_linalg as la
 from .inputs import InputTable
 
 __all__ = ['COMPILE_SECONDS', 'InputTable', 'SOURCES_SHA256', 'announce_compilation',
-           'compile_all', 'is_cached', 'is_compiled', 'sources_hash']
+           'compile_all', 'generated_functions', 'is_cached', 'is_compiled', 'sources_hash']
 
 #: sha256 of the files this module compiles in (:func:`sources_hash`) that its on-disk
 #: cache was built for.
@@ -88,6 +88,24 @@ _dyn_r = _gen_jit(gen.dynamics_rigid)
 _dyn_s = _gen_jit(gen.dynamics_suspended)
 _out_r = _gen_jit(gen.outputs_rigid)
 _out_s = _gen_jit(gen.outputs_suspended)
+_tyr_r = _gen_jit(gen.tyres_rigid)
+_tyr_s = _gen_jit(gen.tyres_suspended)
+
+
+def generated_functions(rigid: bool) -> dict:
+    """
+    Return the generated functions of a case compiled by numba, by kind.
+
+    {'holonomic', 'nonholonomic', 'dynamics', 'outputs', 'tyres'}: the functions of
+    ``_generated.py`` with their signatures (arguments as float arrays), for the scipy
+    engine's ``NonlinearEquations(jit=True)``.
+    """
+    if rigid:
+        return {'holonomic': _hol_r, 'nonholonomic': _non_r, 'dynamics': _dyn_r,
+                'outputs': _out_r, 'tyres': _tyr_r}
+    return {'holonomic': _hol_s, 'nonholonomic': _non_s, 'dynamics': _dyn_s,
+            'outputs': _out_s, 'tyres': _tyr_s}
+
 
 _NEWTON_TOL = 1e-13
 _NEWTON_ITERATIONS = 12
@@ -910,6 +928,8 @@ def compile_all(verbose: bool = False) -> float:
         sim.outputs(sim.t, sim.y)
         rhs_cost(sim, 1)
         simulate_nonlinear(p, 5.0, 0.05, dt=0.01, engine='compiled')
+        tyres = p.updated({'tyres.model': 'linear'})  # the scipy engine's jitted terms
+        simulate_nonlinear(tyres, 5.0, 0.02, dt=0.01, engine='scipy')
     elapsed = time.perf_counter() - start
     if cold:
         print(f'compiled in {elapsed:.0f} s', file=sys.stderr, flush=True)

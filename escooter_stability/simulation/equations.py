@@ -67,10 +67,15 @@ class NonlinearEquations:
         The vehicle; ``drive`` ('rear' or 'front') is the wheel of the hub motor.
     drive : str
         Wheel driven by the hub motor.
+    jit : bool
+        Evaluate the generated functions compiled by numba
+        (``simulation.compiled.generated_functions``, cached on disk by ``make
+        compile``): the same code, about 2x faster a right-hand side on the scipy
+        engine; ignored with the upper body, which the compiled module does not have.
 
     """
 
-    def __init__(self, parameters: ScooterParameters, drive: str = 'rear'):
+    def __init__(self, parameters: ScooterParameters, drive: str = 'rear', jit: bool = False):
         if drive not in ('rear', 'front'):
             raise ValueError(f"drive must be 'rear' or 'front', not {drive!r}")
         self.parameters = parameters
@@ -88,6 +93,18 @@ class NonlinearEquations:
         self.p = numeric_parameters(parameters)
         self.sigma = (_sigma(parameters.rear_wheel_ellipse_aspect_ratio),
                       _sigma(parameters.front_wheel_ellipse_aspect_ratio))
+        tyres = getattr(gen_case, f'tyres_{tag}')
+        #: True when the generated functions run compiled by numba (``jit``).
+        self.jit = bool(jit) and gen_case is gen
+        if self.jit:
+            from . import compiled  # numba only when asked for
+            functions = compiled.generated_functions(self.rigid)
+            self._holonomic, self._nonholonomic = (functions['holonomic'],
+                                                   functions['nonholonomic'])
+            self._dynamics, self._outputs = functions['dynamics'], functions['outputs']
+            tyres = functions['tyres']
+            self.p = np.ascontiguousarray(self.p, dtype=float)
+            self.sigma = np.array(self.sigma, dtype=float)
         self.index = {name: i for i, name in enumerate(self.coordinates)}
         self.n = len(self.coordinates)
         self.dependent = np.array([self.index[n] for n in DEPENDENT])
@@ -103,8 +120,7 @@ class NonlinearEquations:
         self._B_cache = (None, None)
         if parameters.tyres_model != 'nonholonomic':
             loads = [-m for m in reference_motion(parameters).multipliers[:2]]
-            self.tyres = TyreContact(parameters, getattr(gen_case, f'tyres_{tag}'), self.p,
-                                     self.sigma, loads)
+            self.tyres = TyreContact(parameters, tyres, self.p, self.sigma, loads)
 
     def _build_body_matrices(self, bodies):
         """Block-diagonal mass/inertia matrix of the stacked rows V = [H_j; G_j]."""

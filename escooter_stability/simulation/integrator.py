@@ -167,8 +167,10 @@ class Simulator:
                  rtol: float = 1e-10, atol: float = 1e-10,
                  equations: Optional[NonlinearEquations] = None,
                  speed_hold: Optional[str] = None):
+        # With tyres the generated functions run compiled (numba): their fast modes
+        # take many steps, and each step's Python overhead is what remains.
         self.eq = equations if equations is not None else NonlinearEquations(
-            parameters, drive)
+            parameters, drive, jit=parameters.tyres_model != 'nonholonomic')
         if method is None:  # the tyres' fast modes make DOP853 crawl: LSODA switches
             method = 'DOP853' if self.eq.tyres is None else 'LSODA'
         if speed_hold is None:
