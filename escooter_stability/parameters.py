@@ -370,7 +370,9 @@ class ScooterParameters:
         'none', 'rider.lean_joint', '-', 'With rider.model yeadon: none = the whole rider in '
         'B; hip = the posed rider split at the hips, its pelvis, trunk, head and arms the '
         'upper body U (replacing upper_body.mass, com, inertia; the hip centre replaces '
-        'upper_body.joint), its legs in B with the deck.', choices=('none', 'hip'),
+        'upper_body.joint), its legs in B with the deck; ankle = split at the ankles, all '
+        'but the feet in U, the joint midway between the ankle joint centres.',
+        choices=('none', 'hip', 'ankle'),
         constraints=_RIDER)
     deck_mass: float = _field(
         2.0, 'deck.mass', 'kg', 'Deck mass in B (Table 1 m_d = 2.5 kg less the rear '
@@ -724,11 +726,9 @@ def _validate(p: ScooterParameters) -> None:
                 raise ParameterError(
                     f'{name} = {p.get(name)!r} is refused with suspension.enabled true: it '
                     f'must be > 0; set {name} > 0 or suspension.enabled to false')
+    # l (Eq. 75) may be <= 0: I is a construction point on the line through G_B, and
+    # a low G_B (the deck and the feet of a rider split at the ankles) puts it below G_F.
     g = derive_geometry(p)
-    if g.l <= 0.0:
-        raise ParameterError('no contact: the steer axis meets the front wheel centre above '
-                             f'G_B (l = {g.l:.4g} m); check rear_body.com and '
-                             'front_wheel.radius')
     if g.spring_natural_length <= 0.0:
         raise ParameterError('no contact: the front wheel centre is not below the handlebar '
                              f'centre of mass along the steer axis (s* = '

@@ -394,30 +394,37 @@ def elbow_flexion(rider: Rider) -> float:
     return -rider.configuration['A1A2extension']
 
 
-#: yeadon's segments above and below each lean joint (rider.lean_joint).  Only the hip.
-#: A split at the ankles (inside the shank-foot segments J2, K2: solids j3, j4 above, j5-j8
-#: below) leaves B the deck and the feet, whose centre of mass lies below the front wheel
-#: centre; the paper's geometry (Eqs. 74-79: the point I on the x axis through G_B, the
-#: distance l from I down the steer axis to the front wheel centre) needs l > 0, so every
-#: such B is refused ("no contact"). It was built and tried; it needs another reference
-#: point for the front frame, a change of the model's parameterization.
-_ABOVE = {'hip': ('P', 'T', 'C', 'A1', 'A2', 'B1', 'B2')}
-_BELOW = {'hip': ('J1', 'J2', 'K1', 'K2')}
+#: yeadon's segments above and below each lean joint (rider.lean_joint); a tuple
+#: (segment, first solid, last solid) is part of a segment.  The ankles lie inside the
+#: shank-foot segments J2, K2: their solids j3, j4 (knee to ankle) are above, j5-j8
+#: (ankle to the ball of the foot) below.
+_ABOVE = {'hip': ('P', 'T', 'C', 'A1', 'A2', 'B1', 'B2'),
+          'ankle': ('P', 'T', 'C', 'A1', 'A2', 'B1', 'B2', 'J1', 'K1', ('J2', 0, 1),
+                    ('K2', 0, 1))}
+_BELOW = {'hip': ('J1', 'J2', 'K1', 'K2'),
+          'ankle': (('J2', 2, 5), ('K2', 2, 5))}
 
 
 def split_rider(rider: Rider, joint: str) -> Tuple[MassProperties, MassProperties, np.ndarray]:
     """
-    Return (above, below, J): the posed rider split at the ``joint`` ('hip').
+    Return (above, below, J): the posed rider split at the ``joint`` ('hip', 'ankle').
 
     ``above`` and ``below`` are the mass properties, in B's frame, of yeadon's segments
-    above and below the joint (yeadon's ``combine_inertia``); J is the point of the lean
-    axis in B's frame: the hip centre r_0, midway between the hip joints.
+    (and solids) above and below the joint (:func:`segments_mass_properties`); J is the
+    point of the lean axis in B's frame: the hip centre r_0, midway between the hip
+    joints, or midway between the ankle joint centres, where yeadon's foot solids
+    (j5, k5) start.
     """
     if joint not in _ABOVE:
-        raise RiderError(f"rider.lean_joint must be 'hip', not {joint!r}")
+        raise RiderError(f"rider.lean_joint must be 'hip' or 'ankle', not {joint!r}")
     above, below = (_to_b(segments_mass_properties(rider.human, names), rider.hip)
                     for names in (_ABOVE[joint], _BELOW[joint]))
-    return above, below, rider.hip.copy()
+    if joint == 'hip':
+        return above, below, rider.hip.copy()
+    # Where the parts meet: the base of the foot's first solid (j5, k5: the ankle joint
+    # centre of yeadon's solids), midway between the two feet.
+    bases = [rider.to_b(getattr(rider.human, name).solids[2].pos) for name in ('J2', 'K2')]
+    return above, below, np.mean(bases, axis=0).ravel()
 
 
 #: yeadon's eleven segments, the whole human.
@@ -428,7 +435,9 @@ def segments_mass_properties(human, names) -> MassProperties:
     r"""
     Return the mass properties of yeadon's segments ``names`` in yeadon's frame Y.
 
-    Each segment's central inertia, known in the segment's frame (``rel_inertia``), is
+    A name is a segment ('J1') or a tuple (segment, first, last) of its solids
+    (('J2', 0, 1): the knee-to-ankle solids j3, j4), whose axes are the segment's.
+    Each part's central inertia, known in the segment's frame (``rel_inertia``), is
     turned into Y with the segment's rotation R (a vector v_Y = R v_seg, as yeadon's
     positions use it): :math:`I_Y = R I_{seg} R^T`, then the parts are combined by
     parallel axes (:func:`~.mass_properties.combine`). Not yeadon's ``inertia`` or
@@ -439,11 +448,17 @@ def segments_mass_properties(human, names) -> MassProperties:
     """
     parts = []
     for name in names:
-        segment = getattr(human, name)
+        if isinstance(name, tuple):
+            segment = getattr(human, name[0])
+            pieces = segment.solids[name[1]:name[2] + 1]
+        else:
+            segment = getattr(human, name)
+            pieces = [segment]
         R = np.asarray(segment.rot_mat, float)
-        parts.append(MassProperties(
-            mass=float(segment.mass), com=np.asarray(segment.center_of_mass, float).reshape(3),
-            inertia=R @ np.asarray(segment.rel_inertia, float) @ R.T))
+        for piece in pieces:
+            parts.append(MassProperties(
+                mass=float(piece.mass), com=np.asarray(piece.center_of_mass, float).reshape(3),
+                inertia=R @ np.asarray(piece.rel_inertia, float) @ R.T))
     return combine(parts)
 
 

@@ -186,15 +186,18 @@ def test_arms_react_on_the_upper_body_through_the_steer_axis_tilt(name):
     assert np.array_equal(arms.mass_matrix, base.mass_matrix)
 
 
+@pytest.mark.parametrize('joint', ['hip', 'ankle'])
 @pytest.mark.parametrize('name', ['seat-exs-es2', 'seat-exs-es2-full'])
-def test_locked_yeadon_split_is_the_unsplit_yeadon_rider(name):
+def test_locked_yeadon_split_is_the_unsplit_yeadon_rider(name, joint):
     """
-    The rider split at the hips, its lean joint locked, is the whole rider on B.
+    The rider split at the hips (ankles), its lean joint locked, is the whole rider on B.
 
     Without the rear suspension's mass, which the rigid case adds at G_B, wherever that is.
+    Split at the ankles, B is the deck and the feet: G_B lies below the front wheel
+    centre and the geometry's l (Eq. 75) is negative.
     """
     whole = preset(name, **{'rider.model': 'yeadon', 'rear_suspension.mass': 0.0})
-    p = whole.updated({'rider.lean_joint': 'hip', 'upper_body.stiffness': 3000.0})
+    p = whole.updated({'rider.lean_joint': joint, 'upper_body.stiffness': 3000.0})
     locked, rigid = LinearizedModel(p), LinearizedModel(whole)
     for v in SPEEDS:
         ours = physical_eigenvalues(locked, v, locked=('phi_U',))

@@ -70,3 +70,28 @@ def test_eigenvalues_with_the_upper_body_match_the_oracle(case):
                 a = np.linalg.eigvals(m.jacobian(v)[np.ix_(block, block)])
                 b = np.linalg.eigvals(jo[np.ix_(block, block)])
                 assert matched_relative_error(a, b) < REL, (case, v, a, b)
+
+
+@pytest.mark.parametrize('joint', ['hip', 'ankle'])
+def test_the_yeadon_rider_split_matches_the_oracle(joint):
+    # The posed yeadon rider split at the joint, as explicit B and U (the oracle reads
+    # the upper_body.* and rear_body.* values); at the ankles B is the deck and the
+    # feet, G_B below the front wheel centre, l < 0 (Eq. 75): the construction point I
+    # lies below G_F, which the derivations must not mind.
+    p = preset('seat-exs-es2', **{'rider.model': 'yeadon', 'rider.lean_joint': joint,
+                                  'upper_body.stiffness': 900.0, 'upper_body.damping': 25.0,
+                                  'handlebar.inertia_scale': 0.1})
+    b, u = p.rear_body, p.upper_body
+    explicit = p.updated({
+        'rider.model': 'table', 'rider.lean_joint': 'none', 'rear_body.mass': b.mass,
+        'rear_body.com': tuple(b.com), 'rear_body.inertia': tuple(b.inertia),
+        'upper_body.mass': u.mass, 'upper_body.com': tuple(u.com),
+        'upper_body.inertia': tuple(u.inertia), 'upper_body.joint': tuple(u.joint)})
+    assert (p.geometry.l < 0) == (joint == 'ankle')
+    m = LinearizedModel(p)
+    o = mo.MechanicsOracle(explicit)
+    names = [PACKAGE_NAMES.get(s, s) for s in o.states]
+    order = [names.index(s) for s in m.states]
+    for v in SPEEDS:
+        jo = o.jacobian(v)[np.ix_(order, order)]
+        assert row_scaled_difference(m.jacobian(v), jo) < REL, (joint, v)

@@ -47,9 +47,16 @@ def to_b(hip, v):
     return hip + np.array([-v[1], v[0], v[2]])
 
 
+def _solids(human, part):
+    """Return the solids of a segment name, or of (segment, *labels' prefixes)."""
+    if isinstance(part, str):
+        return list(getattr(human, part).solids)
+    return [s for s in getattr(human, part[0]).solids if s.label.split(':')[0] in part[1:]]
+
+
 def reference_totals(human, segments):
     """Return (mass, centre of mass, central inertia) in Y of the solids of ``segments``."""
-    solids = [s for name in segments for s in getattr(human, name).solids]
+    solids = [s for name in segments for s in _solids(human, name)]
     m = np.array([s.mass for s in solids])
     r = np.array([np.asarray(s.center_of_mass, float).reshape(3) for s in solids])
     second = sum(s._rot_mat @ s.rel_inertia @ s._rot_mat.T
@@ -210,13 +217,21 @@ def test_bad_posture_or_values_get_a_clear_error(changes, reason):
         base.updated(changes)
 
 
-#: yeadon's segments above the hips, spelled out here.
-ABOVE = {'hip': ('P', 'T', 'C', 'A1', 'A2', 'B1', 'B2')}
+#: yeadon's segments (and solids, by label) above the hips and the ankles, spelled out.
+ABOVE = {'hip': ('P', 'T', 'C', 'A1', 'A2', 'B1', 'B2'),
+         'ankle': ('P', 'T', 'C', 'A1', 'A2', 'B1', 'B2', 'J1', 'K1', ('J2', 'j3', 'j4'),
+                   ('K2', 'k3', 'k4'))}
+#: Where the lean axis' point is (midway between the two): the thighs' origins, the
+#: bases of the feet's first solids.
+JOINT_POINTS = {'hip': lambda h: (h.J1.pos, h.K1.pos),
+                'ankle': lambda h: tuple(_solids(h, part)[0].pos
+                                         for part in (('J2', 'j5'), ('K2', 'k5')))}
 
 
+@pytest.mark.parametrize('joint', ['hip', 'ankle'])
 @pytest.mark.parametrize('posture', POSTURES)
-def test_the_split_rider_is_yeadons_totals_above_and_below_the_hips(posture, plain_yeadon):
-    joint = 'hip'
+def test_the_split_rider_is_yeadons_totals_above_and_below_the_joint(
+        posture, joint, plain_yeadon):
     whole = yeadon_rider(POSTURES[posture])
     p = whole.updated({'rider.lean_joint': joint})
     hip = p.rear_body.rider.hip
@@ -229,8 +244,10 @@ def test_the_split_rider_is_yeadons_totals_above_and_below_the_hips(posture, pla
     assert u.mass == pytest.approx(m_u, abs=1e-12)
     assert u.com == pytest.approx((c_u[0], c_u[2]), abs=1e-12) and abs(c_u[1]) < 1e-12
     assert u.inertia == pytest.approx((i_u[0, 0], i_u[1, 1], i_u[2, 2], i_u[0, 2]), abs=1e-12)
-    # The lean axis through the hip centre: midway between yeadon's hip joint centres.
-    centre = to_b(hip, (human.J1.pos + human.K1.pos) / 2)
+    # The lean axis: midway between yeadon's two hip (or ankle) joint centres, where
+    # the thigh's first solid (or the foot's) starts.
+    left, right = JOINT_POINTS[joint](human)
+    centre = to_b(hip, (left + right) / 2)
     assert u.joint == pytest.approx((centre[0], centre[2]), abs=1e-12)
     # B + U is the unsplit rider and deck (parallel axes about P, as above).
     b, a = p.rear_body, whole.rear_body
@@ -254,7 +271,7 @@ def test_lean_joint_needs_a_yeadon_rider():
     with pytest.raises(ParameterError, match=r'rider\.lean_joint'):
         ScooterParameters().updated({'rider.lean_joint': 'hip'})
     with pytest.raises(ParameterError, match=r'rider\.lean_joint'):
-        ScooterParameters(rider_model='yeadon').updated({'rider.lean_joint': 'ankle'})
+        ScooterParameters(rider_model='yeadon').updated({'rider.lean_joint': 'knee'})
 
 
 def test_a_rigidly_turned_rider_has_the_turned_inertia(plain_yeadon):
