@@ -235,3 +235,14 @@ def test_a_magic_formula_that_does_not_saturate_is_refused_by_name(capsys, chang
     lines = [line for line in err.splitlines() if line.startswith('escooter-stability')]
     assert code == 2 and out == '' and len(lines) == 1, err
     assert change.split('=')[0] in lines[0]
+
+
+def test_the_linear_analysis_of_a_magic_formula_is_its_slope_and_says_so(capsys):
+    """The eigenvalues of a magic-formula set are the linear tyre's; stderr notes it."""
+    code, linear, err = run(capsys, 'eigenvalues', '--speed', '6', '--format', 'json',
+                            '--set', 'tyres.model=linear')
+    assert code == 0 and 'magic-formula' not in err
+    code, magic, err = run(capsys, 'eigenvalues', '--speed', '6', '--format', 'json',
+                           '--set', 'tyres.model=magic-formula')
+    assert code == 0 and magic == linear
+    assert "tyres.model magic-formula: the linear analysis uses the formula's slope" in err

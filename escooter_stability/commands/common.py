@@ -209,8 +209,18 @@ def parameter_set(args):
 
 
 def linearized_model(args):
-    """Return the linearized model of ``--preset`` and ``--set``."""
-    return LinearizedModel(parameter_set(args))
+    """
+    Return the linearized model of ``--preset`` and ``--set``.
+
+    A magic-formula set is analysed with the formula's slope at zero slip, and a note
+    on standard error says so.
+    """
+    p = parameter_set(args)
+    if p.tyres_model == 'magic-formula':
+        print('escooter-stability: note: tyres.model magic-formula: the linear analysis '
+              "uses the formula's slope at zero slip (the linear tyre with the same "
+              'coefficients)', file=sys.stderr)
+    return LinearizedModel(p)
 
 
 # -- progress -----------------------------------------------------------------------------
