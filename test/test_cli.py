@@ -212,13 +212,8 @@ def test_jacobian_json_has_the_input_matrix(capsys):
 
 
 @pytest.mark.parametrize('argv, where', [
-    (('simulate', '--speed', '5'), 'the nonlinear simulator'),
-    (('turn', '--speed', '5', '--radius', '10'), 'the steady turns'),
-    (('hands-free',), 'the steady turns'),
+    (('hands-free',), 'hands-free'),
     (('fall-risk', '--speeds', '3:5:1', '--kick', 'omega_phi', '--quiet'), 'fall-risk'),
-    (('sensitivity', '--set', 'handlebar.inertia_scale=0.1', '--set',
-      'rear_tyre.pneumatic_trail=0', '--set', 'front_tyre.pneumatic_trail=0'),
-     'sensitivities'),
     (('coefficients',), 'nonholonomic'),
 ])
 def test_linear_tyres_where_they_are_not_built_are_refused(capsys, argv, where):
@@ -226,3 +221,25 @@ def test_linear_tyres_where_they_are_not_built_are_refused(capsys, argv, where):
     code, out, err = run(capsys, *argv, '--set', 'tyres.model=linear')
     lines = [line for line in err.splitlines() if line.startswith('escooter-stability')]
     assert code == 2 and out == '' and len(lines) == 1 and where in lines[0], err
+
+
+@pytest.mark.parametrize('change', ['rear_tyre.shape_factor=2', 'front_tyre.curvature_factor=1.5',
+                                    'rear_tyre.peak_friction=0'])
+def test_a_magic_formula_that_does_not_saturate_is_refused_by_name(capsys, change):
+    """Exit 2 and one line naming the coefficient; no simulation runs."""
+    code, out, err = run(capsys, 'simulate', '--speed', '5', '--duration', '0.1', '--set',
+                         'tyres.model=magic-formula', '--set', change)
+    lines = [line for line in err.splitlines() if line.startswith('escooter-stability')]
+    assert code == 2 and out == '' and len(lines) == 1, err
+    assert change.split('=')[0] in lines[0]
+
+
+def test_the_linear_analysis_of_a_magic_formula_is_its_slope_and_says_so(capsys):
+    """The eigenvalues of a magic-formula set are the linear tyre's; stderr notes it."""
+    code, linear, err = run(capsys, 'eigenvalues', '--speed', '6', '--format', 'json',
+                            '--set', 'tyres.model=linear')
+    assert code == 0 and 'magic-formula' not in err
+    code, magic, err = run(capsys, 'eigenvalues', '--speed', '6', '--format', 'json',
+                           '--set', 'tyres.model=magic-formula')
+    assert code == 0 and magic == linear
+    assert "tyres.model magic-formula: the linear analysis uses the formula's slope" in err

@@ -62,11 +62,12 @@ from . import compiled_linalg as la
 from .inputs import InputTable, Sinusoid
 
 __all__ = ['COMPILE_SECONDS', 'InputTable', 'SOURCES_SHA256', 'Sinusoid',
-           'announce_compilation', 'compile_all', 'is_cached', 'is_compiled', 'sources_hash']
+           'announce_compilation', 'compile_all', 'generated_functions', 'is_cached',
+           'is_compiled', 'sources_hash']
 
 #: sha256 of the files this module compiles in (:func:`sources_hash`) that its on-disk
 #: cache was built for.
-SOURCES_SHA256 = 'f1c1f6b7bde37d38a641c29712c853eb9b03ff91cd12f0ba152c69575120083f'
+SOURCES_SHA256 = '0a767e6146bbc1882e1f4fb77d50f0c881ffa4b3112e25fa1b2eb273db4076f1'
 
 
 def sources_hash() -> str:
@@ -91,6 +92,24 @@ _dyn_r = _gen_jit(gen.dynamics_rigid)
 _dyn_s = _gen_jit(gen.dynamics_suspended)
 _out_r = _gen_jit(gen.outputs_rigid)
 _out_s = _gen_jit(gen.outputs_suspended)
+_tyr_r = _gen_jit(gen.tyres_rigid)
+_tyr_s = _gen_jit(gen.tyres_suspended)
+
+
+def generated_functions(rigid: bool) -> dict:
+    """
+    Return the generated functions of a case compiled by numba, by kind.
+
+    {'holonomic', 'nonholonomic', 'dynamics', 'outputs', 'tyres'}: the functions of
+    ``_generated.py`` with their signatures (arguments as float arrays), for the scipy
+    engine's ``NonlinearEquations(jit=True)``.
+    """
+    if rigid:
+        return {'holonomic': _hol_r, 'nonholonomic': _non_r, 'dynamics': _dyn_r,
+                'outputs': _out_r, 'tyres': _tyr_r}
+    return {'holonomic': _hol_s, 'nonholonomic': _non_s, 'dynamics': _dyn_s,
+            'outputs': _out_s, 'tyres': _tyr_s}
+
 
 _NEWTON_TOL = 1e-13
 _NEWTON_ITERATIONS = 12
@@ -1014,6 +1033,8 @@ def compile_all(verbose: bool = False) -> float:
         sim.outputs(sim.t, sim.y)
         rhs_cost(sim, 1)
         simulate_nonlinear(p, 5.0, 0.05, dt=0.01, engine='compiled')
+        tyres = p.updated({'tyres.model': 'linear'})  # the scipy engine's jitted terms
+        simulate_nonlinear(tyres, 5.0, 0.02, dt=0.01, engine='scipy')
         # The shooting's flow with its variational equations (periodic.Shooter).
         shooter = Shooter(p, 5.0, inputs={'steer_torque': Sinusoid(0.1, 1.0)},
                           engine='compiled')

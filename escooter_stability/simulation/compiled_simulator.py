@@ -59,7 +59,7 @@ class CompiledSimulator(Simulator):
                  initial: Optional[Mapping[str, float]] = None,
                  inputs: Optional[Mapping[str, object]] = None,
                  controller: Optional[SpeedController] = None, drive: str = 'rear',
-                 fall_lean: float = FALL_LEAN, method: str = 'DOP853',
+                 fall_lean: float = FALL_LEAN, method: Optional[str] = 'DOP853',
                  rtol: float = 1e-10, atol: float = 1e-10,
                  equations: Optional[NonlinearEquations] = None,
                  speed_hold: Optional[str] = None):
@@ -68,6 +68,9 @@ class CompiledSimulator(Simulator):
                              '(use the scipy engine for other methods)')
         if not (rtol > 0 and atol > 0):
             raise ValueError('rtol and atol must be > 0')
+        if parameters.tyres_model != 'nonholonomic':
+            raise ValueError(f'tyres.model {parameters.tyres_model} runs on the scipy engine '
+                             'only: the compiled engine rolls without slip')
         cc.announce_compilation()
         eq = equations if equations is not None else NonlinearEquations(parameters, drive)
         self._model = cc.model_tuple(eq)

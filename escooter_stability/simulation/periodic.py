@@ -63,6 +63,7 @@ from .equations import NonlinearEquations
 from .inputs import InputTable, Sinusoid
 from .integrator import FallError, Simulator
 from ..model import FALL_LEAN
+from ..model.tyres import require_nonholonomic
 from ..parameters import ScooterParameters
 
 __all__ = ['ENGINES', 'IGNORABLE', 'PeriodicError', 'PeriodicOrbit', 'Shooter',
@@ -239,6 +240,8 @@ class Shooter:
                  engine: Optional[str] = None):
         if inputs and 'motor_torque' in inputs:
             raise ValueError('motor_torque is set by the ideal motor')
+        require_nonholonomic(parameters, 'the periodic orbits',
+                             'the shooting does not carry the tyre states yet')
         simulator = Simulator
         if engine is None or engine == 'compiled':
             from .compiled_simulator import CompiledSimulator
