@@ -456,7 +456,7 @@ def _variational_rhs(model, part, tables, ctrl, qprev, cols, step, t, Y):
     Return (Y', ok) of Y = (y, Phi) with Phi' = A Phi, A = df_P/dy_P by central differences.
 
     P = ``cols`` (rows of y); the differences of step ``step`` start their Newton
-    solves of x_d at the centre's configuration, as the scipy Shooter's flow does.
+    solves of x_d at the centre's configuration, as :meth:`.Simulator.flow`'s do.
     """
     k = cols.shape[0]
     ny = Y.shape[0] - k * k
