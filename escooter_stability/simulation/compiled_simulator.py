@@ -312,6 +312,12 @@ class CompiledSimulator(Simulator):
         """
         Integrate y from (t = 0, ``y0``) to ``duration``, with its sensitivity matrix.
 
+        Compiled (:func:`.compiled._flow`), the twin of :meth:`.Simulator.flow`.  Raises
+        ``FallError`` on a lean past ``fall_lean`` (with its time) or a lost contact.
+        No change of partition inside (the ideal motor's is fixed) and no input jumps:
+        a shooting's flow.  The state of the simulator is not changed but for the warm
+        start of x_d.
+
         Parameters
         ----------
         y0 : array
@@ -322,6 +328,8 @@ class CompiledSimulator(Simulator):
             Rows P of y whose sensitivity Phi = dy_P(T)/dy_P(0) is integrated with y:
             Phi' = A(t) Phi, A = df_P/dy_P by central differences of step ``step``
             (empty: y alone).
+        step : float
+            Step h of the central differences (in y's units).
         sensitivity_atol : float
             Absolute tolerance of Phi's entries (``atol`` is y's).
         times : sequence of float
@@ -333,10 +341,6 @@ class CompiledSimulator(Simulator):
             y(T), Phi (k x k, or None without ``columns``) and y at ``times``
             (len(times) x len(y)).
 
-        Raises ``FallError`` on a lean past ``fall_lean`` (with its time) or a lost
-        contact.  No change of partition inside (the ideal motor's is fixed) and no
-        input jumps: a shooting's flow.  The state of the simulator is not changed but
-        for the warm start of x_d.
         """
         y0 = np.ascontiguousarray(y0, dtype=float)
         cols = np.ascontiguousarray(columns, dtype=np.int64)

@@ -63,6 +63,9 @@ class Sinusoid:
     """
     A sinusoidal input u(t) = A sin(2 pi f t + phase).
 
+    Callable, so the scipy path takes it too; the compiled path evaluates the same
+    ``sin`` of the C library, so both read the same values.
+
     Parameters
     ----------
     amplitude : float
@@ -72,8 +75,6 @@ class Sinusoid:
     phase : float
         Phase at t = 0 (rad).
 
-    Callable, so the scipy path takes it too; the compiled path evaluates the same
-    ``sin`` of the C library, so both read the same values.
     """
 
     jumps = np.zeros(0)

@@ -30,7 +30,7 @@ import math
 from typing import Callable, Mapping, Optional
 
 import numpy as np
-from scipy.integrate import DOP853, LSODA, Radau, RK45
+from scipy.integrate import DOP853, LSODA, Radau, RK45, solve_ivp
 
 from .equations import ConstraintError, NonlinearEquations
 from .tyre_contact import FREED_SPEEDS
@@ -558,6 +558,9 @@ class Simulator:
         """
         Return the index in the integrated state y of a coordinate, or of its rate.
 
+        Raises ``ValueError`` when y does not hold it (a dependent coordinate x_d of
+        Eq. 50, or a rate that is a dependent speed of the current partition).
+
         Parameters
         ----------
         coordinate : str
@@ -565,8 +568,6 @@ class Simulator:
         rate : bool
             The index of its rate x' among the independent speeds instead.
 
-        Raises ``ValueError`` when y does not hold it (a dependent coordinate x_d of
-        Eq. 50, or a rate that is a dependent speed of the current partition).
         """
         k = self.eq.index.get(coordinate)
         if k is None:
@@ -586,6 +587,11 @@ class Simulator:
         """
         Integrate y from (t = 0, ``y0``) to ``duration``, with its sensitivity matrix.
 
+        For the shooting of periodic orbits (:class:`~.periodic.Shooter`): one
+        partition throughout (the ideal motor's is fixed), steps at most ``MAX_STEP``.
+        Raises ``FallError`` on a lean past ``fall_lean`` (with its time) or a lost
+        contact.  Only the warm start of x_d changes in the simulator.
+
         Parameters
         ----------
         y0 : array
@@ -597,6 +603,8 @@ class Simulator:
             Phi' = A(t) Phi, A = df_P/dy_P by central differences of step ``step``,
             their Newton solves of x_d started at the centre's configuration (empty:
             y alone).
+        step : float
+            Step h of the central differences (in y's units).
         sensitivity_atol : float
             Absolute tolerance of Phi's entries (``atol`` is y's).
         times : sequence of float
@@ -608,12 +616,7 @@ class Simulator:
             y(T), Phi (k x k, or None without ``columns``) and y at ``times``
             (len(times) x len(y)).
 
-        For the shooting of periodic orbits (:class:`~.periodic.Shooter`): one
-        partition throughout (the ideal motor's is fixed), steps at most ``MAX_STEP``.
-        Raises ``FallError`` on a lean past ``fall_lean`` (with its time) or a lost
-        contact.  Only the warm start of x_d changes in the simulator.
         """
-        from scipy.integrate import solve_ivp
         y0 = np.asarray(y0, dtype=float)
         cols = np.asarray(columns, dtype=int)
         ny, k = y0.size, cols.size
