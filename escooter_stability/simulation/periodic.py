@@ -76,9 +76,9 @@ _SPEEDS = {'phi_b': 'omega_phi', 'delta': 'omega_delta', 's': 'v_s',
            'theta_SR': 'omega_theta_SR'}
 #: Central-difference step of the vector field's Jacobian (variational equations).
 FD_STEP = 1e-5
-#: Absolute tolerance of the monodromy matrix's entries in the integration: the
-#: accuracy of its finite-difference field (~1e-8), so that Phi does not make the steps
-#: smaller than the state needs.
+#: Absolute tolerance of the monodromy matrix's entries in the integration: about the
+#: accuracy of its finite-difference field, so that Phi does not make the steps smaller
+#: than the state needs.
 PHI_ATOL = 1e-9
 #: Samples of one period in the reported time histories.
 SAMPLES = 201
@@ -275,7 +275,12 @@ class Shooter:
         self._xy = (sim.state_index('x_b'), sim.state_index('y_b'))
 
     def set_inputs(self, inputs):
-        """Change the forcing {name: float or callable of t}."""
+        """
+        Change the forcing {name: float or callable of t}.
+
+        On the compiled engine a number, an :class:`.InputTable` or a :class:`.Sinusoid`
+        (another function of time is refused with a ValueError: ``engine='scipy'``).
+        """
         self.sim.set_inputs(inputs)
         self.forcing = dict(inputs or {})
         self.forced_by = sorted(self.forcing)
