@@ -261,13 +261,16 @@ class Receiver:
         # and the diagnostics too: the node then really sends them after ~/eigenvalues.
         from escooter_stability.ros import contract
         self.other = 0
+        self.counters = (-1.0, None)  # (arrival, the node's diagnostics counters)
+        self.pids = {}  # {'node' or 'relay': process id}, for their CPU times
+        self.status_name = contract.status_name(NODE.lstrip('/'))
         for name, msg_type in contract.RESULT_TOPICS.items():
             if every_topic and name not in ('eigenvalues', 'stable_speed_ranges'):
                 self.node.create_subscription(msg_type, contract.node_topic(NODE, name),
                                               self._on_other, qos)
         if every_topic:
             self.node.create_subscription(
-                contract.DIAGNOSTICS_TYPE, contract.DIAGNOSTICS_TOPIC, self._on_other,
+                contract.DIAGNOSTICS_TYPE, contract.DIAGNOSTICS_TOPIC, self._on_diagnostics,
                 contract.DIAGNOSTICS_DEPTH)
         self.set_client = self.node.create_client(SetParameters, NODE + '/set_parameters')
         from std_srvs.srv import Trigger
@@ -285,6 +288,33 @@ class Receiver:
     def _on_other(self, msg):
         with self.lock:
             self.other += 1
+
+    def _on_diagnostics(self, msg):
+        now = time.monotonic()
+        for status in msg.status:
+            if status.name == self.status_name:
+                counts = {kv.key: kv.value for kv in status.values}
+                with self.lock:
+                    self.other += 1
+                    self.counters = (now, counts)
+
+    def fresh_counters(self, after, timeout=3.0):
+        """
+        Return the node's counters from diagnostics that arrived after ``after``, or None.
+
+        {counter: int} of :data:`~escooter_stability.ros.core.status.COUNTERS`; None
+        for a receiver without the diagnostics or when none came within ``timeout`` s
+        (the node publishes them once a second and on every change).
+        """
+        from escooter_stability.ros.core.status import COUNTERS
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            with self.lock:
+                arrived, counts = self.counters
+            if arrived > after:
+                return {key: int(counts[key]) for key in COUNTERS}
+            time.sleep(0.02)
+        return None
 
     def _on_relay(self, msg):
         now = time.monotonic()
@@ -349,9 +379,12 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
     else:
         matcher = EigenvalueMatcher(model, speeds)
     replies = receiver.relay if relay else receiver.eigen
+    counters = None if relay else receiver.fresh_counters(time.monotonic())
     with receiver.lock:
         first = len(replies)
     load = os.getloadavg()[0]
+    pid = receiver.pids.get('relay' if relay else 'node')
+    cpu = cpu_seconds(pid), time.monotonic()
     publisher = subprocess.run(
         [sys.executable, os.path.abspath(__file__), '--publisher', str(rate), str(count),
          str(offset), RELAY_IN if relay else '/speed'],
@@ -368,8 +401,19 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
         if n == last:
             break
         last = n
+    cpu = (cpu_seconds(pid) - cpu[0]) / (time.monotonic() - cpu[1])
     with receiver.lock:
         received = replies[first:]
+    node_counts = {}
+    if counters is not None:
+        after = receiver.fresh_counters(time.monotonic())
+        if after is not None:
+            delta = {key: after[key] - counters[key] for key in after}
+            node_counts = {
+                'node_read': delta['speed_messages'],
+                'node_superseded': delta['speeds_superseded'],
+                'node_dropped': sum(v for key, v in delta.items() if key.startswith('dropped')),
+            }
     latencies = {}
     unknown = 0
     order = []
@@ -393,8 +437,20 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
         'p99_ms': float(np.percentile(values, 99)) if values.size else float('nan'),
         'max_ms': float(values.max()) if values.size else float('nan'),
         'load_average': (load, os.getloadavg()[0]),
+        'replies': len(received),
+        'cpu_share': cpu,
         'latencies_ms': values,
+        **node_counts,
     }
+
+
+def cpu_seconds(pid):
+    """Return the CPU time (user + system, s) of process ``pid`` so far; nan without one."""
+    if pid is None:
+        return float('nan')
+    with open('/proc/%d/stat' % pid) as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def during_sweeps_run(receiver, model, rate, count, offset, step):
@@ -491,7 +547,12 @@ def summarise_rounds(rounds, kind):
                     'node_answered': n['answered'], 'relay_answered': b['answered'],
                     'sent': n['sent'], 'node_unmatched': n['unmatched_replies'],
                     'node_ambiguous': n['ambiguous_replies'],
-                    'load_average': b['load_average'] + n['load_average']}
+                    'load_average': b['load_average'] + n['load_average'],
+                    'relay_replies': b['replies'], 'node_replies': n['replies'],
+                    'node_read': n.get('node_read'),
+                    'node_superseded': n.get('node_superseded'),
+                    'node_dropped': n.get('node_dropped'),
+                    'relay_cpu': b['cpu_share'], 'node_cpu': n['cpu_share']}
                    for b, n, q in zip(relay, node, ratios)],
         'relay_median_ms': float(np.median(pooled_relay)),
         'node_median_ms': float(np.median(pooled_node)),
@@ -572,6 +633,7 @@ def main(argv=None):
                 old.close()
             current.clear()
             receiver = current[kind] = Receiver(every_topic=kind == 'every')
+            receiver.pids.update(node=node.pid, relay=relay.pid)
             wait_until(lambda: receiver.set_client.service_is_ready(), 30, 'the node')
             wait_until(lambda: len(receiver.ranges) > 0, 30, 'the latched stable ranges')
         return current[kind]
@@ -646,6 +708,14 @@ def print_report(report, kinds):
                       r['relay_p99_ms'], r['node_p99_ms'], r['relay_answered'],
                       r['node_answered'], r['sent'], r['node_unmatched'],
                       max(r['load_average'])))
+            if r['node_read'] is not None:
+                print('             the node read %d speeds, answered %d (superseded %d, '
+                      'dropped %d); %d replies reached the receiver; CPU: relay %.0f %%, '
+                      'node %.0f %% of one core' % (
+                          r['node_read'],
+                          r['node_read'] - r['node_superseded'] - r['node_dropped'],
+                          r['node_superseded'], r['node_dropped'], r['node_replies'],
+                          100 * r['relay_cpu'], 100 * r['node_cpu']))
         print('    all rounds: relay median %.3f ms, node median %.3f ms: ratio %.2f (target '
               '<= 1.2); best-of ratio %.2f, median of the round ratios %.2f; p99 node '
               '%.2f ms (target < 5 ms); %d node replies unmatched, %d ambiguous, worst '

@@ -36,7 +36,9 @@ hands the sweep to a worker thread and awaits it
 speed handling or the parameter services. The speed callback also reads the
 messages already queued behind the one it was called for and answers only
 the newest (coalescing), so at sensor rates the answer stays fresh instead of
-working through a backlog (:mod:`escooter_stability.ros.core.speed_input`). The current
+working through a backlog (:mod:`escooter_stability.ros.core.speed_input`). Between
+speeds a timer reruns the answer path every few milliseconds, publishing nothing,
+so that a speed finds it in the CPU caches (:func:`~.core.answer.warm`). The current
 analysis is one immutable :class:`~escooter_stability.ros.result_publishers.MessageAnalysis`
 object, swapped by reference; a lock keeps the swap and the publication of
 results in order. Callback groups (parameters, speed, sweep) keep the node
@@ -168,6 +170,8 @@ class StabilityNode(Node):
                 self._out.publish_ranges(self._analysis)
             self._turns.rebuild(self._analysis, self._config, self._on_turn_table)
             self._publish_diagnostics(force=True)
+        self.create_timer(speed_answer.KEEP_WARM_PERIOD, self._on_keep_warm,
+                          callback_group=self._speed_group)
         self.get_logger().info(
             'escooter_stability %s started: preset %s, %s; stable speed ranges %s; '
             'speed from %s (%s)' % (
@@ -385,6 +389,17 @@ class StabilityNode(Node):
     def _warn_throttled(self, key, text):
         if self._throttle.due(key, time.monotonic()):
             self.get_logger().warning(text)
+
+    @guarded
+    def _on_keep_warm(self):
+        """Rerun the answer path on the last speed if none came for a while; publish nothing."""
+        state, v = self._analysis, self._speed
+        if state is not None and (time.monotonic() - self._input.answered_at
+                                  >= speed_answer.KEEP_WARM_PERIOD):
+            try:
+                speed_answer.warm(state.model, 0.0 if v is None else v)
+            except speed_answer.ANSWER_ERRORS:
+                pass
 
     # -- sweep -------------------------------------------------------------------------
     async def _on_sweep(self, request, response):
