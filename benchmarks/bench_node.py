@@ -15,6 +15,11 @@ receiver (this process). It measures
   median of each) and the load average. A reply is matched to its speed by
   content (:class:`EigenvalueMatcher`: the eigenvalue set each sent speed must
   give, computed in-process), so a missing answer cannot shift the pairing.
+  Each round also prints what the node read, answered and superseded (from the
+  counters of its diagnostics, before and after the run: a speed missing from
+  the answers was either never read, superseded by a newer one queued behind it,
+  or answered and lost on its way) and the CPU share of the relay and the node
+  during their runs (from /proc);
   The receiver subscribes to every result topic and ``/diagnostics`` as a real
   client (the monitor) does, so the node really sends what it publishes after
   ``~/eigenvalues``; ``--answer-only-receiver`` also measures each round with

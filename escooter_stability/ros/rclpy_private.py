@@ -14,6 +14,12 @@ rclpy (Jazzy) has no public way to do any of these, and all are needed:
   one executor round and only the newest is answered. This is what the
   executor itself calls (``Subscription.handle.take_message``).
 
+* :class:`SubscriptionWaiter`: a wait set of one subscription and one guard
+  condition, built once, so that a thread of the node waits for speeds itself
+  instead of the executor rebuilding its wait set of every entity of the node
+  (see :mod:`escooter_stability.ros.speed_thread`). This is what
+  ``rclpy.wait_for_message`` does (``_rclpy.WaitSet``).
+
 * :class:`RequestParameterService`: the ``~/set_parameters`` service with
   the whole request in view (see there), so that ``ros2 param load`` ends
   with exactly the file's values.
@@ -21,10 +27,13 @@ rclpy (Jazzy) has no public way to do any of these, and all are needed:
 If a future rclpy changes any of them, only this module needs to follow.
 """
 
+from rclpy.guard_condition import GuardCondition
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.parameter import Parameter
 from rclpy.parameter_service import ParameterService
 
-__all__ = ['RequestParameterService', 'parameter_overrides', 'take_message']
+__all__ = ['RequestParameterService', 'SubscriptionWaiter', 'parameter_overrides',
+           'take_message']
 
 
 def parameter_overrides(node):
@@ -37,6 +46,47 @@ def take_message(subscription):
     with subscription.handle:
         taken = subscription.handle.take_message(subscription.msg_type, False)
     return None if taken is None else taken[0]
+
+
+class SubscriptionWaiter:
+    """
+    Waits for one subscription's messages (or a wake-up), on a wait set built once.
+
+    :ivar guard: the guard condition whose :meth:`wake` ends a :meth:`wait` early.
+    """
+
+    def __init__(self, context):
+        """Create the wait set (one subscription, one guard condition) of ``context``."""
+        self.guard = GuardCondition(None, None, context=context)
+        with context.handle:
+            self._wait_set = _rclpy.WaitSet(1, 1, 0, 0, 0, 0, context.handle)
+
+    def wake(self):
+        """End the current or next :meth:`wait` now."""
+        self.guard.trigger()
+
+    def wait(self, subscription, timeout):
+        """
+        Wait up to ``timeout`` s; return whether ``subscription`` (or None) has a message.
+
+        The subscription is held while waiting, so a destruction waits until the end.
+        """
+        wait_set = self._wait_set
+        wait_set.clear_entities()
+        with self.guard.handle:
+            wait_set.add_guard_condition(self.guard.handle)
+            if subscription is None:
+                wait_set.wait(int(timeout * 1e9))
+                return False
+            with subscription.handle:
+                wait_set.add_subscription(subscription.handle)
+                wait_set.wait(int(timeout * 1e9))
+                return subscription.handle.pointer in wait_set.get_ready_entities(
+                    'subscription')
+
+    def destroy(self):
+        """Destroy the guard condition (the wait set goes with this object)."""
+        self.guard.destroy()
 
 
 class RequestParameterService(ParameterService):

@@ -14,6 +14,7 @@ import time
 from escooter_stability.ros.core.speed_input import EXTRACT
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidTopicNameException
 from rclpy.expand_topic_name import expand_topic_name
 from rclpy.qos import HistoryPolicy
@@ -53,7 +54,7 @@ def check_topic(node, topic):
         raise ValueError(str(e)) from None
 
 
-def subscribe(node, old, config, callback, callback_group, timeout=2.0):
+def subscribe(node, old, config, callback, callback_group, timeout=2.0, quiet=False):
     """
     Replace subscription ``old`` (or None) by one for the configured speed input.
 
@@ -62,20 +63,30 @@ def subscribe(node, old, config, callback, callback_group, timeout=2.0):
     for the executor to release it, hence the short retry.
 
     :param callback: ``callback(extract, msg)``, with ``extract`` of :data:`SPEED_TYPES`.
+    :param quiet: without rclpy's default event handlers (they log a publisher of an
+        incompatible QoS or type; the publisher's own handlers log it too). The
+        stability node's speed thread waits for the messages itself, and an event
+        handler of the same subscription in the executor's wait set made rmw_fastrtps
+        wake that thread late or not at all (it missed one speed in eight at 100 Hz:
+        they came in pairs, one superseded).
     :returns: (the subscription, None) or, after ``timeout`` seconds of
         failures, (None, the reason on one line).
     """
     msg_type, extract = SPEED_TYPES[config.message_type]
     qos = speed_qos(config.reliability)
+    options = {'event_callbacks': SubscriptionEventCallbacks(
+        use_default_callbacks=False)} if quiet else {}
     if old is not None:
         node.destroy_subscription(old)
     deadline = time.monotonic() + timeout
     while True:
         try:
-            return node.create_subscription(
+            subscription = node.create_subscription(
                 msg_type, config.topic, functools.partial(callback, extract), qos,
-                callback_group=callback_group), None
+                callback_group=callback_group, **options)
         except Exception as e:  # rclpy's RCLError: the old reader is not gone yet
             if time.monotonic() > deadline:
                 return None, ' '.join(str(e).split())
             time.sleep(0.01)
+            continue
+        return subscription, None

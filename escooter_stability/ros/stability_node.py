@@ -36,9 +36,11 @@ hands the sweep to a worker thread and awaits it
 speed handling or the parameter services. The speed callback also reads the
 messages already queued behind the one it was called for and answers only
 the newest (coalescing), so at sensor rates the answer stays fresh instead of
-working through a backlog (:mod:`escooter_stability.ros.core.speed_input`). Between
-speeds a timer reruns the answer path every few milliseconds, publishing nothing,
-so that a speed finds it in the CPU caches (:func:`~.core.answer.warm`). The current
+working through a backlog (:mod:`escooter_stability.ros.core.speed_input`). The speed
+subscription is not the executor's: a thread of its own waits on it alone and calls
+the speed callback, and between speeds reruns the answer path every few
+milliseconds, publishing nothing, so that a speed finds it in the CPU caches
+(:mod:`~escooter_stability.ros.speed_thread`). The current
 analysis is one immutable :class:`~escooter_stability.ros.result_publishers.MessageAnalysis`
 object, swapped by reference; a lock keeps the swap and the publication of
 results in order. Callback groups (parameters, speed, sweep) keep the node
@@ -76,6 +78,9 @@ from escooter_stability.ros.process import StartupError
 from escooter_stability.ros.result_publishers import MessageAnalysis
 from escooter_stability.ros.result_publishers import quiet_publisher
 from escooter_stability.ros.result_publishers import ResultPublishers
+from escooter_stability.ros.speed_thread import KEEP_WARM_FOR
+from escooter_stability.ros.speed_thread import SpeedThread
+from escooter_stability.ros.speed_thread import ThreadCallbackGroup
 from escooter_stability.ros.worker_thread import in_thread
 from escooter_stability.turning.monitor import TurnMonitor
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
@@ -104,6 +109,7 @@ class StabilityNode(Node):
         self._lock = threading.RLock()
         self._parameter_group = self.default_callback_group
         self._speed_group = MutuallyExclusiveCallbackGroup()
+        self._speed_thread_group = ThreadCallbackGroup()
         self._sweep_group = MutuallyExclusiveCallbackGroup()
         self._sweep_lock = threading.Lock()
         self._margin = math.nan
@@ -137,10 +143,9 @@ class StabilityNode(Node):
 
         self._out = ResultPublishers(self)
         # The answer whose verdict, margin, Jacobian and diagnostics are still to be
-        # published (see _answer), and the guard condition that has the executor do it.
+        # published (see _answer), and since when (the speed thread publishes them).
         self._rest = None
-        self._rest_guard = self.create_guard_condition(
-            self._on_rest, callback_group=self._speed_group)
+        self._rest_since = None
         self._pub_diagnostics = quiet_publisher(self, contract.DIAGNOSTICS_TYPE,
                                                 contract.DIAGNOSTICS_TOPIC,
                                                 contract.DIAGNOSTICS_DEPTH)
@@ -149,6 +154,10 @@ class StabilityNode(Node):
         self._subscription = None
         self._subscription_error = None
         self._resolved = None
+        self._speed_thread = SpeedThread(
+            self.context, lambda: self._subscription, lambda: self._rest_since, self._on_rest,
+            self._on_keep_warm, self._keep_warm, speed_answer.KEEP_WARM_PERIOD,
+            functools.partial(self._internal_error, 'speed_thread'))
         self._subscribe(self._config)
         self._rate_timer = None
         self._rate_limit(self._config)
@@ -170,8 +179,7 @@ class StabilityNode(Node):
                 self._out.publish_ranges(self._analysis)
             self._turns.rebuild(self._analysis, self._config, self._on_turn_table)
             self._publish_diagnostics(force=True)
-        self.create_timer(speed_answer.KEEP_WARM_PERIOD, self._on_keep_warm,
-                          callback_group=self._speed_group)
+        self._speed_thread.start()
         self.get_logger().info(
             'escooter_stability %s started: preset %s, %s; stable speed ranges %s; '
             'speed from %s (%s)' % (
@@ -254,8 +262,10 @@ class StabilityNode(Node):
     # -- speed input -------------------------------------------------------------------
     def _subscribe(self, config):
         """(Re)create the speed subscription for the configured topic, type and QoS."""
+        self._speed_thread.wake()  # let go of the old subscription
         self._subscription, self._subscription_error = ss.subscribe(
-            self, self._subscription, config, self._on_speed, self._speed_group)
+            self, self._subscription, config, self._on_speed, self._speed_thread_group,
+            quiet=True)
         if self._subscription is None:
             self.get_logger().error('cannot subscribe to %s (%s): %s' % (
                 config.topic, config.message_type, self._subscription_error))
@@ -281,21 +291,23 @@ class StabilityNode(Node):
         (:meth:`~escooter_stability.ros.core.speed_input.SpeedInput.newest`). So at any
         input rate the answer is at most one computation old, and since the
         queue is read in order no answer is for a speed older than one already
-        answered.
+        answered. Called in the speed thread (:mod:`~escooter_stability.ros.speed_thread`).
         """
-        newest = self._input.newest(extract, msg, self._take)
-        if newest is None:
-            return
-        speed = self._input.offer(newest, time.monotonic(), self._config.max_rate)
-        if speed is not None:  # else held: answered by the rate timer, unless superseded
-            self._answer(*speed)
+        with self._lock:
+            newest = self._input.newest(extract, msg, self._take)
+            if newest is None:
+                return
+            speed = self._input.offer(newest, time.monotonic(), self._config.max_rate)
+            if speed is not None:  # else held: answered by the rate timer, unless superseded
+                self._answer(*speed)
 
     @guarded
     def _on_rate_timer(self):
         """Answer the speed held back by ``publish.max_rate``, once the rate allows."""
-        held = self._input.due(time.monotonic(), self._config.max_rate)
-        if held is not None:
-            self._answer(*held)
+        with self._lock:
+            held = self._input.due(time.monotonic(), self._config.max_rate)
+            if held is not None:
+                self._answer(*held)
 
     def _rate_limit(self, config):
         """(Re)create the timer that answers held speeds, for ``publish.max_rate``."""
@@ -303,9 +315,10 @@ class StabilityNode(Node):
             self.destroy_timer(self._rate_timer)
             self._rate_timer = None
         if config.max_rate <= 0.0:
-            held = self._input.release()
-            if held is not None:
-                self._answer(*held)
+            with self._lock:
+                held = self._input.release()
+                if held is not None:
+                    self._answer(*held)
         else:
             # A tenth of the minimum gap: a held speed waits at most 10 % longer.
             self._rate_timer = self.create_timer(0.1 / config.max_rate, self._on_rate_timer,
@@ -316,10 +329,11 @@ class StabilityNode(Node):
         Turn speed ``v`` (and yaw rate) into eigenvalues, verdict, margin, Jacobian.
 
         ``~/eigenvalues`` (and ``~/turn`` in a turn) is published here; the verdict,
-        margin, Jacobian and the diagnostics in the next executor callback
-        (:meth:`_on_rest`), so that the client gets the CPU for the answer instead
-        of sharing it with the node's serialising and sending those. They are still
-        published before anything else of the node (:meth:`_flush_rest`).
+        margin, Jacobian and the diagnostics by the speed thread a moment later
+        (:meth:`_on_rest`, :data:`~escooter_stability.ros.speed_thread.REST_DELAY`),
+        so that the client gets the CPU for the answer instead of sharing it with the
+        node's serialising and sending those. They are still published before anything
+        else of the node (:meth:`_flush_rest`).
         """
         with self._lock:
             state = self._analysis
@@ -358,7 +372,8 @@ class StabilityNode(Node):
         self._margin = answer.margin
         if defer:
             self._rest = (state, answer)
-            self._rest_guard.trigger()
+            self._rest_since = time.monotonic()
+            self._speed_thread.owing()
         else:
             self._out.publish_rest(state, answer)
 
@@ -371,6 +386,7 @@ class StabilityNode(Node):
         ``~/jacobian``, then the diagnostics (if changed), all before the next answer's.
         """
         rest, self._rest = self._rest, None
+        self._rest_since = None
         if rest is not None:
             self._out.publish_rest(*rest)
             if diagnostics:
@@ -378,7 +394,7 @@ class StabilityNode(Node):
 
     @guarded
     def _on_rest(self):
-        """Publish the rest of the last answer (the guard condition's callback)."""
+        """Publish the rest of the last answer (called by the speed thread)."""
         with self._lock:
             self._flush_rest()
 
@@ -390,16 +406,24 @@ class StabilityNode(Node):
         if self._throttle.due(key, time.monotonic()):
             self.get_logger().warning(text)
 
+    def _keep_warm(self):
+        """Whether the answer path is to be kept warm: a speed came less than a second ago."""
+        return time.monotonic() - self._input.answered_at < KEEP_WARM_FOR
+
     @guarded
     def _on_keep_warm(self):
-        """Rerun the answer path on the last speed if none came for a while; publish nothing."""
+        """Rerun the answer path on the last speed, publishing nothing (the speed thread)."""
         state, v = self._analysis, self._speed
-        if state is not None and (time.monotonic() - self._input.answered_at
-                                  >= speed_answer.KEEP_WARM_PERIOD):
+        if state is not None and v is not None:
             try:
-                speed_answer.warm(state.model, 0.0 if v is None else v)
+                speed_answer.warm(state.model, v)
             except speed_answer.ANSWER_ERRORS:
                 pass
+
+    def destroy_node(self):
+        """Stop the speed thread, then destroy the node."""
+        self._speed_thread.stop()
+        return super().destroy_node()
 
     # -- sweep -------------------------------------------------------------------------
     async def _on_sweep(self, request, response):

@@ -61,11 +61,13 @@ class FakeNode:
         self.failures = failures
         self.created, self.destroyed = [], []
 
-    def create_subscription(self, msg_type, topic, callback, qos, callback_group=None):
+    def create_subscription(self, msg_type, topic, callback, qos, callback_group=None,
+                            event_callbacks=None):
         if self.failures:
             self.failures -= 1
             raise RuntimeError('Failed to create\n  subscription:   reader exists')
         self.created.append((msg_type, topic, callback, qos, callback_group))
+        self.event_callbacks = event_callbacks
         return 'subscription %d' % len(self.created)
 
     def destroy_subscription(self, subscription):
@@ -88,6 +90,14 @@ def test_subscribe_replaces_the_old_subscription_after_retries():
     odom.twist.twist.linear.x = 2.0
     callback(odom)
     assert seen == [(2.0, 0.0)]
+
+
+def test_a_quiet_subscription_has_no_default_event_handlers():
+    node = FakeNode()
+    ss.subscribe(node, None, CONFIG, lambda extract, msg: None, None)
+    assert node.event_callbacks is None  # rclpy's defaults
+    ss.subscribe(node, None, CONFIG, lambda extract, msg: None, None, quiet=True)
+    assert node.event_callbacks.use_default_callbacks is False
 
 
 def test_subscribe_gives_up_with_the_reason_on_one_line():

@@ -100,8 +100,9 @@ def warm(model, v):
     0.29 ms against 0.014 ms, also after 10 ms of busy Python, on the 2-CPU
     machine of ``benchmarks/bench_node.py``. Rerun every 1 to 5 ms *in the same
     thread* it stays near the hot figure (0.022-0.029 ms for ``eigvals``); from
-    another thread it did not (0.10-0.13 ms). So the node's executor runs it
-    on a timer (:data:`KEEP_WARM_PERIOD`) while no speed comes. Changes nothing.
+    another thread it did not (0.10-0.13 ms). So the node's speed thread, which
+    answers the speeds, runs it every :data:`KEEP_WARM_PERIOD` while no speed
+    comes (:mod:`escooter_stability.ros.speed_thread`). Changes nothing.
 
     :raises: as :func:`answer` (:data:`ANSWER_ERRORS`).
     """
