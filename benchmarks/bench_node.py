@@ -389,7 +389,7 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
         first = len(replies)
     load = os.getloadavg()[0]
     pid = receiver.pids.get('relay' if relay else 'node')
-    cpu = cpu_seconds(pid), time.monotonic()
+    cpu = cpu_seconds(pid), cpu_seconds(os.getpid()), time.monotonic()
     publisher = subprocess.run(
         [sys.executable, os.path.abspath(__file__), '--publisher', str(rate), str(count),
          str(offset), RELAY_IN if relay else '/speed'],
@@ -406,7 +406,8 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
         if n == last:
             break
         last = n
-    cpu = (cpu_seconds(pid) - cpu[0]) / (time.monotonic() - cpu[1])
+    cpu = [(cpu_seconds(p) - c) / (time.monotonic() - cpu[2])
+           for p, c in ((pid, cpu[0]), (os.getpid(), cpu[1]))]
     with receiver.lock:
         received = replies[first:]
     node_counts = {}
@@ -443,7 +444,7 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
         'max_ms': float(values.max()) if values.size else float('nan'),
         'load_average': (load, os.getloadavg()[0]),
         'replies': len(received),
-        'cpu_share': cpu,
+        'cpu_share': cpu[0], 'receiver_cpu_share': cpu[1],
         'latencies_ms': values,
         **node_counts,
     }
@@ -738,9 +739,12 @@ def print_report(report, kinds):
                   b['answered'], b['sent']))
         print('  node (coalescing) at %4.0f Hz: age of the newest result median %.3f ms, '
               'p99 %.3f ms (%.2fx the relay; target < 10 ms); %.0f answers/s (target >= '
-              '200), %d of %d speeds answered, the rest superseded; %d out of order' % (
+              '200), %d of %d speeds answered, the rest superseded; %d out of order; CPU: '
+              'node %.0f %%, receiver %.0f %% of one core (relay run: %.0f %% and %.0f %%)' % (
                   r['rate_hz'], r['median_ms'], r['p99_ms'], r['p99_ms'] / b['p99_ms'],
-                  r['answers_per_s'], r['answered'], r['sent'], r['out_of_order']))
+                  r['answers_per_s'], r['answered'], r['sent'], r['out_of_order'],
+                  100 * r['cpu_share'], 100 * r['receiver_cpu_share'],
+                  100 * b['cpu_share'], 100 * b['receiver_cpu_share']))
     r = report.get('speed_100hz_during_sweeps')
     if r:
         print('  the same at 100 Hz while %d sweeps of %d speeds ran back to back (%.2f s '
