@@ -444,6 +444,9 @@ def latency_run(receiver, model, rate, count, offset, relay=False):
         'max_ms': float(values.max()) if values.size else float('nan'),
         'load_average': (load, os.getloadavg()[0]),
         'replies': len(received),
+        # speeds the publisher sent less than half a period after the one before
+        # (it was late and caught up): the node answers the newest of such a pair
+        'close_pairs': int(np.sum(np.diff(sent) < 0.5 / rate)),
         'cpu_share': cpu[0], 'receiver_cpu_share': cpu[1],
         'latencies_ms': values,
         **node_counts,
@@ -555,6 +558,7 @@ def summarise_rounds(rounds, kind):
                     'node_ambiguous': n['ambiguous_replies'],
                     'load_average': b['load_average'] + n['load_average'],
                     'relay_replies': b['replies'], 'node_replies': n['replies'],
+                    'node_close_pairs': n['close_pairs'],
                     'node_read': n.get('node_read'),
                     'node_superseded': n.get('node_superseded'),
                     'node_dropped': n.get('node_dropped'),
@@ -716,12 +720,13 @@ def print_report(report, kinds):
                       max(r['load_average'])))
             if r['node_read'] is not None:
                 print('             the node read %d speeds, answered %d (superseded %d, '
-                      'dropped %d); %d replies reached the receiver; CPU: relay %.0f %%, '
-                      'node %.0f %% of one core' % (
+                      'dropped %d; %d speeds were sent < 5 ms after the one before); %d '
+                      'replies reached the receiver; CPU: relay %.0f %%, node %.0f %% of one '
+                      'core' % (
                           r['node_read'],
                           r['node_read'] - r['node_superseded'] - r['node_dropped'],
-                          r['node_superseded'], r['node_dropped'], r['node_replies'],
-                          100 * r['relay_cpu'], 100 * r['node_cpu']))
+                          r['node_superseded'], r['node_dropped'], r['node_close_pairs'],
+                          r['node_replies'], 100 * r['relay_cpu'], 100 * r['node_cpu']))
         print('    all rounds: relay median %.3f ms, node median %.3f ms: ratio %.2f (target '
               '<= 1.2); best-of ratio %.2f, median of the round ratios %.2f; p99 node '
               '%.2f ms (target < 5 ms); %d node replies unmatched, %d ambiguous, worst '

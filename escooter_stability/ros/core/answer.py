@@ -42,14 +42,14 @@ class Answer:
 
     @property
     def margin(self):
-        """The result's margin: the largest real part of the physical eigenvalues, 1/s."""
+        """Return the result's margin: the largest real part of the physical eigenvalues, 1/s."""
         if self._margin is None:
             self._margin = self.result.margin
         return self._margin
 
     @property
     def jacobian(self):
-        """J(v) of straight running at the answer's speed (also in a turn)."""
+        """Return J(v) of straight running at the answer's speed (also in a turn)."""
         if self._jacobian is None:
             self._jacobian = self._model.jacobian(self._v)
         return self._jacobian
