@@ -2,10 +2,10 @@
 The stability node's speed thread: waits for speeds itself, answers, keeps the path warm.
 
 rclpy's executor builds its wait set anew on every wake-up, from every entity of
-the node (about 20: parameter and node services, timers, guard conditions, event
-handlers): 0.17 ms with nothing to do, 0.68 ms after 10 ms idle, against 0.15
-and 0.45 ms for a bare node (measured with ``spin_once(0)`` on the 2-CPU machine
-of ``benchmarks/bench_node.py``). A speed paid that before its callback ran. The
+the node (16: the speed subscription, 9 services, a timer, a guard condition, 4
+event handlers): 0.14 ms with nothing to do, 0.56 ms after 10 ms idle, against
+0.11 and 0.49 ms for a node with rclpy's 7 services only (``spin_once(0)`` on the
+2-CPU machine of ``benchmarks/bench_node.py``). A speed paid that before its callback ran. The
 speed subscription is therefore in :class:`ThreadCallbackGroup`, which no
 executor runs, and :class:`SpeedThread` waits on it alone, on a wait set built
 once (:class:`~escooter_stability.ros.rclpy_private.SubscriptionWaiter`), and
