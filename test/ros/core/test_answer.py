@@ -12,6 +12,7 @@ from escooter_stability.model import LinearizedModel
 from escooter_stability.parameters import preset
 from escooter_stability.ros.core.answer import answer
 from escooter_stability.ros.core.answer import ANSWER_ERRORS
+from escooter_stability.ros.core.answer import warm
 import numpy as np
 import pytest
 from support import meijaard2007 as mj
@@ -36,6 +37,13 @@ def test_straight_running_is_the_published_benchmark(v):
     assert a.jacobian.shape == (BICYCLE.size, BICYCLE.size)
     np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(a.jacobian)),
                                np.sort_complex(a.eigenvalues), atol=1e-8)
+
+
+@pytest.mark.parametrize('v', [2, 5])
+def test_a_warm_up_computes_the_published_margin_and_j_of_v(v):
+    margin, jacobian = warm(BICYCLE, float(v))
+    assert margin == pytest.approx(max(z.real for z in mj.published_eigenvalues(v)), abs=1e-8)
+    np.testing.assert_array_equal(jacobian, BICYCLE.jacobian(float(v)))
 
 
 def test_a_turn_is_answered_with_its_own_eigenvalues():
