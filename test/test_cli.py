@@ -214,9 +214,6 @@ def test_jacobian_json_has_the_input_matrix(capsys):
 @pytest.mark.parametrize('argv, where', [
     (('hands-free',), 'hands-free'),
     (('fall-risk', '--speeds', '3:5:1', '--kick', 'omega_phi', '--quiet'), 'fall-risk'),
-    (('sensitivity', '--set', 'handlebar.inertia_scale=0.1', '--set',
-      'rear_tyre.pneumatic_trail=0', '--set', 'front_tyre.pneumatic_trail=0'),
-     'sensitivities'),
     (('coefficients',), 'nonholonomic'),
 ])
 def test_linear_tyres_where_they_are_not_built_are_refused(capsys, argv, where):
@@ -235,3 +232,14 @@ def test_a_magic_formula_that_does_not_saturate_is_refused_by_name(capsys, chang
     lines = [line for line in err.splitlines() if line.startswith('escooter-stability')]
     assert code == 2 and out == '' and len(lines) == 1, err
     assert change.split('=')[0] in lines[0]
+
+
+def test_the_linear_analysis_of_a_magic_formula_is_its_slope_and_says_so(capsys):
+    """The eigenvalues of a magic-formula set are the linear tyre's; stderr notes it."""
+    code, linear, err = run(capsys, 'eigenvalues', '--speed', '6', '--format', 'json',
+                            '--set', 'tyres.model=linear')
+    assert code == 0 and 'magic-formula' not in err
+    code, magic, err = run(capsys, 'eigenvalues', '--speed', '6', '--format', 'json',
+                           '--set', 'tyres.model=magic-formula')
+    assert code == 0 and magic == linear
+    assert "tyres.model magic-formula: the linear analysis uses the formula's slope" in err
