@@ -99,10 +99,16 @@ def main():
         tyres(name, p, rows['scipy'], jac, args.duration)
 
 
+#: The tyres of the bench: the defaults without pneumatic trail.  With the default 5 mm
+#: the alpha = 0.1 ES2 is self-stable only near 3.7 m/s (docs/tyres.md, study tyres) and
+#: the kick ends in a fall within 2 s; without, it stays upright the 10 s at 5 m/s.
+TYRE_CHANGES = {'rear_tyre.pneumatic_trail': 0.0, 'front_tyre.pneumatic_trail': 0.0}
+
+
 def tyres(name, p, nonholonomic, jac, duration):
     """Print the scipy engine with linear and magic-formula tyres beside rolling."""
     for model in ('linear', 'magic-formula'):
-        q = p.updated({'tyres.model': model})
+        q = p.updated({'tyres.model': model, **TYRE_CHANGES})
         sim = Simulator(q, SPEED, initial=KICK)
         y = sim.y
         rhs = per_call(lambda: sim.derivative(0.0, y), 500)
