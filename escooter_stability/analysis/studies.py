@@ -33,7 +33,7 @@ from .results import StabilityResult
 from ..model import LinearizedModel
 from ..parameters import ALTERNATIVE_RIDER_INERTIA, preset, ScooterParameters
 
-__all__ = ['Curve', 'Panel', 'STUDIES', 'Study', 'run_study']
+__all__ = ['Curve', 'Panel', 'STUDIES', 'Study', 'run_study', 'torus_wheels']
 
 
 @dataclass(frozen=True)
@@ -89,7 +89,8 @@ _ALT = {'rear_body.inertia': list(ALTERNATIVE_RIDER_INERTIA)}
 _ES2 = 'seat-exs-es2'
 
 
-def _torus(sigma=1.0):
+def torus_wheels(sigma=1.0):
+    """Return the changes of the paper's toroidal wheels (mu = 0.3) of ellipse ratio sigma."""
     out = dict(_TORUS)
     out['rear_wheel.ellipse_aspect_ratio'] = out['front_wheel.ellipse_aspect_ratio'] = sigma
     return out
@@ -161,7 +162,7 @@ def torus_aspect_ratio(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
                         ('Fig. 13 (b): Alt rider, alpha = 0.1',
                          dict(_ALT, **{'handlebar.inertia_scale': 0.1}))):
         panels.append((title, [('hoop', _ES2, base),
-                               ('torus mu = 0.3', _ES2, dict(base, **_torus()))]))
+                               ('torus mu = 0.3', _ES2, dict(base, **torus_wheels()))]))
     return _build('torus-aspect-ratio', 'Influence of the tori aspect ratios mu',
                   'Figs. 12-13', panels, v_min, v_max, step, **options)
 
@@ -169,7 +170,7 @@ def torus_aspect_ratio(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
 def ellipse_aspect_ratio(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
     """Fig. 14: elliptic tube cross-section sigma = 0.9, 1, 1.1 at mu = 0.3."""
     return _build('ellipse-aspect-ratio', 'Influence of the ellipse aspect ratios sigma',
-                  'Fig. 14', [('mu = 0.3', [(f'sigma = {sg:g}', _ES2, _torus(sg))
+                  'Fig. 14', [('mu = 0.3', [(f'sigma = {sg:g}', _ES2, torus_wheels(sg))
                                             for sg in (0.9, 1.0, 1.1)])],
                   v_min, v_max, step, **options)
 
@@ -177,7 +178,7 @@ def ellipse_aspect_ratio(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
 def steer_axis_tilt(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
     """Fig. 16: steer axis tilt nu = 16, 18 (reference), 20 deg, with Appendix A."""
     panels = []
-    for title, base in (('(a) hoop wheels', {}), ('(b) toroidal wheels mu = 0.3', _torus())):
+    for title, base in (('(a) hoop wheels', {}), ('(b) toroidal wheels mu = 0.3', torus_wheels())):
         panels.append((title, [
             (f'nu = {deg:g} deg', _ES2, dict(base, **{
                 'geometry.steer_axis_tilt': math.radians(deg)}))
@@ -189,7 +190,7 @@ def steer_axis_tilt(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
 def suspension(v_min=0.0, v_max=10.0, step=0.01, **options) -> Study:
     """Fig. 17: rear and front suspensions (Eqs. 25-26) vs the rigid case."""
     panels = []
-    for title, base in (('(a) hoop wheels', {}), ('(b) toroidal wheels mu = 0.3', _torus())):
+    for title, base in (('(a) hoop wheels', {}), ('(b) toroidal wheels mu = 0.3', torus_wheels())):
         panels.append((title, [('Rigid', _ES2, base),
                                ('Susp', _ES2, dict(base, **{'suspension.enabled': True}))]))
     return _build('suspension', 'Influence of the rear and front suspensions', 'Fig. 17',

@@ -29,7 +29,7 @@ import numpy as np
 from .boundaries import stability
 from .results import AnalysisError, StabilityResult, WOBBLE
 from .speeds import speed_grid
-from .studies import _torus
+from .studies import torus_wheels
 from ..model import LinearizedModel, ModelError
 from ..parameters import MODEL_SPECS, ScooterParameters
 
@@ -48,7 +48,7 @@ SCENARIOS = tuple(
     (f'alpha = {alpha:g}, {wheel}',
      dict({'handlebar.inertia_scale': alpha},
           **({'rear_wheel.torus_aspect_ratio': 0.0, 'front_wheel.torus_aspect_ratio': 0.0}
-             if wheel == 'hoop' else _torus())))
+             if wheel == 'hoop' else torus_wheels())))
     for alpha in (1.0, 0.1) for wheel in ('hoop', 'torus'))
 _UNITS = {spec.name: spec.unit for spec in MODEL_SPECS}
 
