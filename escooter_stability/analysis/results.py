@@ -15,7 +15,8 @@ import numpy as np
 
 __all__ = ['AnalysisError', 'Boundary', 'CAPSIZE', 'CASTERING', 'EigenResult',
            'FRONT_SUSPENSION', 'FRONT_TYRE', 'MODES', 'REAR_SUSPENSION', 'REAR_TYRE',
-           'RIDER_LEAN', 'StabilityResult', 'Sweep', 'TRIVIAL', 'WEAVE', 'WOBBLE']
+           'RIDER_LEAN', 'StabilityResult', 'Sweep', 'TRIVIAL', 'WEAVE', 'WOBBLE',
+           'grid_values']
 
 TRIVIAL = 'trivial'
 WEAVE = 'weave'
@@ -37,6 +38,16 @@ MODES = (WEAVE, CAPSIZE, CASTERING, RIDER_LEAN, WOBBLE, FRONT_TYRE, REAR_TYRE,
 
 class AnalysisError(ValueError):
     """Input the analysis cannot work with (bad speeds, empty range, no structure)."""
+
+
+def grid_values(name: str, values) -> np.ndarray:
+    """Return a study axis' ``values`` as a flat float array; refuse none or non-finite."""
+    out = np.asarray(values, dtype=float).ravel()
+    if out.size == 0:
+        raise AnalysisError(f'{name} needs at least one value')
+    if not np.all(np.isfinite(out)):
+        raise AnalysisError(f'{name} values must be finite')
+    return out
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 import numpy as np
 
 from .boundaries import stability
-from .results import AnalysisError, StabilityResult, WOBBLE
+from .results import AnalysisError, grid_values, StabilityResult, WOBBLE
 from .speeds import speed_grid
 from .studies import torus_wheels
 from ..model import LinearizedModel, ModelError
@@ -138,15 +138,6 @@ class TyreStudy:
         }
 
 
-def _values(name: str, values: Sequence[float]) -> np.ndarray:
-    out = np.asarray(values, dtype=float).ravel()
-    if out.size == 0:
-        raise AnalysisError(f'{name} needs at least one value')
-    if not np.all(np.isfinite(out)):
-        raise AnalysisError(f'{name} values must be finite')
-    return out
-
-
 def _tyres(cornering: float, relaxation: float) -> Dict[str, float]:
     return {f'{wheel}_tyre.{name}': value for wheel in ('rear', 'front')
             for name, value in ((X_NAME, cornering), (Y_NAME, relaxation))}
@@ -184,7 +175,7 @@ def tyre_study(base: ScooterParameters, cornering: Sequence[float] = CORNERING,
     """
     if not isinstance(base, ScooterParameters):
         raise AnalysisError('base must be a ScooterParameters')
-    cs, sigmas = _values(X_NAME, cornering), _values(Y_NAME, relaxation)
+    cs, sigmas = grid_values(X_NAME, cornering), grid_values(Y_NAME, relaxation)
     grid = speed_grid(v_min, v_max, step)
     v_min, v_max = float(grid[0]), float(grid[-1])
     model = base.tyres_model if base.tyres_model != 'nonholonomic' else 'linear'

@@ -25,7 +25,7 @@ import numpy as np
 from . import compiled as cc
 from .equations import ConstraintError, NonlinearEquations
 from .inputs import InputTable, Sinusoid
-from .integrator import FallError, MAX_STEP, Simulator, SpeedController
+from .integrator import compiled_refusal, FallError, MAX_STEP, Simulator, SpeedController
 from ..model import FALL_LEAN
 from ..parameters import ScooterParameters
 
@@ -68,9 +68,9 @@ class CompiledSimulator(Simulator):
                              '(use the scipy engine for other methods)')
         if not (rtol > 0 and atol > 0):
             raise ValueError('rtol and atol must be > 0')
-        if parameters.tyres_model != 'nonholonomic':
-            raise ValueError(f'tyres.model {parameters.tyres_model} runs on the scipy engine '
-                             'only: the compiled engine rolls without slip')
+        refusal = compiled_refusal(parameters)
+        if refusal:
+            raise ValueError(refusal)
         cc.announce_compilation()
         eq = equations if equations is not None else NonlinearEquations(parameters, drive)
         self._model = cc.model_tuple(eq)
@@ -86,10 +86,9 @@ class CompiledSimulator(Simulator):
         """
         Tell whether the compiled engine integrates this vehicle.
 
-        It has the paper's bodies rolling without slip: no upper body
-        (``upper_body.mass`` > 0) and ``tyres.model`` nonholonomic.
+        It has the paper's bodies rolling without slip (:func:`.compiled_refusal`).
         """
-        return not parameters.has_upper_body and parameters.tyres_model == 'nonholonomic'
+        return compiled_refusal(parameters) is None
 
     # -- set-up --------------------------------------------------------------------
     def set_inputs(self, inputs):

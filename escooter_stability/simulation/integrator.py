@@ -39,7 +39,8 @@ from ..model.linearization import (AD_COORDINATES, AI_COORDINATES, reference_mot
                                    RIGID_STATES, SPEED_NAMES, SUSPENDED_STATES)
 from ..parameters import ScooterParameters
 
-__all__ = ['FallError', 'SPEED_HOLDS', 'SpeedController', 'Simulator', 'state_names']
+__all__ = ['FallError', 'SPEED_HOLDS', 'SpeedController', 'Simulator', 'compiled_refusal',
+           'state_names']
 
 #: How the forward speed is held: by nothing (the motor torque is an input), by the PI
 #: :class:`SpeedController`, or by an ideal motor that keeps the rear wheel's rate
@@ -57,6 +58,25 @@ _AI = AI_COORDINATES
 _AD = AD_COORDINATES
 #: The speeds' names of the nonholonomic model and of the tyres' freed rates.
 _SPEED_NAMES = {**SPEED_NAMES, **FREED_SPEEDS}
+
+
+def compiled_refusal(parameters: ScooterParameters) -> Optional[str]:
+    """
+    Return why the compiled engine cannot integrate ``parameters``, or None if it can.
+
+    The compiled engine has the paper's bodies rolling without slip: an upper body
+    (``upper_body.mass`` > 0) and tyres (``tyres.model`` linear, magic-formula) run on
+    the scipy engine, the same equations.  Stated here, free of numba, for the engine
+    choice (``trajectory.default_engine``, ``CompiledSimulator.supports``) and the
+    refusals.
+    """
+    if parameters.has_upper_body:
+        return ('the upper body (upper_body.mass > 0) runs on the scipy engine only; the '
+                "compiled engine has the paper's bodies")
+    if parameters.tyres_model != 'nonholonomic':
+        return (f'tyres.model {parameters.tyres_model} runs on the scipy engine only; the '
+                'compiled engine rolls without slip')
+    return None
 
 
 def state_names(rigid: bool, coordinates=None, tyres=None):
@@ -511,7 +531,9 @@ class Simulator:
 
     def inputs_at(self, t, q, u, z, tyre_states=None):
         """Return (lean, steer, motor) torques at a state (with its tyre forces)."""
-        tyre = self._tyre(q, u, self._F if tyre_states is None else tyre_states)
+        tyre = None
+        if self.speed_hold == 'ideal':  # only the ideal motor's torque needs the tyres
+            tyre = self._tyre(q, u, self._F if tyre_states is None else tyre_states)
         return (self._inputs[0](t), self._inputs[1](t), self._motor(t, q, u, z, tyre)[0])
 
     def check_fall(self, q):

@@ -20,7 +20,8 @@ from scipy.optimize import brentq
 
 from ._generated import SUSPENDED_COORDINATES as COORDINATES
 from .equations import NonlinearEquations
-from .integrator import FallError, sample_times, Simulator, SPEED_NAMES, SpeedController
+from .integrator import (compiled_refusal, FallError, sample_times, Simulator, SPEED_NAMES,
+                         SpeedController)
 from .tyre_contact import FREED_SPEEDS
 from ..parameters import ScooterParameters
 
@@ -43,13 +44,9 @@ def default_engine(parameters: ScooterParameters) -> str:
     """
     Return the engine a parameter set runs on by default: 'compiled' or 'scipy'.
 
-    The compiled engine has the paper's bodies rolling without slip: the upper body
-    (``upper_body.mass`` > 0) and tyres (``tyres.model`` linear, magic-formula) run on
-    scipy's, the same equations.
+    Scipy's where the compiled engine cannot (:func:`.integrator.compiled_refusal`).
     """
-    if parameters.has_upper_body or parameters.tyres_model != 'nonholonomic':
-        return 'scipy'
-    return 'compiled'
+    return 'compiled' if compiled_refusal(parameters) is None else 'scipy'
 
 
 @dataclass
@@ -270,12 +267,9 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
         controller.command = float(speed_command)
     if engine not in ENGINES:
         raise ValueError(f'unknown engine {engine!r}; known: {", ".join(ENGINES)}')
-    if parameters.has_upper_body and engine != 'scipy':
-        raise ValueError('the upper body (upper_body.mass > 0) runs on the scipy engine '
-                         "only; the compiled engine has the paper's bodies")
-    if parameters.tyres_model != 'nonholonomic' and engine != 'scipy':
-        raise ValueError(f'tyres.model {parameters.tyres_model} runs on the scipy engine '
-                         'only; the compiled engine rolls without slip')
+    refusal = compiled_refusal(parameters) if engine != 'scipy' else None
+    if refusal:
+        raise ValueError(refusal)
     if speed_hold == 'pi' and controller is None:
         controller = SpeedController(command=float(speed))
     options['speed_hold'] = speed_hold
@@ -289,9 +283,7 @@ def simulate_nonlinear(parameters: ScooterParameters, speed: float, duration: fl
                              'time >= 0')
     pending = _apply_due(sim, pending)
     rec = _Recorder(sim)
-    t0, q0, u0, z0 = sim.position
-    fall = rec.record(0.0, np.concatenate([q0[sim.eq.free], u0[sim.independent],
-                                           getattr(sim, 'tyre_states', ()), [z0]]))
+    fall = rec.record(0.0, sim.y)
     index = 1
     while fall is None and index < len(times):
         if sim.stopped:

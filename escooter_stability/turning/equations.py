@@ -29,7 +29,7 @@ of y_b and psi_b are independent speeds, and the reduced state is
 
 v_l = -x_b' sin(psi_b) + y_b' cos(psi_b) the lateral velocity of G_B across the
 heading, r = psi_b' the yaw rate and F_y the forces of the relaxed tyres, with
-v_l' = y_b'' - psi_b' x_b'' ... (at psi_b = 0: y_b'' - r w) and r' = psi_b''.  The
+v_l' = y_b'' - psi_b' x_b' at psi_b = 0 (y_b'' - r w) and r' = psi_b''.  The
 tyres dissipate F_y v_y < 0 in a turn, so w' no longer vanishes by itself: the hub
 motor supplies the torque tau that holds the speed.  A turn is then fixed by k + 5
 conditions on y = (x_s, w, v_l, r, tau, T_delta): the curvature r / |v_P| = kappa, the

@@ -182,12 +182,12 @@ def test_a_turn_on_tyres_is_a_steady_circular_motion_of_the_simulator(
     assert np.max(np.abs(D @ u)) < 1e-12
     lam = eq.multipliers(D, M, Q, a)
     np.testing.assert_allclose((-lam[0], -lam[1]), turn.normal_forces, rtol=1e-10)
-    v_P = eq.contacts(q)  # the rear contact's speed |v_P| and the path's radius
+    # The rear contact's speed |v_P| and the radius of its path.
     jac = eq._outputs(q, eq.p, eq.sigma)[2]
     speed_P = float(np.hypot(*(jac @ u)))
     assert speed_P == pytest.approx(speed, rel=1e-10)
     assert speed_P / yaw == pytest.approx(radius, rel=1e-10)
-    assert turn.residual < 1e-10 and v_P is not None
+    assert turn.residual < 1e-10
     np.testing.assert_allclose(turn.slip_angles, kin.slip_angle, rtol=1e-12)
 
 

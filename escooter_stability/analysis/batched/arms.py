@@ -29,7 +29,7 @@ from typing import Any, Callable, Dict, Optional, Sequence
 import numpy as np
 
 from .stability import batched_stability
-from ..results import AnalysisError
+from ..results import AnalysisError, grid_values
 from ...model import LinearizedModel, ModelError
 from ...model.batched import batchable, build_models
 from ...parameters import MODEL_SPECS, ScooterParameters
@@ -113,15 +113,6 @@ class ArmsStudy:
         }
 
 
-def _values(name: str, values: Sequence[float]) -> np.ndarray:
-    out = np.asarray(values, dtype=float).ravel()
-    if out.size == 0:
-        raise AnalysisError(f'{name} needs at least one value')
-    if not np.all(np.isfinite(out)):
-        raise AnalysisError(f'{name} values must be finite')
-    return out
-
-
 def arms_study(base: ScooterParameters, stiffness: Sequence[float] = STIFFNESS,
                damping: Sequence[float] = DAMPING, v_min: float = 0.0, v_max: float = 10.0,
                step: float = 0.01, alphas: Sequence[float] = ALPHAS,
@@ -159,8 +150,8 @@ def arms_study(base: ScooterParameters, stiffness: Sequence[float] = STIFFNESS,
     if not isinstance(base, ScooterParameters):
         raise AnalysisError('base must be a ScooterParameters')
     x_name, y_name = names
-    ks, cs = _values(x_name, stiffness), _values(y_name, damping)
-    alpha_grid = np.unique(_values('alphas', alphas))
+    ks, cs = grid_values(x_name, stiffness), grid_values(y_name, damping)
+    alpha_grid = np.unique(grid_values('alphas', alphas))
     sets = [base.updated({x_name: float(k), y_name: float(c)}) for c in cs for k in ks]
     if off is None:
         off = base.updated({x_name: 0.0, y_name: 0.0})
