@@ -11,15 +11,19 @@ Parts (all by default; or name them):
 * ``gaps``: the largest |mu_i - exp(lambda_i T)| at three steer-torque amplitudes, at
   2, 5 and 8 m/s, for the bicycle and the ES2 (alpha = 0.1): second order means the
   gap grows 4x per doubling;
-* ``bicycle``, ``es2``: the weave branch (pseudo-arclength in speed) from the Hopf
-  point, with the first Lyapunov coefficient's prediction of dv/d(A^2) and the fitted
-  exponent of A ~ |v - v_H|^p;
+* ``models``: one slalom orbit with its multipliers on tyres (linear, with relaxation)
+  and with the upper body, on the scipy engine (the compiled one has neither), against
+  the same vehicle rolling on the scipy engine (the baseline, in the same run);
+* ``bicycle``, ``es2``, ``bicycle-tyres``: the weave branch (pseudo-arclength in speed)
+  from the Hopf point, with the first Lyapunov coefficient's prediction of dv/d(A^2)
+  and the fitted exponent of A ~ |v - v_H|^p;
 * ``map``: one row of the slalom map (20 frequencies at 5 m/s) serially on the scipy
   engine (the baseline) and on the compiled one, then the 20 x 20 slalom map of the
   bicycle on a LocalCluster of 2 workers on 127.0.0.1 on the compiled engine (target:
   <= 10 min on 2 cores).
 
-    PYTHONPATH=.. python bench_periodic.py [presets|gaps|bicycle|es2|map ...]
+    PYTHONPATH=.. python bench_periodic.py [presets|gaps|models|bicycle|es2|
+                                            bicycle-tyres|map ...]
 """
 
 import math
@@ -35,7 +39,15 @@ from escooter_stability.simulation.periodic import Shooter, sine
 import numpy as np
 
 ALPHA = {'handlebar.inertia_scale': 0.1}
-CASES = {'bicycle': ('meijaard2007-bicycle', {}), 'es2': ('seat-exs-es2', ALPHA)}
+TYRES = {'tyres.model': 'linear'}
+CASES = {'bicycle': ('meijaard2007-bicycle', {}), 'es2': ('seat-exs-es2', ALPHA),
+         'bicycle-tyres': ('meijaard2007-bicycle', TYRES)}
+MODELS = (
+    ('meijaard2007-bicycle on tyres', 'meijaard2007-bicycle', {}, TYRES, 5.0),
+    ('seat-exs-es2 (hoop, rigid) on tyres', 'seat-exs-es2', ALPHA, TYRES, 6.0),
+    ('seat-exs-es2 with a 30 kg upper body', 'seat-exs-es2', ALPHA,
+     {'upper_body.mass': 30.0}, 6.0),
+)
 TORUS = {'rear_wheel.torus_aspect_ratio': 0.3, 'front_wheel.torus_aspect_ratio': 0.3,
          'rear_wheel.ellipse_aspect_ratio': 1.0, 'front_wheel.ellipse_aspect_ratio': 1.0}
 VARIANTS = (
@@ -75,6 +87,27 @@ def presets():
               f'closure {o.closure:.1e}, lean {o.amplitudes["lean"]:.4g} rad, max |mu| '
               f'{max(abs(o.nontrivial())):.4f}, {"stable" if o.is_stable else "unstable"}; '
               f'engines apart by {r_gap:.1e} in r_0, {mu_gap:.1e} in mu', flush=True)
+
+
+def models():
+    """One orbit on tyres and with the upper body (scipy), against the rolling vehicle."""
+    print('one slalom orbit with its multipliers (steer torque 0.2 N m at 1 Hz) on the '
+          'scipy engine, against the rolling vehicle on the scipy engine (baseline):',
+          flush=True)
+    for label, name, changes, added, speed in MODELS:
+        took = {}
+        for key, extra in (('baseline', {}), ('model', added)):
+            shooter = Shooter(preset(name, **changes, **extra), speed, engine='scipy',
+                              inputs={'steer_torque': sine(0.2, 1.0)})
+            start = time.perf_counter()
+            o = shooter.forced(1.0)
+            took[key] = (time.perf_counter() - start, o, shooter.m)
+        (base, _, m0), (t, o, m) = took['baseline'], took['model']
+        print(f'  {label} at {speed:g} m/s ({m} reduced states, rolling {m0}): {t:.1f} s, '
+              f'rolling {base:.1f} s (x{t / base:.1f}); residual {o.residual:.1e}, closure '
+              f'{o.closure:.1e}, lean {o.amplitudes["lean"]:.4g} rad, max |mu| '
+              f'{max(abs(o.nontrivial())):.4f}, {"stable" if o.is_stable else "unstable"}',
+              flush=True)
 
 
 def gaps():
@@ -154,7 +187,8 @@ def slalom_map_run():
 
 
 if __name__ == '__main__':
-    which = sys.argv[1:] or ['presets', 'gaps', 'bicycle', 'es2', 'map']
+    which = sys.argv[1:] or ['presets', 'gaps', 'models', 'bicycle', 'es2', 'bicycle-tyres',
+                             'map']
     for item in which:
-        {'presets': presets, 'gaps': gaps, 'map': slalom_map_run}.get(
+        {'presets': presets, 'gaps': gaps, 'models': models, 'map': slalom_map_run}.get(
             item, lambda item=item: branch(item))()

@@ -85,7 +85,8 @@ def hopf_point(parameters: ScooterParameters, mode: str = 'weave') -> HopfPoint:
     pair crosses into the left half-plane), the pair's frequency omega, its eigenvector
     normalised to phi_b = 1, and beta' by central differences over +-1e-4 m/s.
     """
-    from ..analysis import stability
+    from ..analysis import mode_shapes, stability
+    from ..analysis.results import WEAVE
     from ..model import LinearizedModel
     if mode != 'weave':
         raise ValueError(f'no Hopf point for {mode!r}: the capsize mode crosses zero as '
@@ -95,16 +96,16 @@ def hopf_point(parameters: ScooterParameters, mode: str = 'weave') -> HopfPoint:
     v = stability(model).weave_speed
     if v is None:
         raise ValueError('the weave mode does not cross the imaginary axis in 0-10 m/s')
-    lam, vec = np.linalg.eig(model.jacobian(v))
-    k = int(np.argmax(lam.imag))
-    w = vec[:, k] / vec[list(model.states).index('phi_b'), k]
+    # The pair the analysis names weave: suspensions and tyres have faster pairs.
+    weave = next(m for m in mode_shapes(model, v).modes if m.name == WEAVE)
+    w = weave.shape / weave.component('phi_b')
 
     def pair(speed):
         values = np.linalg.eigvals(model.jacobian(speed))
-        return values[np.argmin(np.abs(values - lam[k]))]
+        return values[np.argmin(np.abs(values - weave.eigenvalue))]
     dv = 1e-4
     growth = float((pair(v + dv).real - pair(v - dv).real) / (2 * dv))
-    return HopfPoint(speed=float(v), omega=float(lam[k].imag),
+    return HopfPoint(speed=float(v), omega=float(weave.eigenvalue.imag),
                      eigenvector={n: complex(x) for n, x in zip(model.states, w)},
                      growth=growth)
 

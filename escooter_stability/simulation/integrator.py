@@ -604,6 +604,19 @@ class Simulator:
                              + ("'s rate" if rate else '') + ' (a dependent one)')
         return offset + int(where[0])
 
+    def force_index(self, name: str) -> int:
+        """
+        Return the index in the integrated state y of a relaxed tyre's force (``F_yR``).
+
+        Raises ``ValueError`` when y does not hold it (no tyres, or a tyre without
+        relaxation, whose force is no state).
+        """
+        names = () if self.eq.tyres is None else self.eq.tyres.force_names
+        if name not in names:
+            raise ValueError(f'the integrated state does not hold {name!r}; its tyre '
+                             f'forces: {", ".join(names) or "none"}')
+        return len(self.eq.free) + len(self.independent) + names.index(name)
+
     def flow(self, y0, duration: float, columns=(), step: float = 1e-5,
              sensitivity_atol: float = 1e-9, times=()):
         """

@@ -7,11 +7,21 @@ forcing that does net work every period does not make the speed drift.  The equa
 of motion (27)-(29) do not depend on the ignorable coordinates x_b, y_b, psi_b, theta_R
 and theta_F, so a periodic orbit is a periodic solution of the *reduced* states
 
-    r = (phi_b, delta[, s, theta_SR], phi_b', delta'[, s', theta_SR'])
+    r = (phi_b, delta[, s, theta_SR][, phi_U], phi_b', delta'[, s', theta_SR'][, phi_U']
+         [, w_yb, psi_b', F_yR, F_yF])
 
 (deviations from the reference motion of Eq. 33) while the ignorable coordinates drift:
 x_b grows by about v T per period, and the heading psi_b comes back when the forcing
 has the half-period symmetry of a sine (then x(t + T/2) = -x(t) for the lateral states).
+The upper body adds its lean phi_U (issue 20).  Tyres (issue 21) free y_b' and psi_b':
+the yaw rate psi_b' is a reduced state, and so is the lateral velocity across the
+heading, w_yb = -sin(psi_b) x_b' + cos(psi_b) y_b' (y_b' itself turns with psi_b, which
+the equations do not depend on), with the relaxed tyres' forces F_y.  A period starts
+at psi_b = 0, where w_yb = y_b'; at its end w_yb is read across psi_b(T), so that the
+monodromy matrix is G Phi_y with Phi_y = dy(T)/dy(0) over the reduced rows and psi_b's,
+and G = dr/dy at y(T) (the identity but w_yb's row, by central differences).
+Linearized, w_yb is the linear model's y_b' - v psi_b, and the straight motion's
+monodromy is exp(J T) of J(v) with tyres.
 
 Shooting: Newton on F(r_0) = r(T; r_0) - r_0 = 0.
 
@@ -38,7 +48,7 @@ The flow and its variational equations run on the compiled engine
 (:meth:`.CompiledSimulator.flow`, numba) where it has the vehicle and reads the
 forcing (numbers, tables, :class:`.Sinusoid`), else on scipy's ``solve_ivp``
 (:meth:`.Simulator.flow`) with the same DOP853 and the same Jacobian (the upper body,
-other functions of time).
+tyres, other functions of time).
 
 Floquet multipliers mu_i are the eigenvalues of Phi (of the reduced states).  Trivial
 multipliers, set apart like the trivial eigenvalues: exactly 1 for each ignorable
@@ -63,7 +73,8 @@ from .equations import NonlinearEquations
 from .inputs import InputTable, Sinusoid
 from .integrator import FallError, Simulator
 from ..model import FALL_LEAN
-from ..model.tyres import require_nonholonomic
+from ..model.linear_tyres import HEADING_VELOCITY
+from ..model.linearization import AI_COORDINATES, SPEED_NAMES
 from ..parameters import ScooterParameters
 
 __all__ = ['ENGINES', 'IGNORABLE', 'PeriodicError', 'PeriodicOrbit', 'Shooter',
@@ -71,9 +82,9 @@ __all__ = ['ENGINES', 'IGNORABLE', 'PeriodicError', 'PeriodicOrbit', 'Shooter',
 
 #: Ignorable coordinates: each adds a trivial multiplier 1.
 IGNORABLE = ('x_b', 'y_b', 'psi_b', 'theta_R', 'theta_F')
-_COORDS = ('phi_b', 'delta', 's', 'theta_SR')
-_SPEEDS = {'phi_b': 'omega_phi', 'delta': 'omega_delta', 's': 'v_s',
-           'theta_SR': 'omega_theta_SR'}
+#: The coordinates of the reduced states (those of Eq. 50's x_ai that the model has,
+#: but x_b, whose rate the ideal motor holds), with their speeds.
+_COORDS = tuple(c for c in AI_COORDINATES if c != 'x_b')
 #: Central-difference step of the vector field's Jacobian (variational equations).
 FD_STEP = 1e-5
 #: Absolute tolerance of the monodromy matrix's entries in the integration: about the
@@ -216,13 +227,13 @@ class Shooter:
     Parameters
     ----------
     parameters : ScooterParameters
-        Any preset (hoop or torus, rigid or suspended).
+        Any preset (hoop or torus, rigid or suspended), with an upper body or tyres.
     speed : float
         Forward speed v (m/s) of forced orbits (autonomous orbits solve for it).
     inputs : mapping, optional
         {'lean_torque' | 'steer_torque': float or callable of t} (N m).
     rtol, atol : float
-        Tolerances of the integration (DOP853).
+        Tolerances of the integration (DOP853, also with tyres).
     fall_lean : float
         |phi_b| (rad) that counts as a fall.
     engine : str, optional
@@ -240,8 +251,6 @@ class Shooter:
                  engine: Optional[str] = None):
         if inputs and 'motor_torque' in inputs:
             raise ValueError('motor_torque is set by the ideal motor')
-        require_nonholonomic(parameters, 'the periodic orbits',
-                             'the shooting does not carry the tyre states yet')
         simulator = Simulator
         if engine is None or engine == 'compiled':
             from .compiled_simulator import CompiledSimulator
@@ -253,8 +262,10 @@ class Shooter:
         if engine not in ENGINES:
             raise ValueError(f'engine must be one of {", ".join(ENGINES)}, not {engine!r}')
         self.engine = engine
+        # DOP853 with tyres too: LSODA's error control has a floor above the closure
+        # the orbits need, and its stiff Jacobians would difference Phi as well.
         self.sim = simulator(parameters, speed, inputs=inputs, speed_hold='ideal',
-                             rtol=rtol, atol=atol, fall_lean=fall_lean,
+                             method='DOP853', rtol=rtol, atol=atol, fall_lean=fall_lean,
                              equations=equations)
         self.forcing = dict(inputs or {})
         self.forced_by = sorted(self.forcing)
@@ -262,9 +273,16 @@ class Shooter:
         self.rtol, self.atol, self.fall_lean = rtol, atol, fall_lean
         eq, sim = self.sim.eq, self.sim
         coords = [c for c in _COORDS if c in eq.index]
-        self.names = tuple(coords) + tuple(_SPEEDS[c] for c in coords)
-        self.rows = np.array([sim.state_index(c) for c in coords]
-                             + [sim.state_index(c, rate=True) for c in coords])
+        names = coords + [SPEED_NAMES[c] for c in coords]
+        rows = ([sim.state_index(c) for c in coords]
+                + [sim.state_index(c, rate=True) for c in coords])
+        self.tyres = eq.tyres is not None
+        if self.tyres:  # the heading-frame lateral velocity, the yaw rate, the forces
+            forces = eq.tyres.force_names
+            names += [HEADING_VELOCITY, 'omega_psi', *forces]
+            rows += ([sim.state_index('y_b', rate=True), sim.state_index('psi_b', rate=True)]
+                     + [sim.force_index(n) for n in forces])
+        self.names, self.rows = tuple(names), np.array(rows)
         self.speed_row = sim.state_index('theta_R', rate=True)
         self.m = len(self.rows)
         self.base = sim.y.copy()
@@ -273,6 +291,10 @@ class Shooter:
         self._lean = sim.state_index('phi_b')
         self._psi = sim.state_index('psi_b')
         self._xy = (sim.state_index('x_b'), sim.state_index('y_b'))
+        # With tyres the reduced states turn with the heading (w_yb), so psi_b's row
+        # joins the variational equations and the end map (see :meth:`reduced`).
+        self._w = names.index(HEADING_VELOCITY) if self.tyres else None
+        self.columns = self.rows if not self.tyres else np.append(self.rows, self._psi)
 
     def set_inputs(self, inputs):
         """
@@ -287,15 +309,68 @@ class Shooter:
 
     # -- the flow -------------------------------------------------------------------
     def state(self, r, speed=None) -> np.ndarray:
-        """Return the integrated state y of reduced states r at speed v."""
+        """
+        Return the integrated state y of reduced states r at speed v.
+
+        The heading psi_b is 0, where w_yb is y_b'.
+        """
         y = self.base.copy()
         y[self.rows] += np.asarray(r, dtype=float)
         y[self.speed_row] = self._rate * (self.speed if speed is None else speed)
         return y
 
     def reduced(self, y) -> np.ndarray:
-        """Return r of an integrated state y."""
-        return y[self.rows] - self.base[self.rows]
+        """Return r of an integrated state y (w_yb across its heading psi_b)."""
+        r = y[self.rows] - self.base[self.rows]
+        if self.tyres:
+            r[self._w] = self.heading_velocity(y)
+        return r
+
+    def heading_velocity(self, y) -> float:
+        """
+        Return w_yb = -sin(psi_b) x_b' + cos(psi_b) y_b' of an integrated state y.
+
+        The velocity of the body frame's origin across the heading: the equations do
+        not depend on psi_b, so (unlike y_b') it is a state of the reduced motion.
+        Linearized on the straight motion it is the linear model's y_b' - v psi_b.
+        """
+        q, u = self.sim.configuration(y)
+        k = self.sim.eq.index
+        psi = q[k['psi_b']]
+        return -math.sin(psi) * u[k['x_b']] + math.cos(psi) * u[k['y_b']]
+
+    def _end_map(self, y, cols) -> np.ndarray:
+        """
+        Return G = d(r, theta_R')/dy_cols of the reduced states at y.
+
+        ``cols`` are the rows of y of the variational equations: the reduced rows,
+        psi_b's (with tyres) and theta_R''s (the speed, last, if it is a column).  G is
+        the identity on the reduced rows but w_yb, whose row (psi_b and x_b' turn it)
+        comes from central differences of :meth:`heading_velocity` with step FD_STEP.
+        """
+        m, k = self.m, len(cols)
+        speed = int(cols[-1] == self.speed_row)
+        G = np.zeros((m + speed, k))
+        G[:m, :m] = np.eye(m)
+        if speed:
+            G[m, -1] = 1.0
+        if self.tyres:
+            centre = self.sim.warm_start
+            for j, c in enumerate(cols):
+                yp, ym = y.copy(), y.copy()
+                yp[c] += FD_STEP
+                ym[c] -= FD_STEP
+                G[self._w, j] = (self.heading_velocity(yp)
+                                 - self.heading_velocity(ym)) / (2 * FD_STEP)
+                self.sim.warm_start = centre
+        return G
+
+    def reduced_rate(self, t: float, y) -> np.ndarray:
+        """Return r' at an integrated state y (any heading) and time t."""
+        f = self._f(float(t), np.asarray(y, dtype=float))
+        if not self.tyres:
+            return f[self.rows]
+        return self._end_map(y, self.columns) @ f[self.columns]
 
     def _f(self, t, y):
         return self.sim.derivative(t, y)
@@ -312,21 +387,27 @@ class Shooter:
         dependent coordinates solved from the straight motion's configuration on.
         """
         self.reset_warm_start()
-        return self._f(float(t), self.state(r, speed))[self.rows]
+        y = self.state(r, speed)
+        g = self._f(float(t), y)[self.rows]
+        if self.tyres:  # w_yb' = y_b'' - psi_b' x_b' at psi_b = 0
+            q, u = self.sim.configuration(y)
+            g[self._w] -= u[self.sim.eq.index['x_b']] * y[self.rows[self.names.index('omega_psi')]]
+        return g
 
     def flow(self, y0, period, variational=True, dense=False, with_speed=False):
         """
         Integrate y from t = 0 to ``period``; return (y(T), Phi or None, samples).
 
-        Phi = dy_P(T)/dy_P(0) over P = the reduced rows (and with ``with_speed`` the
-        theta_R' row last: the sensitivity to the speed), from the variational
-        equations with the central-difference Jacobian of the field.  With ``dense``,
+        Phi = dr(T)/dr(0) of the reduced states (and with ``with_speed`` theta_R' last:
+        the sensitivity to the speed), from the variational equations with the
+        central-difference Jacobian of the field on the rows :attr:`columns` (with
+        tyres psi_b's row too, mapped by :meth:`_end_map` at y(T)).  With ``dense``,
         ``samples`` = (t, y(t)) at :data:`SAMPLES` times over the period (y(t) one
         column per time), else None.
         """
         sim = self.sim
         self.reset_warm_start()
-        cols = np.concatenate([self.rows, [self.speed_row]]) if with_speed else self.rows
+        cols = np.append(self.columns, self.speed_row) if with_speed else self.columns
         lean = self._lean
         if not abs(y0[lean]) < self.fall_lean:
             raise PeriodicError(f'the vehicle fell: the period starts at |phi_b| = '
@@ -340,6 +421,9 @@ class Shooter:
             text = str(err)
             raise PeriodicError(f'the vehicle {text}' if text.startswith('fell') else
                                 f'the vehicle fell within the period: {text}') from None
+        if phi is not None and self.tyres:
+            keep = list(range(self.m)) + ([len(cols) - 1] if with_speed else [])
+            phi = self._end_map(yT, cols) @ phi[:, keep]
         return yT, phi, (times, ys.T) if dense else None
 
     # -- the linear model on the reduced states ---------------------------------------
@@ -479,7 +563,7 @@ class Shooter:
 
         def matrix_of(phi, z):
             T, yT = state['end']
-            return self._cycle_matrix(phi, self._f(T, yT)[self.rows], a)
+            return self._cycle_matrix(phi, self.reduced_rate(T, yT), a)
 
         z = np.concatenate([r_template[free], [float(speed), float(period)]])
         return self._newton(z, residual_of, matrix_of, tol, max_iterations, newton_matrix,
@@ -571,13 +655,19 @@ class Shooter:
         x, y = ys[self._xy[0]], ys[self._xy[1]]
         along = math.cos(heading) * x + math.sin(heading) * y
         across = -math.sin(heading) * x + math.cos(heading) * y
-        torque = []
-        sim = self.sim
+        torque, heading_velocity = [], []
+        sim, k = self.sim, self.sim.eq.index
         self.reset_warm_start()
         for tk, yk in zip(t, ys.T):
             out = sim.outputs(tk, yk)
             sim.warm_start = out['q']
             torque.append(out['inputs'][2])
+            if self.tyres:
+                turn = out['q'][k['psi_b']]
+                heading_velocity.append(-math.sin(turn) * out['u'][k['x_b']]
+                                        + math.cos(turn) * out['u'][k['y_b']])
+        if self.tyres:
+            traj[HEADING_VELOCITY] = np.array(heading_velocity)
         traj.update({'psi_b': psi, 'y_b': across, 'motor_torque': np.array(torque)})
         half = (lambda z: 0.5 * float(np.max(z) - np.min(z)))
         amplitudes = {'lean': half(traj['phi_b']), 'steer': half(traj['delta']),
@@ -591,7 +681,7 @@ class Shooter:
             monodromy=monodromy, multipliers=mu, trivial=trivial, exponents=exponents,
             is_stable=stable, amplitudes=amplitudes, drift=drift, time=t,
             trajectory=traj, sensitivity=phi if autonomous else None,
-            end_rate=self._f(period, yT)[self.rows] if autonomous else None)
+            end_rate=self.reduced_rate(period, yT) if autonomous else None)
 
     def newton_matrix(self, orbit: PeriodicOrbit, condition) -> np.ndarray:
         """Return the Newton matrix of :meth:`cycle` at a limit cycle, for a condition."""

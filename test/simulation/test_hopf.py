@@ -16,6 +16,7 @@ The rigid benchmark bicycle (Meijaard et al. 2007): v_H = 4.292 m/s, T = 1.83 s.
 
 import math
 
+from escooter_stability.model import LinearizedModel
 from escooter_stability.parameters import preset
 from escooter_stability.simulation.hopf import (hopf_fit, hopf_point, limit_cycle_branch,
                                                 lyapunov_coefficient)
@@ -41,6 +42,20 @@ def test_hopf_point_is_the_weave_crossing(bicycle):
     assert hopf.growth < 0  # the weave stabilizes with speed
     with pytest.raises(ValueError, match='no Hopf point'):
         hopf_point(bicycle, 'capsize')
+
+
+def test_the_hopf_pair_is_the_weave_not_a_faster_pair(bicycle):
+    # On tyres J(v_H) has two fast pairs (the tyres' modes near 10 and 14 Hz) besides
+    # the weave: the Hopf pair is the one on the imaginary axis at v_H.
+    p = bicycle.updated({'tyres.model': 'linear'})
+    hopf = hopf_point(p)
+    lam = np.linalg.eigvals(LinearizedModel(p).jacobian(hopf.speed))
+    pairs = lam[lam.imag > 0]
+    assert len(pairs) == 3
+    on_axis = pairs[np.argmin(np.abs(pairs.real))]
+    assert abs(on_axis.real) < 1e-9 and np.sort(np.abs(pairs.real))[1] > 1.0
+    assert hopf.omega == pytest.approx(on_axis.imag, rel=1e-9)
+    assert hopf.eigenvector['phi_b'] == 1.0
 
 
 def test_branch_closes_and_follows_the_hopf_limit(branch):

@@ -42,6 +42,7 @@ from escooter_stability.simulation.periodic import (first_harmonic, IGNORABLE,
                                                     PeriodicError, Shooter, sine)
 import numpy as np
 import pytest
+from scipy.linalg import expm
 from scipy.optimize import linear_sum_assignment
 
 V, FREQUENCY = 5.0, 1.0
@@ -249,11 +250,34 @@ def test_the_compiled_and_scipy_engines_shoot_the_same_orbit(bicycle, straight):
         Shooter(bicycle, V, engine='fortran')
 
 
-def test_an_upper_body_falls_back_to_the_scipy_engine():
-    p = preset('seat-exs-es2', **{'upper_body.mass': 30.0})
-    assert Shooter(p, 6.0).engine == 'scipy'
+def test_an_upper_body_falls_back_to_the_scipy_engine_and_is_a_reduced_state():
+    p = preset('seat-exs-es2', **{'upper_body.mass': 30.0, 'handlebar.inertia_scale': 0.1})
+    shooter = Shooter(p, 6.0)
+    assert shooter.engine == 'scipy'
     assert Shooter(preset('seat-exs-es2'), 6.0,
                    inputs={'steer_torque': lambda t: 0.0}).engine == 'scipy'
+    # The upper body's lean phi_U is a reduced state like phi_b: the straight motion's
+    # monodromy is exp(J T) of the linear upper-body model's lateral block.
+    names = ('phi_b', 'delta', 'phi_U', 'omega_phi', 'omega_delta', 'omega_phi_U')
+    assert shooter.names == names
+    y_T, phi, _ = shooter.flow(shooter.state(np.zeros(shooter.m)), T)
+    expected = linear_monodromy(p, 6.0, names, T)
+    assert np.max(np.abs(phi - expected)) < 1e-9 * np.max(np.abs(expected))
+
+
+def linear_monodromy(parameters, speed, names, period):
+    """
+    Return exp(J T) of the linear model on the states ``names``, which no other feeds.
+
+    The others (x_b, y_b, psi_b, the wheels' angles, v_xb) are the ignorable coordinates
+    and the forward speed, which the ideal motor holds.
+    """
+    model = LinearizedModel(parameters)
+    J = model.jacobian(speed)
+    rows = [model.states.index(n) for n in names]
+    others = [i for i in range(model.size) if i not in rows]
+    assert np.max(np.abs(J[np.ix_(rows, others)])) < 1e-12 * np.max(np.abs(J))
+    return expm(J[np.ix_(rows, rows)] * period)
 
 
 def lateral_exp_lambda_T(parameters, speed, period):
@@ -319,3 +343,113 @@ def test_a_suspended_es2_orbit_closes_and_its_multipliers_give_the_verdict():
     end = run_for(p, v, forcing, r0 + kick, 3 * T, coordinates) - r0
     ratio = abs(left @ end) / abs(left @ kick)
     assert ratio == pytest.approx(abs(mu) ** 3, rel=0.01)
+
+
+# -- tyres: the reduced states turn with the heading ------------------------------------
+
+TYRE_STATES = ('phi_b', 'delta', 'omega_phi', 'omega_delta', 'w_yb', 'omega_psi', 'F_yR',
+               'F_yF')
+
+
+@pytest.fixture(scope='module')
+def tyred(bicycle):
+    """Return the benchmark bicycle on linear tyres with relaxation (docs/tyres.md)."""
+    return bicycle.updated({'tyres.model': 'linear'})
+
+
+@pytest.fixture(scope='module')
+def tyre_straight(tyred):
+    """Return the tyred shooter and the monodromy matrix of its straight motion over T."""
+    shooter = Shooter(tyred, V)
+    assert shooter.names == TYRE_STATES and shooter.engine == 'scipy'
+    y_T, phi, _ = shooter.flow(shooter.state(np.zeros(shooter.m)), T)
+    assert np.max(np.abs(shooter.reduced(y_T))) < 1e-12
+    return shooter, phi
+
+
+def test_with_tyres_the_straight_motion_monodromy_is_the_linear_tyre_model(tyred,
+                                                                           tyre_straight):
+    # J(v) with linear tyres (model/linear_tyres.py, checked against the independent
+    # tyre oracle to 1e-10) on the same states: w_yb = y_b' - v psi_b there, the
+    # heading-frame velocity -sin(psi_b) x_b' + cos(psi_b) y_b' linearized.
+    expected = linear_monodromy(tyred, V, TYRE_STATES, T)
+    phi = tyre_straight[1]
+    # Each entry on the scale of its row and column (the forces are in N).
+    scale = np.outer(np.max(np.abs(expected), axis=1), np.max(np.abs(expected), axis=0))
+    assert np.max(np.abs(phi - expected) / np.sqrt(scale)) < 1e-7
+    assert paired_gap(np.linalg.eigvals(phi), np.linalg.eigvals(expected)) < 1e-8
+
+
+@pytest.fixture(scope='module')
+def tyre_slaloms(tyred, tyre_straight):
+    """Return the tyred shooter and its orbits under 0.1 and 0.2 N m at 1 Hz."""
+    shooter = Shooter(tyred, V)
+    orbits = []
+    for a in (0.1, 0.2):
+        shooter.set_inputs({'steer_torque': sine(a, FREQUENCY)})
+        orbits.append(shooter.forced(T, jacobian=tyre_straight[1]))
+    return shooter, orbits
+
+
+def test_with_tyres_a_slalom_closes_is_symmetric_and_survives_direct_simulation(
+        tyred, tyre_slaloms):
+    shooter, orbits = tyre_slaloms
+    orbit = orbits[1]
+    assert orbit.residual <= 1e-10 and orbit.closure <= 1e-9
+    assert orbit.amplitudes['yaw'] > 0.01
+    half = (len(orbit.time) - 1) // 2
+    for name in TYRE_STATES:
+        x = orbit.trajectory[name]
+        scale = np.max(np.abs(x))
+        np.testing.assert_allclose(x[half:], -x[:half + 1], atol=1e-8 * scale,
+                                   err_msg=name)
+    assert abs(orbit.drift['heading']) < 1e-9
+    # Mirrored forcing: the mirrored start is an orbit (one Newton step from it finds
+    # nothing to correct).
+    mirror = Shooter(tyred, V, inputs={'steer_torque': sine(-0.2, FREQUENCY)})
+    r0 = np.array([orbit.initial_state[n] for n in TYRE_STATES])
+    other = mirror.forced(T, guess=-r0, jacobian=orbit.monodromy, multipliers=False)
+    assert other.iterations == 1
+    for name in TYRE_STATES:
+        x = orbit.initial_state[name]
+        assert other.initial_state[name] == pytest.approx(-x, abs=1e-10 * max(1.0, abs(x)))
+    # simulate's stepping (not the shooting's flow) from the orbit's start closes it.
+    end = run_tyred(tyred, V, {'steer_torque': sine(0.2, FREQUENCY)}, r0, T)
+    assert np.max(np.abs(end - r0) / np.maximum(1.0, np.abs(r0))) <= 1e-9
+
+
+def test_with_tyres_the_multipliers_tend_to_exp_lambda_T_like_the_amplitude_squared(
+        tyre_straight, tyre_slaloms):
+    expected = np.linalg.eigvals(tyre_straight[1])  # = exp(J T), the test above
+    _, orbits = tyre_slaloms
+    gaps = [paired_gap(o.nontrivial(), expected) for o in orbits]
+    assert all(o.trivial[-len(IGNORABLE):] == list(IGNORABLE) for o in orbits)
+    assert all(len(o.nontrivial()) == len(TYRE_STATES) for o in orbits)
+    assert gaps[0] > 1e3 * 1e-9, gaps
+    assert gaps[1] / gaps[0] == pytest.approx(4.0, rel=0.05), gaps
+    assert orbits[1].is_stable == bool(np.all(np.abs(orbits[1].nontrivial()) < 1))
+
+
+def run_tyred(parameters, speed, forcing, r0, duration):
+    """
+    Return the tyred reduced states (``TYRE_STATES``) of a direct simulation at t.
+
+    It starts at psi_b = 0, where w_yb is y_b' (``v_yb``), and ends with w_yb across the
+    heading it has then.
+    """
+    start = {('v_yb' if n == 'w_yb' else n): x for n, x in zip(TYRE_STATES, r0)}
+    sim = Simulator(parameters, speed, initial=start, inputs=forcing, speed_hold='ideal',
+                    method='DOP853', rtol=1e-11, atol=1e-11)
+    reference = sim.reference_state(speed)[0]
+    sim.stop_at(duration)
+    while not sim.stopped:
+        sim.step()
+    _, q, u, _ = sim.position
+    k = sim.eq.index
+    psi = q[k['psi_b']]
+    speeds = {s: c for c, s in SPEED_NAMES.items()} | {'omega_psi': 'psi_b'}
+    forces = dict(zip(('F_yR', 'F_yF'), sim.tyre_states))
+    return np.array([q[k[n]] - reference[k[n]] if n in k else
+                     -math.sin(psi) * u[k['x_b']] + math.cos(psi) * u[k['y_b']]
+                     if n == 'w_yb' else forces[n] if n in forces else u[k[speeds[n]]]
+                     for n in TYRE_STATES])
