@@ -380,6 +380,33 @@ def test_with_tyres_the_straight_motion_monodromy_is_the_linear_tyre_model(tyred
     assert paired_gap(np.linalg.eigvals(phi), np.linalg.eigvals(expected)) < 1e-8
 
 
+def test_with_tyres_the_reduced_field_linearizes_to_the_linear_tyre_model(tyred,
+                                                                         tyre_straight):
+    # The reduced field's w_yb' = y_b'' - psi_b' x_b' (at psi_b = 0) by central
+    # differences: J(v)'s block on the same states, -v in the w_yb row's omega_psi.
+    A = tyre_straight[0].reduced_jacobian()
+    model = LinearizedModel(tyred)
+    rows = [model.states.index(n) for n in TYRE_STATES]
+    J = model.jacobian(V)[np.ix_(rows, rows)]
+    scale = np.outer(np.max(np.abs(J), axis=1), np.max(np.abs(J), axis=0))
+    assert np.max(np.abs(A - J) / np.sqrt(scale)) < 1e-8
+
+
+def test_with_tyres_the_reduced_states_do_not_turn_with_the_heading(tyred, tyre_straight):
+    # The same motion started at psi_b = 0.3 rad (Simulator turns the whole start): its
+    # reduced states and their rates are those of the unturned start, where w_yb = y_b'.
+    shooter = tyre_straight[0]
+    r = np.array([0.02, -0.01, 0.1, -0.2, 0.05, 0.03, 20.0, -30.0])
+    start = {('v_yb' if n == 'w_yb' else n): x for n, x in zip(TYRE_STATES, r)}
+    turned = Simulator(tyred, V, initial=start | {'psi_b': 0.3}, speed_hold='ideal')
+    assert list(turned.independent) == list(shooter.sim.independent)
+    y = turned.y
+    np.testing.assert_allclose(shooter.reduced(y), r, rtol=1e-12, atol=1e-13)
+    g = shooter.reduced_field(r)
+    np.testing.assert_allclose(shooter.reduced_rate(0.0, y), g, rtol=0,
+                               atol=1e-8 * np.max(np.abs(g)))
+
+
 @pytest.fixture(scope='module')
 def tyre_slaloms(tyred, tyre_straight):
     """Return the tyred shooter and its orbits under 0.1 and 0.2 N m at 1 Hz."""
