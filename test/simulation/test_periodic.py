@@ -265,6 +265,22 @@ def test_an_upper_body_falls_back_to_the_scipy_engine_and_is_a_reduced_state():
     assert np.max(np.abs(phi - expected)) < 1e-9 * np.max(np.abs(expected))
 
 
+def test_the_arms_act_on_the_orbits_as_in_the_linear_model():
+    # The arms' steer stiffness and damping: no new state, and the straight motion's
+    # monodromy is exp(J T) of the linear model with the arms (compiled engine).
+    p = preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.1, 'arms.stiffness': 20.0,
+                                  'arms.damping': 2.0})
+    shooter = Shooter(p, 6.0)
+    names = ('phi_b', 'delta', 'omega_phi', 'omega_delta')
+    assert shooter.names == names and shooter.engine == 'compiled'
+    y_T, phi, _ = shooter.flow(shooter.state(np.zeros(shooter.m)), T)
+    expected = linear_monodromy(p, 6.0, names, T)
+    rolling = linear_monodromy(preset('seat-exs-es2', **{'handlebar.inertia_scale': 0.1}),
+                               6.0, names, T)
+    assert np.max(np.abs(expected - rolling)) > 1e-2 * np.max(np.abs(expected))
+    assert np.max(np.abs(phi - expected)) < 1e-9 * np.max(np.abs(expected))
+
+
 def linear_monodromy(parameters, speed, names, period):
     """
     Return exp(J T) of the linear model on the states ``names``, which no other feeds.
