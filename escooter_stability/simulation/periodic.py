@@ -50,26 +50,20 @@ forcing (numbers, tables, :class:`.Sinusoid`), else on scipy's ``solve_ivp``
 (:meth:`.Simulator.flow`) with the same DOP853 and the same Jacobian (the upper body,
 tyres, other functions of time).
 
-Floquet multipliers mu_i are the eigenvalues of Phi (of the reduced states).  Trivial
-multipliers, set apart like the trivial eigenvalues: exactly 1 for each ignorable
-coordinate (x_b, y_b, psi_b, theta_R, theta_F: the equations do not depend on them, so
-the full monodromy is block triangular with identity blocks), and for an autonomous
-orbit the phase multiplier (the eigenvalue closest to 1, eigenvector r'(0)).  The
-orbit is stable when every other multiplier lies inside the unit circle; the Floquet
-exponents ln(mu) / T compare with the eigenvalues (for the straight motion seen as
-periodic, mu_i = exp(lambda_i T)).
+The Floquet multipliers of the monodromy matrix and the orbit found are those of
+:mod:`.floquet`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 import math
-from typing import Dict, Mapping, Optional
+from typing import Mapping, Optional
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from .equations import NonlinearEquations
+from .floquet import first_harmonic, floquet, IGNORABLE, PeriodicError, PeriodicOrbit
 from .inputs import InputTable, Sinusoid
 from .integrator import FallError, Simulator
 from ..model import FALL_LEAN
@@ -80,8 +74,6 @@ from ..parameters import ScooterParameters
 __all__ = ['ENGINES', 'IGNORABLE', 'PeriodicError', 'PeriodicOrbit', 'Shooter',
            'first_harmonic', 'floquet', 'sine']
 
-#: Ignorable coordinates: each adds a trivial multiplier 1.
-IGNORABLE = ('x_b', 'y_b', 'psi_b', 'theta_R', 'theta_F')
 #: The coordinates of the reduced states (those of Eq. 50's x_ai that the model has,
 #: but x_b, whose rate the ideal motor holds), with their speeds.
 _COORDS = tuple(c for c in AI_COORDINATES if c != 'x_b')
@@ -98,10 +90,6 @@ SAMPLES = 201
 ENGINES = ('compiled', 'scipy')
 
 
-class PeriodicError(RuntimeError):
-    """No periodic orbit: the shooting did not converge, or the vehicle fell."""
-
-
 def sine(amplitude: float, frequency: float) -> Sinusoid:
     """Return t -> amplitude sin(2 pi frequency t) (N m, Hz), which both engines read."""
     return Sinusoid(amplitude, frequency)
@@ -111,113 +99,6 @@ def _compiled_reads(inputs) -> bool:
     """Tell whether the compiled engine reads every input (a number, table or sinusoid)."""
     return all(isinstance(v, (InputTable, Sinusoid)) or not callable(v)
                for v in (inputs or {}).values())
-
-
-@dataclass
-class PeriodicOrbit:
-    """
-    A periodic orbit with its Floquet multipliers (SI units, angles in rad).
-
-    Attributes
-    ----------
-    speed, period : float
-        Forward speed v held by the ideal motor (m/s) and period T (s).
-    autonomous : bool
-        A limit cycle (no forcing; T and v solved for) or a forced orbit.
-    initial_state : dict
-        r_0: the reduced states at t = 0, deviations from the reference motion.
-    residual, closure : float
-        max |r(T) - r_0| of the last Newton step, and of the re-integration from r_0
-        that gives the monodromy matrix (its own steps).
-    iterations : int
-        Newton iterations.
-    monodromy : ndarray
-        Phi = dr(T)/dr_0 (reduced states, in the order of ``initial_state``).
-    multipliers : ndarray (complex)
-        All multipliers: the reduced states' eigenvalues of Phi, then the ignorable
-        coordinates' 1s.
-    trivial : list of str or None
-        Per multiplier: what makes it trivial ('x_b', ..., 'phase'), or None.
-    exponents : ndarray (complex)
-        ln(mu) / T (1/s).
-    is_stable : bool
-        Every non-trivial |mu| < 1.
-    amplitudes : dict
-        Half the peak-to-peak over a period of lean, steer, yaw (psi_b) and lateral
-        position (y_b across the mean heading).
-    drift : dict
-        Change over one period of the heading psi_b (rad) and the position along and
-        across the mean heading (m).
-    time, trajectory : ndarray, dict
-        One period sampled: the reduced states and psi_b, y_b, the motor torque.
-    sensitivity, end_rate : ndarray or None
-        Limit cycles: d(r(T), theta_R'(T))/d(r_0, theta_R'(0)) and r'(T), which make
-        the Newton matrix of a neighbouring orbit (continuation).
-
-    """
-
-    speed: float
-    period: float
-    autonomous: bool
-    initial_state: Dict[str, float]
-    residual: float
-    closure: float
-    iterations: int
-    monodromy: np.ndarray
-    multipliers: np.ndarray
-    trivial: list
-    exponents: np.ndarray
-    is_stable: bool
-    amplitudes: Dict[str, float] = field(default_factory=dict)
-    drift: Dict[str, float] = field(default_factory=dict)
-    time: np.ndarray = None
-    trajectory: Dict[str, np.ndarray] = field(default_factory=dict)
-    sensitivity: Optional[np.ndarray] = None
-    end_rate: Optional[np.ndarray] = None
-
-    def nontrivial(self) -> np.ndarray:
-        """Return the multipliers that are not trivial."""
-        return np.array([m for m, t in zip(self.multipliers, self.trivial) if t is None])
-
-    def as_dict(self, samples: bool = False) -> dict:
-        """Return the JSON document of the orbit (with ``samples`` one period sampled)."""
-        pairs = (lambda z: [[float(c.real), float(c.imag)] for c in z])
-        extra = {} if not samples else {
-            'time': [float(x) for x in self.time],
-            'trajectory': {k: [float(x) for x in v] for k, v in self.trajectory.items()}}
-        return extra | {
-            'speed': self.speed, 'period': self.period, 'autonomous': self.autonomous,
-            'initial_state': dict(self.initial_state), 'residual': self.residual,
-            'closure': self.closure, 'iterations': self.iterations,
-            'amplitudes': dict(self.amplitudes), 'drift': dict(self.drift),
-            'multipliers': pairs(self.multipliers),
-            'moduli': [float(abs(m)) for m in self.multipliers],
-            'trivial': list(self.trivial), 'exponents': pairs(self.exponents),
-            'is_stable': self.is_stable,
-            'units': {'speed': 'm/s', 'period': 's', 'initial_state': 'SI (rad, m, rad/s)',
-                      'amplitudes': 'rad (lean, steer, yaw), m (lateral)',
-                      'drift': 'rad (heading), m', 'exponents': '1/s',
-                      'multipliers': '1'}}
-
-
-def floquet(monodromy: np.ndarray, period: float, phase: bool = False):
-    """
-    Return (multipliers, trivial, exponents, is_stable) of a reduced monodromy matrix.
-
-    The ignorable coordinates' multipliers 1 are appended; with ``phase`` the
-    eigenvalue closest to 1 is the trivial phase multiplier of an autonomous orbit.
-    """
-    mu = np.linalg.eigvals(monodromy)
-    mu = mu[np.argsort(-np.abs(mu))]
-    trivial = [None] * len(mu)
-    if phase:
-        trivial[int(np.argmin(np.abs(mu - 1.0)))] = 'phase'
-    mu = np.concatenate([mu, np.ones(len(IGNORABLE), dtype=complex)])
-    trivial += list(IGNORABLE)
-    with np.errstate(divide='ignore'):
-        exponents = np.log(mu.astype(complex)) / period
-    stable = all(abs(m) < 1.0 for m, t in zip(mu, trivial) if t is None)
-    return mu, trivial, exponents, bool(stable)
 
 
 class Shooter:
@@ -687,10 +568,3 @@ class Shooter:
         """Return the Newton matrix of :meth:`cycle` at a limit cycle, for a condition."""
         return self._cycle_matrix(orbit.sensitivity, orbit.end_rate,
                                   np.asarray(condition[0], dtype=float))
-
-
-def first_harmonic(time: np.ndarray, values: np.ndarray, period: float) -> complex:
-    """Return c_1 = (2/T) int_0^T x(t) e^{-i w t} dt over one sampled period."""
-    w = 2 * math.pi / period
-    z = values[:-1] * np.exp(-1j * w * time[:-1])
-    return complex(2.0 * np.mean(z))

@@ -383,8 +383,8 @@ def tyre_straight(tyred):
     return shooter, phi
 
 
-def test_with_tyres_the_straight_motion_monodromy_is_the_linear_tyre_model(tyred,
-                                                                           tyre_straight):
+def test_with_tyres_the_straight_motion_monodromy_is_the_linear_tyre_model(
+        tyred, tyre_straight):
     # J(v) with linear tyres (model/linear_tyres.py, checked against the independent
     # tyre oracle to 1e-10) on the same states: w_yb = y_b' - v psi_b there, the
     # heading-frame velocity -sin(psi_b) x_b' + cos(psi_b) y_b' linearized.
@@ -396,8 +396,8 @@ def test_with_tyres_the_straight_motion_monodromy_is_the_linear_tyre_model(tyred
     assert paired_gap(np.linalg.eigvals(phi), np.linalg.eigvals(expected)) < 1e-8
 
 
-def test_with_tyres_the_reduced_field_linearizes_to_the_linear_tyre_model(tyred,
-                                                                         tyre_straight):
+def test_with_tyres_the_reduced_field_linearizes_to_the_linear_tyre_model(
+        tyred, tyre_straight):
     # The reduced field's w_yb' = y_b'' - psi_b' x_b' (at psi_b = 0) by central
     # differences: J(v)'s block on the same states, -v in the w_yb row's omega_psi.
     A = tyre_straight[0].reduced_jacobian()
