@@ -7,8 +7,9 @@ factorization with partial pivoting (the unblocked algorithm of LAPACK's ``dgetf
 written out in loops costs far less than a LAPACK call through numba, which copies
 to Fortran order and allocates its work arrays every time.
 
-Not cached on its own: its functions are compiled into the callers of
-:mod:`.compiled`, whose cache key covers this file (:data:`.compiled.SOURCES_SHA256`).
+Not cached on its own: its functions are compiled into their callers of
+:mod:`.compiled_model` and :mod:`.compiled_outputs`, whose caches are trusted only while
+this file has the hash they record (:mod:`.compiled_cache`).
 """
 
 from __future__ import annotations

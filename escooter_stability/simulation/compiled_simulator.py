@@ -4,8 +4,9 @@
 The same interface (``reset``, ``step`` with its dense output, ``perturb``, ``impulse``,
 ``stop_at``, ``outputs``, ``set_inputs``, a mutable ``controller``), the same state
 y = (x_f, u_i, z), the same choice of the independent speeds and the same integrator
-(DOP853 step for step as scipy takes it), with every evaluation compiled
-(:mod:`.compiled`).  Beyond the scipy path it checks the normal contact forces at the
+(DOP853 step for step as scipy takes it, :mod:`.compiled_dop853`), with every
+evaluation compiled (:mod:`.compiled_model`, :mod:`.compiled_outputs`; set up by
+:mod:`.compiled`).  Beyond the scipy path it checks the normal contact forces at the
 end of every step (``lift_off`` after a step is (time, wheel, force) of a lift-off
 located inside it, else None) and never lets a step straddle a jump of an input.
 
@@ -23,6 +24,8 @@ from typing import Mapping, Optional
 import numpy as np
 
 from . import compiled as cc
+from . import compiled_dop853 as dop853
+from . import compiled_model, compiled_outputs
 from .equations import ConstraintError, NonlinearEquations
 from .inputs import InputTable, Sinusoid
 from .integrator import compiled_refusal, FallError, MAX_STEP, Simulator, SpeedController
@@ -32,7 +35,7 @@ from ..parameters import ScooterParameters
 __all__ = ['CompiledSimulator']
 
 _NAMES = ('lean_torque', 'steer_torque', 'motor_torque')
-_FAILED = (cc.FAILED_CONTACT, cc.TOO_SMALL)
+_FAILED = (dop853.FAILED_CONTACT, dop853.TOO_SMALL)
 
 
 class _Dense:
@@ -43,7 +46,7 @@ class _Dense:
         self.t_min, self.t_max = min(t_old, t_new), max(t_old, t_new)  # as scipy's
 
     def __call__(self, t):
-        return cc._dense(self.t_old, self.t, self._y_old, self._F, float(t))
+        return dop853._dense(self.t_old, self.t, self._y_old, self._F, float(t))
 
 
 class CompiledSimulator(Simulator):
@@ -134,8 +137,9 @@ class CompiledSimulator(Simulator):
         return math.nan
 
     def _derivative(self, t, y, qprev, left_at):
-        f, ok = cc._rhs(self._model, self._part, self._tables, self._ctrl(), float(t),
-                        np.ascontiguousarray(y, dtype=float), qprev, left_at)
+        f, ok = compiled_model._rhs(self._model, self._part, self._tables, self._ctrl(),
+                                    float(t), np.ascontiguousarray(y, dtype=float), qprev,
+                                    left_at)
         if not ok:
             raise ConstraintError('no configuration keeps both wheels on the ground')
         return f
@@ -155,8 +159,8 @@ class CompiledSimulator(Simulator):
         self._y = np.ascontiguousarray(y0, dtype=float)
         self._f = self._derivative(t, self._y, self._qdep, math.nan)
         system = (self._model, self._part, self._tables, self._ctrl(), self._qdep.copy())
-        self._h = cc._initial_step(system, float(t), self._y, self._f,
-                                   max(self._bound, t), MAX_STEP, self.rtol, self.atol)
+        self._h = dop853._initial_step(system, float(t), self._y, self._f,
+                                       max(self._bound, t), MAX_STEP, self.rtol, self.atol)
 
     @property
     def stopped(self) -> bool:
@@ -174,8 +178,9 @@ class CompiledSimulator(Simulator):
 
     def configuration(self, y):
         """Return (x, x') (all coordinates and their rates) of an integrated state y."""
-        q, u, *_, ok = cc._state(self._model, self._part,
-                                 np.ascontiguousarray(y, dtype=float), self._qdep.copy())
+        q, u, *_, ok = compiled_model._state(self._model, self._part,
+                                             np.ascontiguousarray(y, dtype=float),
+                                             self._qdep.copy())
         if not ok:
             raise ConstraintError('no configuration keeps both wheels on the ground')
         return q, u
@@ -198,14 +203,14 @@ class CompiledSimulator(Simulator):
         t_bound = min(self._bound, jump)
         left_at = jump if jump <= self._bound else math.nan
         (status, t_new, y_new, f_new, h, F, cond, _t_fall, t_lift, wheel,
-         force, q, u) = cc._step_and_check(
+         force, q, u) = dop853._step_and_check(
             self._model, self._part, self._tables, self._ctrl(), float(t_old), y_old,
             self._f, self._h, float(t_bound), MAX_STEP, self.rtol, self.atol, self._qdep,
             left_at, self._i_phi, self.fall_lean)
-        if status == cc.FAILED_CONTACT:
+        if status == dop853.FAILED_CONTACT:
             raise FallError(f'lost contact after t = {t_old:.4f} s: no configuration keeps '
                             'both wheels on the ground')
-        if status != cc.OK:
+        if status != dop853.OK:
             raise FallError(f'integration failed after t = {t_old:.4f} s: the step size '
                             'fell below the spacing of the times')
         self._y, self._h, self.t = y_new, h, t_new
@@ -237,7 +242,7 @@ class CompiledSimulator(Simulator):
         qdep0 = self._qdep.copy()
         ctrl = self._ctrl()
         t_old = self.t
-        (code, t, y, f, h, stop, t_event, wheel, force, q, u) = cc._advance(
+        (code, t, y, f, h, stop, t_event, wheel, force, q, u) = dop853._advance(
             self._model, self._part, self._tables, ctrl, float(self.t), self._y,
             self._f, self._h, float(self._bound), self._jumps, MAX_STEP, self.rtol,
             self.atol, self._qdep, self._i_phi, self.fall_lean, self._cond, times,
@@ -249,20 +254,20 @@ class CompiledSimulator(Simulator):
         self.lift_off = None
         if fall is not None:
             stop = index + done['t'].size
-        elif code == cc.FAILED_CONTACT:
+        elif code == dop853.FAILED_CONTACT:
             fall = (f'lost contact after t = {self.t:.4f} s: no configuration keeps '
                     'both wheels on the ground')
-        elif code == cc.TOO_SMALL:
+        elif code == dop853.TOO_SMALL:
             fall = (f'integration failed after t = {self.t:.4f} s: the step size fell '
                     'below the spacing of the times')
-        elif code == cc.FELL:
+        elif code == dop853.FELL:
             fall = (f'fell at t = {t_event:.4f} s: |phi_b| reached the limit '
                     f'{self.fall_lean:.4g} rad')
-        elif code == cc.LIFTED:
+        elif code == dop853.LIFTED:
             self.lift_off = (t_event, ('rear', 'front')[wheel], force)
             fall = (f'lost contact: the {self.lift_off[1]} wheel lifted off at '
                     f't = {t_event:.4f} s (normal force 0 N, found between the steps)')
-        elif code == cc.REPARTITION:
+        elif code == dop853.REPARTITION:
             self._start(self.t, self._q, self._u, self._z, choose=True)
         return stop, done, fall
 
@@ -280,7 +285,7 @@ class CompiledSimulator(Simulator):
         Cut before a sample whose contact constraints have no solution, with the
         reason instead of None.
         """
-        Q, U, inputs, normal, contacts, scalars, good = cc._samples(
+        Q, U, inputs, normal, contacts, scalars, good = compiled_outputs._samples(
             self._model, self._part, self._tables, ctrl, times, ys, qdep)
         m, fall = times.size, None
         if not np.all(good):
@@ -295,9 +300,9 @@ class CompiledSimulator(Simulator):
     def outputs(self, t, y):
         """Return the outputs of a state y (see :meth:`.Simulator.outputs`)."""
         (q, u, inputs, energy, forward, normal, contacts, hol, non,
-         ok) = cc._sample(self._model, self._part, self._tables, self._ctrl(), float(t),
-                          np.ascontiguousarray(y, dtype=float), self._qdep.copy(),
-                          math.nan)
+         ok) = compiled_outputs._sample(self._model, self._part, self._tables, self._ctrl(),
+                                        float(t), np.ascontiguousarray(y, dtype=float),
+                                        self._qdep.copy(), math.nan)
         if not ok:
             raise FallError(f'lost contact at t = {t:.4f} s')
         return {'q': q, 'u': u, 'z': float(y[-1]), 'inputs': tuple(float(x) for x in inputs),
@@ -311,7 +316,7 @@ class CompiledSimulator(Simulator):
         """
         Integrate y from (t = 0, ``y0``) to ``duration``, with its sensitivity matrix.
 
-        Compiled (:func:`.compiled._flow`), the twin of :meth:`.Simulator.flow`.  Raises
+        Compiled (:func:`.compiled_dop853._flow`), the twin of :meth:`.Simulator.flow`.  Raises
         ``FallError`` on a lean past ``fall_lean`` (with its time) or a lost contact.
         No change of partition inside (the ideal motor's is fixed) and no input jumps:
         a shooting's flow.  The state of the simulator is not changed but for the warm
@@ -351,17 +356,17 @@ class CompiledSimulator(Simulator):
         atol = np.concatenate([np.full(y0.size, self.atol),
                                np.full(k * k, float(sensitivity_atol))])
         times = np.ascontiguousarray(times, dtype=float)
-        code, t, Y, samples, filled, t_fall = cc._flow(
+        code, t, Y, samples, filled, t_fall = dop853._flow(
             system, Y0, float(duration), MAX_STEP, self.rtol, atol, self._i_phi,
             self.fall_lean, times)
         self._qdep = system[4]
-        if code == cc.FELL:
+        if code == dop853.FELL:
             raise FallError(f'fell at t = {t_fall:.4g} s: |phi_b| reached the limit '
                             f'{self.fall_lean:.4g} rad')
-        if code == cc.FAILED_CONTACT:
+        if code == dop853.FAILED_CONTACT:
             raise FallError(f'lost contact after t = {t:.4g} s: no configuration keeps '
                             'both wheels on the ground')
-        if code != cc.OK:
+        if code != dop853.OK:
             raise FallError(f'integration failed after t = {t:.4g} s: the step size fell '
                             'below its minimum')
         n = y0.size

@@ -69,7 +69,7 @@ class NonlinearEquations:
         Wheel driven by the hub motor.
     jit : bool
         Evaluate the generated functions compiled by numba
-        (``simulation.compiled.generated_functions``, cached on disk by ``make
+        (``simulation.compiled_model.generated_functions``, cached on disk by ``make
         compile``): the same code, about 2x faster a right-hand side on the scipy
         engine; ignored with the upper body, which the compiled module does not have.
 
@@ -97,8 +97,8 @@ class NonlinearEquations:
         #: True when the generated functions run compiled by numba (``jit``).
         self.jit = bool(jit) and gen_case is gen
         if self.jit:
-            from . import compiled  # numba only when asked for
-            functions = compiled.generated_functions(self.rigid)
+            from . import compiled_model  # numba only when asked for
+            functions = compiled_model.generated_functions(self.rigid)
             self._holonomic, self._nonholonomic = (functions['holonomic'],
                                                    functions['nonholonomic'])
             self._dynamics, self._outputs = functions['dynamics'], functions['outputs']

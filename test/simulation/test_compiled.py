@@ -7,11 +7,15 @@ core alone the closed form expm(A t) y0 of a linear system.
 """
 
 import math
+import types
 
 from escooter_stability.parameters import preset
-from escooter_stability.simulation import (compiled, compiled_simulator, FallError,
-                                           InputTable, simulate_nonlinear, Simulator)
+from escooter_stability.simulation import (compiled, compiled_dop853, compiled_model,
+                                           compiled_simulator, FallError, InputTable,
+                                           simulate_nonlinear, Simulator)
+from escooter_stability.simulation.compiled_cache import sources_hash
 from escooter_stability.simulation.inputs import Sinusoid
+from numba.extending import is_jitted
 import numpy as np
 import pytest
 from scipy.linalg import expm
@@ -30,10 +34,23 @@ def compiled_once():
     compiled.compile_all()
 
 
-def test_the_cache_is_keyed_to_the_generated_equations():
-    # Regenerating _generated.py or changing compiled_linalg.py must change SOURCES_SHA256
-    # (and so compiled.py, which invalidates numba's cache of its functions).
-    assert compiled.SOURCES_SHA256 == compiled.sources_hash()
+@pytest.mark.parametrize('module', compiled.CACHED_MODULES, ids=lambda m: m.__name__)
+def test_each_cache_is_keyed_to_the_files_compiled_into_it(module):
+    # Regenerating _generated.py or changing a module compiled into another must change
+    # the other's SOURCES_SHA256 (and so its file, which invalidates numba's cache of it).
+    assert module.CACHED
+    assert module.SOURCES_SHA256 == sources_hash(module.SOURCES)
+    # Every function of another file it calls (numba compiles it in) is of SOURCES.
+    sources = {source.__name__ for source in module.SOURCES}
+    for name, value in vars(module).items():
+        if is_jitted(value):
+            other = value.py_func.__module__
+        elif isinstance(value, types.ModuleType) and value.__name__.startswith(
+                'escooter_stability.'):
+            other = value.__name__
+        else:
+            continue
+        assert other == module.__name__ or other in sources, name
 
 
 @pytest.mark.parametrize('case,hold', [(case, 'free') for case in sorted(CASES)] + [
@@ -72,12 +89,12 @@ def _integrate_linear(A, y0, t_end, rtol, atol, max_step, fixed=False):
     t, y = 0.0, np.array(y0, dtype=float)
     f = A @ y
     h = (max_step if fixed else
-         compiled._initial_step(system, t, y, f, t_end, max_step, rtol, atol))
+         compiled_dop853._initial_step(system, t, y, f, t_end, max_step, rtol, atol))
     steps = []
     while t < t_end:
-        status, t_new, y_new, f, h, F = compiled._dop853_step(
+        status, t_new, y_new, f, h, F = compiled_dop853._dop853_step(
             system, t, y, f, h, t_end, max_step, rtol, atol, math.nan)
-        assert status == compiled.OK
+        assert status == compiled_dop853.OK
         steps.append((t, t_new, y.copy(), F.copy()))
         t, y = t_new, y_new
     return y, steps
@@ -100,7 +117,7 @@ def test_the_integrator_core_has_order_8_on_a_linear_system():
         errors.append(np.max(np.abs(y - exact)))
         t0, t1, y_old, F = steps[len(steps) // 2]
         mid = 0.5 * (t0 + t1)
-        dense_errors.append(np.max(np.abs(compiled._dense(t0, t1, y_old, F, mid)
+        dense_errors.append(np.max(np.abs(compiled_dop853._dense(t0, t1, y_old, F, mid)
                                           - expm(LINEAR_A * mid) @ LINEAR_Y0)))
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all((orders > 7.5) & (orders < 8.8)), orders
@@ -199,10 +216,10 @@ def test_input_tables_are_right_continuous_in_both_paths():
     table = InputTable([0.2, 0.2, 1.0], [0.0, 2.0, 4.0])
     for t, expected in ((0.0, 0.0), (0.2, 2.0), (0.6, 3.0), (1.0, 4.0), (3.0, 4.0)):
         assert table(t) == pytest.approx(expected)
-        assert compiled._input_value(table.times, table.values, t, math.nan) == \
+        assert compiled_model._input_value(table.times, table.values, t, math.nan) == \
             pytest.approx(expected)
     # Left-continuous at the end of a step that stops at the jump.
-    assert compiled._input_value(table.times, table.values, 0.2, 0.2) == 0.0
+    assert compiled_model._input_value(table.times, table.values, 0.2, 0.2) == 0.0
     np.testing.assert_array_equal(table.jumps, [0.2])
 
 
