@@ -5,7 +5,7 @@
 #   make install  set up .venv only: pinned ROS 2 Jazzy wheels, numpy, scipy,
 #                 the build and test tools (sympy, pytest, ...) and this
 #                 package (editable)
-#   make compile  compile the numba simulator ahead (about 100 s once, cached on disk in
+#   make compile  compile the numba simulator ahead (2-3 min once, cached on disk in
 #                 escooter_stability/simulation/__pycache__; make install runs it)
 #   make bench    run the scripts in benchmarks/ (if any)
 #   make generate re-derive the model symbolically and rewrite model/_generated.py,

@@ -410,7 +410,7 @@ def register(sub, shared) -> None:
                    f'pi/3 = {FALL_LEAN:.4f})')
     p.add_argument('--engine', choices=sorted(ENGINES), default=None,
                    help='nonlinear: compiled (numba, default: 20-30x faster; the first run '
-                   'compiles for about 100 s and caches it, or `make compile`) or scipy: '
+                   'compiles for 2-3 min and caches it, or `make compile`) or scipy: '
                    'the same equations and integrator (DOP853; the default with an upper '
                    'body)')
     p.add_argument('--compare-linear', action='store_true',

@@ -2,8 +2,9 @@
 ``python -m escooter_stability.simulation.compile``: build the simulator's numba cache.
 
 What ``make compile`` (and ``make install``) runs, so that the first ``simulate``,
-``fall-risk`` or simulator node does not wait for numba (about 100 s once); a no-op
-but for loading (~2 s) when the cache is already valid (:mod:`.compiled`).
+``fall-risk`` or simulator node does not wait for numba (two to three minutes once,
+:data:`.compiled.COMPILE_SECONDS`); a no-op but for loading (~2 s) when the caches are
+already valid (:mod:`.compiled_cache`).
 """
 
 from .compiled import compile_all

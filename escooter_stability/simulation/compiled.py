@@ -15,7 +15,7 @@ each (and :class:`.CompiledSimulator`, the :class:`.Simulator` on top):
 This module packs a :class:`.NonlinearEquations` and the inputs into the arrays the
 compiled code reads (:func:`model_tuple`, :func:`partition`, :func:`tables`), and
 compiles: numba caches every compiled function on disk, trusted while its sources have
-the recorded hash (:mod:`.compiled_cache`).  The first compilation takes some two to
+the recorded hash (:mod:`.compiled_cache`).  The first compilation takes one and a half to
 three minutes on one core (:data:`COMPILE_SECONDS`, ``docs/simulation.md``);
 :func:`compile_all` does it ahead (``make compile``, and ``make install``, run
 ``python -m escooter_stability.simulation.compile``), :func:`is_cached` tells whether it
@@ -99,9 +99,10 @@ def rhs_cost(sim, count: int = 20000) -> float:
     return (time.perf_counter() - start) / count
 
 
-#: Seconds of a cold compilation, measured on the 2-core development machine (89-150 s
-#: while other work shared it; docs/simulation.md).
-COMPILE_SECONDS = 100
+#: Seconds of a cold compilation (:func:`compile_all` with numba's cache removed) on the
+#: 2-core development machine: 92 s alone (load < 1), 133-163 s beside other jobs (load
+#: 2.5-5; 87-112 s of CPU), 127-179 s in earlier sessions; docs/simulation.md.
+COMPILE_SECONDS = 150
 _announced = False
 
 

@@ -228,6 +228,25 @@ def _dense(t_old, t_new, y_old, F, t):
 
 
 @_jit
+def _fall_time(t, t_new, y, y_new, F, i_phi, fall_lean):
+    """
+    Return when the lean y[i_phi] reached +-``fall_lean`` in the step from t to t_new.
+
+    ``y_new`` is past the limit; bisection to 1e-10 s on the step's dense output F.
+    """
+    phi = y_new[i_phi]
+    limit = fall_lean if phi > 0 else -fall_lean
+    lo, hi = t, t_new
+    while hi - lo > 1e-10:
+        mid = 0.5 * (lo + hi)
+        if (_dense(t, t_new, y, F, mid)[i_phi] - limit) * (phi - limit) > 0:
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+@_jit
 def _step_and_check(model, part, tables, ctrl, t, y, f, h_abs, t_bound, max_step, rtol,
                     atol, qprev, left_at, i_phi, fall_lean):
     """
@@ -260,17 +279,8 @@ def _step_and_check(model, part, tables, ctrl, t, y, f, h_abs, t_bound, max_step
         D_dep[:, c] = D[:, dsp[c]]
     cond = np.linalg.cond(D_dep)
     t_fall = nan
-    phi = y_new[i_phi]
-    if abs(phi) > fall_lean:
-        limit = fall_lean if phi > 0 else -fall_lean
-        lo, hi = t, t_new
-        while hi - lo > 1e-10:
-            mid = 0.5 * (lo + hi)
-            if (_dense(t, t_new, y, F, mid)[i_phi] - limit) * (phi - limit) > 0:
-                hi = mid
-            else:
-                lo = mid
-        t_fall = hi
+    if abs(y_new[i_phi]) > fall_lean:
+        t_fall = _fall_time(t, t_new, y, y_new, F, i_phi, fall_lean)
     t_lift, wheel, force = nan, -1, nan
     if min(normal[0], normal[1]) <= 0.0:
         wheel = 0 if normal[0] <= normal[1] else 1
@@ -371,17 +381,9 @@ def _flow(system, y0, duration, max_step, rtol, atol, i_phi, fall_lean, times):
             system, t, y, f, h, duration, max_step, rtol, atol, nan)
         if status != OK:
             return status, t, y, ys, index, nan
-        phi = y_new[i_phi]
-        if not abs(phi) < fall_lean:
-            limit = fall_lean if phi > 0 else -fall_lean
-            lo, hi = t, t_new
-            while hi - lo > 1e-10:
-                mid = 0.5 * (lo + hi)
-                if (_dense(t, t_new, y, F, mid)[i_phi] - limit) * (phi - limit) > 0:
-                    hi = mid
-                else:
-                    lo = mid
-            return FELL, t, y, ys, index, hi
+        if not abs(y_new[i_phi]) < fall_lean:
+            return FELL, t, y, ys, index, _fall_time(t, t_new, y, y_new, F, i_phi,
+                                                     fall_lean)
         while index < times.shape[0] and times[index] <= t_new:
             if times[index] == t_new:
                 ys[index] = y_new
