@@ -163,16 +163,25 @@ def run_for(parameters, speed, forcing, r0, duration, coordinates=('phi_b', 'del
     order of ``Shooter.names``).
     """
     names = tuple(coordinates) + tuple(SPEED_NAMES[c] for c in coordinates)
-    sim = Simulator(parameters, speed, initial=dict(zip(names, r0)), inputs=forcing,
-                    speed_hold='ideal', rtol=1e-11, atol=1e-11)
+    dq, u, sim = stepped(parameters, speed, dict(zip(names, r0)), forcing, duration)
+    k = sim.eq.index
+    return np.array([dq[k[c]] for c in coordinates] + [u[k[c]] for c in coordinates])
+
+
+def stepped(parameters, speed, start, forcing, duration):
+    """
+    Return (x - x_reference, x', simulator) at t of simulate's stepping from ``start``.
+
+    The ideal motor holds the speed; DOP853 at 1e-11, as the shooting.
+    """
+    sim = Simulator(parameters, speed, initial=start, inputs=forcing, speed_hold='ideal',
+                    method='DOP853', rtol=1e-11, atol=1e-11)
     reference = sim.reference_state(speed)[0]
     sim.stop_at(duration)
     while not sim.stopped:
         sim.step()
     _, q, u, _ = sim.position
-    k = sim.eq.index
-    return np.array([q[k[c]] - reference[k[c]] for c in coordinates]
-                    + [u[k[c]] for c in coordinates])
+    return q - reference, u, sim
 
 
 def leading(orbit):
@@ -481,18 +490,12 @@ def run_tyred(parameters, speed, forcing, r0, duration):
     heading it has then.
     """
     start = {('v_yb' if n == 'w_yb' else n): x for n, x in zip(TYRE_STATES, r0)}
-    sim = Simulator(parameters, speed, initial=start, inputs=forcing, speed_hold='ideal',
-                    method='DOP853', rtol=1e-11, atol=1e-11)
-    reference = sim.reference_state(speed)[0]
-    sim.stop_at(duration)
-    while not sim.stopped:
-        sim.step()
-    _, q, u, _ = sim.position
+    dq, u, sim = stepped(parameters, speed, start, forcing, duration)
     k = sim.eq.index
-    psi = q[k['psi_b']]
+    psi = dq[k['psi_b']]  # the reference motion heads along x
     speeds = {s: c for c, s in SPEED_NAMES.items()} | {'omega_psi': 'psi_b'}
     forces = dict(zip(('F_yR', 'F_yF'), sim.tyre_states))
-    return np.array([q[k[n]] - reference[k[n]] if n in k else
+    return np.array([dq[k[n]] if n in k else
                      -math.sin(psi) * u[k['x_b']] + math.cos(psi) * u[k['y_b']]
                      if n == 'w_yb' else forces[n] if n in forces else u[k[speeds[n]]]
                      for n in TYRE_STATES])
