@@ -226,6 +226,17 @@ def test_a_forcing_that_makes_it_fall_is_a_clear_error(bicycle):
         shooter.forced(-1.0)
 
 
+@pytest.mark.parametrize('tyres', ['nonholonomic', 'linear'])
+def test_a_fall_within_the_period_is_a_clear_error_on_either_engine(bicycle, tyres):
+    # From rest under 40 N m the flow itself falls (the compiled engine rolling, the
+    # scipy engine on tyres): the message says when.
+    shooter = Shooter(bicycle.updated({'tyres.model': tyres}), V,
+                      inputs={'steer_torque': sine(40.0, 0.5)})
+    assert shooter.engine == ('compiled' if tyres == 'nonholonomic' else 'scipy')
+    with pytest.raises(PeriodicError, match=r'fell .*at t = [0-9.]+ s'):
+        shooter.forced(2.0, guess=np.zeros(shooter.m))
+
+
 def test_a_shooting_that_does_not_converge_says_how_far_it_got(bicycle):
     shooter = Shooter(bicycle, V, inputs={'steer_torque': sine(0.2, FREQUENCY)})
     with pytest.raises(PeriodicError, match=r'did not converge in 1 Newton iterations '
