@@ -99,6 +99,7 @@ def hopf_point(parameters: ScooterParameters, mode: str = 'weave') -> HopfPoint:
     # The pair the analysis names weave: suspensions and tyres have faster pairs.
     weave = next(m for m in mode_shapes(model, v).modes if m.name == WEAVE)
     w = weave.shape / weave.component('phi_b')
+    w[list(model.states).index('phi_b')] = 1.0  # exactly, not to round-off
 
     def pair(speed):
         values = np.linalg.eigvals(model.jacobian(speed))

@@ -44,16 +44,21 @@ def test_hopf_point_is_the_weave_crossing(bicycle):
         hopf_point(bicycle, 'capsize')
 
 
-def test_the_hopf_pair_is_the_weave_not_a_faster_pair(bicycle):
-    # On tyres J(v_H) has two fast pairs (the tyres' modes near 10 and 14 Hz) besides
-    # the weave: the Hopf pair is the one on the imaginary axis at v_H.
-    p = bicycle.updated({'tyres.model': 'linear'})
+@pytest.mark.parametrize('vehicle, pairs', [
+    (('meijaard2007-bicycle', {'tyres.model': 'linear'}), 3),
+    (('seat-exs-es2', {'handlebar.inertia_scale': 0.1, 'suspension.enabled': True}), 3),
+])
+def test_the_hopf_pair_is_the_weave_not_a_faster_pair(vehicle, pairs):
+    # Tyres (their modes near 10 and 14 Hz) and suspensions (near 5 and 9 Hz)
+    # put faster pairs in J(v_H) besides the weave: the Hopf pair is the one on the
+    # imaginary axis at v_H.
+    p = preset(vehicle[0], **vehicle[1])
     hopf = hopf_point(p)
     lam = np.linalg.eigvals(LinearizedModel(p).jacobian(hopf.speed))
-    pairs = lam[lam.imag > 0]
-    assert len(pairs) == 3
-    on_axis = pairs[np.argmin(np.abs(pairs.real))]
-    assert abs(on_axis.real) < 1e-9 and np.sort(np.abs(pairs.real))[1] > 1.0
+    found = lam[lam.imag > 1e-6]  # the complex pairs (not a zero with round-off)
+    assert len(found) == pairs
+    on_axis = found[np.argmin(np.abs(found.real))]
+    assert abs(on_axis.real) < 1e-9 and np.sort(np.abs(found.real))[1] > 1.0
     assert hopf.omega == pytest.approx(on_axis.imag, rel=1e-9)
     assert hopf.eigenvector['phi_b'] == 1.0
 
