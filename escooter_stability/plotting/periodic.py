@@ -43,6 +43,7 @@ def plot_orbit(orbit, path: str, title: str = None) -> None:
     ax.set_xlabel('lean phi_b [rad]')
     ax.set_ylabel('steer delta [rad]')
     ax.set_title('lean-steer phase portrait', fontsize=10)
+    ax.locator_params(axis='x', nbins=5)  # small leans' long tick labels must not touch
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     verdict = 'stable' if orbit['is_stable'] else 'unstable'
