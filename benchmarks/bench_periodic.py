@@ -137,6 +137,8 @@ def gaps():
 def branch(name):
     """Follow the weave branch from the Hopf point."""
     preset_name, changes = CASES[name]
+    # On tyres (the scipy engine) a cycle takes ~1 min: the start of the branch.
+    orbits = 5 if 'tyres' in name else 14
     start = time.perf_counter()
 
     def show(o):
@@ -145,7 +147,7 @@ def branch(name):
               f'{"stable" if o.is_stable else "unstable"}, residual {o.residual:.1e}, '
               f'{time.perf_counter() - start:.0f} s', flush=True)
     b = limit_cycle_branch(preset(preset_name, **changes), max_amplitude=0.2,
-                           max_orbits=14, progress=show)
+                           max_orbits=orbits, progress=show)
     h = b.hopf
     print(f'{name}: v_H = {h.speed:.6f} m/s, 2 pi / omega = {2 * math.pi / h.omega:.6f} s, '
           f"beta' = {h.growth:.4g} 1/m, l_1 = {b.lyapunov:.4g}: {b.criticality}", flush=True)
