@@ -4,13 +4,16 @@ The stability node's speed subscription: message types, QoS, topic check, (re)cr
 ``speed.message_type`` picks one of :data:`SPEED_TYPES` (the field read is
 stated in :data:`~escooter_stability.ros.core.stability_config.SPEED_MESSAGE_TYPES`),
 ``speed.reliability`` the QoS (:func:`speed_qos`); ``speed.topic`` must
-expand to a valid topic name (:func:`check_topic`). What is done with each
-message is in :mod:`escooter_stability.ros.core.speed_input`.
+expand to a valid topic name (:func:`check_topic`). :class:`SpeedSubscription`
+holds the node's current one and replaces it when those parameters change
+(:func:`subscribe`). What is done with each message is in
+:mod:`escooter_stability.ros.core.speed_input`.
 """
 
 import functools
 import time
 
+from escooter_stability.ros import rclpy_private
 from escooter_stability.ros.core.speed_input import EXTRACT
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
@@ -23,7 +26,8 @@ from rclpy.qos import ReliabilityPolicy
 from rclpy.validate_full_topic_name import validate_full_topic_name
 from std_msgs.msg import Float64
 
-__all__ = ['SPEED_QUEUE_DEPTH', 'SPEED_TYPES', 'check_topic', 'speed_qos', 'subscribe']
+__all__ = ['SPEED_QUEUE_DEPTH', 'SPEED_TYPES', 'SpeedSubscription', 'check_topic', 'speed_qos',
+           'subscribe']
 
 #: History depth of the speed subscription (100 ms of input at 1 kHz).
 SPEED_QUEUE_DEPTH = 100
@@ -90,3 +94,47 @@ def subscribe(node, old, config, callback, callback_group, timeout=2.0, quiet=Fa
             time.sleep(0.01)
             continue
         return subscription, None
+
+
+class SpeedSubscription:
+    """
+    The node's speed subscription, replaced when ``speed.topic``, its type or QoS change.
+
+    :param node: the rclpy node.
+    :param callback: ``callback(extract, msg)`` (see :func:`subscribe`).
+    :param callback_group: the group of the subscription.
+    :param release: ``release()`` before a replacement: the thread waiting on the old
+        subscription lets go of it.
+    :ivar subscription: the subscription, None when it could not be created.
+    :ivar error: why not (one line), else None.
+    """
+
+    def __init__(self, node, callback, callback_group, release):
+        """No subscription yet (:meth:`replace` creates it)."""
+        self._node = node
+        self._callback = callback
+        self._group = callback_group
+        self._release = release
+        self.subscription = None
+        self.error = None
+        self._resolved = None
+
+    def replace(self, config):
+        """(Re)create the subscription for ``config``; log an error when it cannot be."""
+        self._release()
+        self.subscription, self.error = subscribe(
+            self._node, self.subscription, config, self._callback, self._group, quiet=True)
+        if self.subscription is None:
+            self._node.get_logger().error('cannot subscribe to %s (%s): %s' % (
+                config.topic, config.message_type, self.error))
+
+    def take(self):
+        """Return the next queued message, None when there is none (or no subscription)."""
+        subscription = self.subscription
+        return None if subscription is None else rclpy_private.take_message(subscription)
+
+    def topic(self, config):
+        """Return the resolved ``speed.topic`` of ``config`` (cached per name)."""
+        if self._resolved is None or self._resolved[0] != config.topic:
+            self._resolved = (config.topic, self._node.resolve_topic_name(config.topic))
+        return self._resolved[1]

@@ -16,13 +16,38 @@ The callback publishes ``~/eigenvalues`` and leaves the rest of the answer
 (verdict, margin, Jacobian, diagnostics) owed; the thread publishes it
 :data:`REST_DELAY` later (``settle``), so that the client gets the CPU for the
 answer first, as the executor's next round gave it before, without waking the
-executor for it.
+executor for it (:mod:`escooter_stability.ros.core.answer_path`).
 
 Between speeds the thread reruns the answer path every
 :data:`~escooter_stability.ros.core.answer.KEEP_WARM_PERIOD` (``idle``), for
-:data:`KEEP_WARM_FOR` after the last answer: code and data of numpy and LAPACK
-leave the CPU caches in a few milliseconds, and only a rerun in the same thread
-keeps them (see :func:`~escooter_stability.ros.core.answer.warm`).
+:data:`~escooter_stability.ros.core.answer.KEEP_WARM_FOR` after the last answer:
+code and data of numpy and LAPACK leave the CPU caches in a few milliseconds, and
+only a rerun in the same thread keeps them (see
+:func:`~escooter_stability.ros.core.answer.warm`).
+
+Why it is as it is:
+
+* **Who starts it.** The node creates the thread and an rclpy guard condition
+  whose callback starts it, so the thread runs from the first time an executor
+  spins the node (``stability_node``'s :func:`~escooter_stability.ros.process.run_node`,
+  or any executor a user adds the node to), and a node built but never spun answers
+  nothing, as any rclpy node. The guard condition is destroyed in its callback, so
+  the executor's wait set is what it was. Where it starts does not touch the answer
+  path (the thread is the same once it runs). rclpy has no hook for "the node was
+  added to an executor"; a ``start()`` that :func:`main` calls would leave every
+  other user of the class to remember it; a one-shot timer would run on the node's
+  clock, which with ``use_sim_time`` is ``/clock``'s.
+* **The private wait set.** rclpy (Jazzy) has no public wait set: its executors and
+  its own ``rclpy.wait_for_message`` build ``_rclpy.WaitSet`` (the pybind11 class)
+  directly. The public ways to wait do more than wait on the subscription: an
+  executor rebuilds its wait set from every entity of its nodes on each wake-up
+  (what this thread avoids), and a second executor cannot hold the node beside
+  the one that spins it (``Executor.add_node`` sets ``node.executor``, whose setter
+  removes the node from its current executor); ``wait_for_message`` creates and
+  destroys a subscription per message. So the wait set is built as
+  ``wait_for_message`` builds it, in :mod:`~escooter_stability.ros.rclpy_private`
+  with the package's other private rclpy uses, so that only that module has to
+  follow a change of rclpy.
 """
 
 import threading
@@ -32,10 +57,8 @@ from escooter_stability.ros import rclpy_private
 from rclpy.callback_groups import CallbackGroup
 from rclpy.exceptions import InvalidHandle
 
-__all__ = ['IDLE_WAIT', 'KEEP_WARM_FOR', 'REST_DELAY', 'SpeedThread', 'ThreadCallbackGroup']
+__all__ = ['IDLE_WAIT', 'REST_DELAY', 'SpeedThread', 'ThreadCallbackGroup']
 
-#: How long the warm-ups go on after the last answer (s): a stopped sensor needs none.
-KEEP_WARM_FOR = 1.0
 #: Longest wait without a speed (s): how often the thread looks for a shutdown.
 IDLE_WAIT = 0.25
 #: Time from ``~/eigenvalues`` to the rest of the answer (s), unless a speed comes first.
@@ -84,11 +107,14 @@ class SpeedThread:
         self._context = context
         self._waiter = rclpy_private.SubscriptionWaiter(self._context)
         self._stop = False
+        self._started = False
         self._thread = threading.Thread(target=self._run, name='speed', daemon=True)
 
     def start(self):
-        """Start waiting for speeds."""
-        self._thread.start()
+        """Start waiting for speeds (once; not after :meth:`stop`)."""
+        if not self._stop and not self._started:
+            self._started = True
+            self._thread.start()
 
     def owing(self):
         """Note that the rest of an answer is owed (wakes the thread if called from another)."""

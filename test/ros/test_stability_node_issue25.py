@@ -43,7 +43,7 @@ def test_defect15_first_turn_was_answered_straight_and_never_again(make_node):
     node._out.publish_turn = lambda turn: (turns.append(turn), publish_turn(turn))
     v, yaw = 6.0, 6.0 / 20.0  # a 20 m radius turn at 6 m/s: 1.8 m/s^2
     node._answer(v, yaw)
-    assert turns == [] and node._result.__class__.__name__ == 'EigenResult'
+    assert turns == [] and node._answers.result.__class__.__name__ == 'EigenResult'
     deadline = time.monotonic() + 60.0
     while node._turns.status != 'ready':
         assert time.monotonic() < deadline, node._turns.status
@@ -52,7 +52,7 @@ def test_defect15_first_turn_was_answered_straight_and_never_again(make_node):
     while not turns:
         assert time.monotonic() < deadline, 'the turn was not answered when the table was ready'
         time.sleep(0.01)
-    assert node._result is turns[-1]
+    assert node._answers.result is turns[-1]
     assert node._turns.last == 'steady turn'
 
 

@@ -12,10 +12,13 @@ finite has no answer. The node (:mod:`escooter_stability.ros.stability_node`) pu
 from escooter_stability import analysis
 import numpy as np
 
-__all__ = ['ANSWER_ERRORS', 'Answer', 'KEEP_WARM_PERIOD', 'answer', 'answer_speed', 'warm']
+__all__ = ['ANSWER_ERRORS', 'Answer', 'KEEP_WARM_FOR', 'KEEP_WARM_PERIOD', 'answer',
+           'answer_speed', 'warm']
 
 #: Time between two runs of :func:`warm` (s) while no speed is answered.
 KEEP_WARM_PERIOD = 0.004
+#: How long the warm-ups go on after the last answer (s): a stopped sensor needs none.
+KEEP_WARM_FOR = 1.0
 
 #: What a speed without an answer raises.
 ANSWER_ERRORS = (ArithmeticError, ValueError, np.linalg.LinAlgError)
@@ -102,7 +105,9 @@ def warm(model, v):
     thread* it stays near the hot figure (0.022-0.029 ms for ``eigvals``); from
     another thread it did not (0.10-0.13 ms). So the node's speed thread, which
     answers the speeds, runs it every :data:`KEEP_WARM_PERIOD` while no speed
-    comes (:mod:`escooter_stability.ros.speed_thread`). Changes nothing.
+    comes, for :data:`KEEP_WARM_FOR` after the last
+    (:mod:`escooter_stability.ros.speed_thread`,
+    :meth:`~escooter_stability.ros.core.answer_path.AnswerPath.warm`). Changes nothing.
 
     :raises: as :func:`answer` (:data:`ANSWER_ERRORS`).
     """

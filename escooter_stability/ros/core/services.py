@@ -3,18 +3,20 @@ The stability node's services without ROS: what ``~/sweep`` computes and what bo
 
 ``~/sweep`` is refused when the current model has no valid analysis or its
 grid has more speeds than ``sweep.max_points`` (:func:`sweep_refusal`), else
-it computes :func:`sweep` and answers :func:`sweep_summary` in one line;
-``~/reset_parameters`` answers :func:`reset_message`. The node
-(:mod:`escooter_stability.ros.stability_node`) runs the sweep in a worker thread and
-publishes it. This module imports no rclpy, so it is tested without a ROS graph.
+it computes :func:`sweep`, publishes it and answers :func:`sweep_summary` in one
+line (:func:`sweep_answer`); ``~/reset_parameters`` answers :func:`reset_message`.
+The node (:mod:`escooter_stability.ros.stability_node`) runs :func:`sweep_answer`
+in a worker thread. This module imports no rclpy, so it is tested without a ROS graph.
 """
+
+import time
 
 from escooter_stability import analysis
 from escooter_stability.ros.core.status import format_ranges
 from escooter_stability.ros.core.status import format_speed
 
-__all__ = ['SWEEP_ERRORS', 'reset_message', 'sweep', 'sweep_failure', 'sweep_refusal',
-           'sweep_summary']
+__all__ = ['SWEEP_ERRORS', 'reset_message', 'sweep', 'sweep_answer', 'sweep_failure',
+           'sweep_refusal', 'sweep_summary']
 
 #: What a sweep that cannot be computed raises.
 SWEEP_ERRORS = (ValueError, ArithmeticError)
@@ -62,6 +64,24 @@ def sweep_summary(result, elapsed):
                 format_ranges(ranges), format_speed(result.weave_speed),
                 format_speed(result.capsize_speed), len(speeds), speeds[0], speeds[-1],
                 len(result.sweep.modes), elapsed))
+
+
+def sweep_answer(model, config, publish, clock=time.perf_counter):
+    """
+    Compute the sweep of ``model``, publish it; return (success, the one-line answer).
+
+    :param publish: ``publish(sweep)`` of the
+        :class:`~escooter_stability.analysis.StabilityResult`'s ``sweep``; not called
+        when the sweep fails (then the answer is :func:`sweep_failure`).
+    :param clock: the time in seconds, for the time the sweep took.
+    """
+    started = clock()
+    try:
+        result = sweep(model, config)
+    except SWEEP_ERRORS as e:
+        return False, sweep_failure(e)
+    publish(result.sweep)
+    return True, sweep_summary(result, clock() - started)
 
 
 def reset_message(preset, state):

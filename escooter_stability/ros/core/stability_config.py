@@ -6,7 +6,8 @@ The node (:mod:`escooter_stability.ros.stability_node`) declares :func:`node_spe
 and the analysis and interface parameters (:data:`ANALYSIS_SPECS`). This
 module checks a set of values (:class:`Config`), builds the model and its
 stable speed ranges for them (:func:`build_analysis`), decides what a
-parameter change rebuilds (:func:`candidate`) and holds the analysis
+parameter change rebuilds (:func:`candidate`), what the node starts with
+(:func:`start_candidate`) and holds the analysis
 limits (:data:`RANGE_GRID_POINTS`, ``sweep.max_points`` up to
 :data:`~escooter_stability.analysis.MAX_SPEEDS`). It imports no rclpy, so it
 is tested without a ROS graph, and another node can reuse it.
@@ -28,7 +29,7 @@ __all__ = [
     'MODEL_NAMES', 'PRESET', 'PRESET_SPEC',
     'RANGE_GRID_POINTS', 'SPEED_MESSAGE_TYPES', 'SPEED_RELIABILITIES', 'SWEEP_NAMES',
     'TURNING_NAMES', 'TURNING_SPECS',
-    'build_analysis', 'candidate', 'node_specs', 'range_stability',
+    'build_analysis', 'candidate', 'node_specs', 'range_stability', 'start_candidate',
 ]
 
 #: Name of the parameter that selects the preset the model parameters start from.
@@ -284,3 +285,30 @@ def candidate(values, changes, current=None, model_error=None, topic_check=None,
         current = analysis_type(current.parameters, current.model,
                                 range_stability(current.model, config), config)
     return Candidate(values, config, current, model_error)
+
+
+def start_candidate(values, refusals, topic_check=None, analysis_type=Analysis):
+    """
+    Return the :class:`Candidate` the node starts with, from the values declared at start.
+
+    A scooter that cannot be built, or a model parameter given at start outside its
+    range, gives a candidate without analysis whose ``model_error`` says why: the node
+    starts in its "no valid model" state (diagnostics ERROR) and stays up.
+
+    :param values: {name: value} declared; a value refused at start is at its default.
+    :param refusals: [(name, reason)] of the values given at start outside their range
+        (:class:`~escooter_stability.ros.parameter_callbacks.NodeParameters`).
+    :raises ParameterError: for values the node cannot start with at all (an invalid
+        configuration, or a refused parameter other than a model parameter), with the
+        reason.
+    """
+    start = candidate(values, {}, topic_check=topic_check, start=True,
+                      analysis_type=analysis_type)
+    for name, reason in refusals:
+        if name not in MODEL_NAMES:
+            raise ParameterError(reason)
+    if not refusals:
+        return start
+    return Candidate(start.values, start.config, None, '%s; the node runs with the preset '
+                     'value until a model parameter is set'
+                     % '; '.join(reason for _, reason in refusals))

@@ -1,21 +1,24 @@
 """
 What the package's nodes report about themselves, without ROS: status and diagnostics.
 
-The stability node (:mod:`escooter_stability.ros.stability_node`) keeps one dict of counters
-(:data:`COUNTERS`), judges its state as a (level, message) pair
-(:func:`stability_status`: a level is ``'OK'``, ``'WARN'`` or ``'ERROR'``, the
-names of ``diagnostic_msgs/DiagnosticStatus``), lists its key/values
-(:func:`stability_values`) and throttles repeated warnings (:class:`Throttle`);
-the simulator node (:mod:`escooter_stability.ros.simulator_node`) has
-:func:`simulator_status` and :func:`simulator_values`. Both build the message
-with :func:`escooter_stability.ros.diagnostics.diagnostic_array`. This module
-imports no rclpy, so it is tested without a ROS graph.
+The stability node (:mod:`escooter_stability.ros.stability_node`) counts events
+(:data:`COUNTERS`) with throttled warnings (:class:`Counters`, :class:`Throttle`),
+judges its state as a (level, message) pair (:func:`stability_status`: a level is
+``'OK'``, ``'WARN'`` or ``'ERROR'``, the names of ``diagnostic_msgs/DiagnosticStatus``),
+lists its key/values (:func:`stability_values`) and logs :func:`start_text` at start
+and :func:`update_text` after a parameter update; the simulator node
+(:mod:`escooter_stability.ros.simulator_node`) has :func:`simulator_status` and
+:func:`simulator_values`. Both build the message with
+:func:`escooter_stability.ros.diagnostics.diagnostic_array`. This module imports no
+rclpy, so it is tested without a ROS graph.
 """
 
 import math
+import time
 
-__all__ = ['COUNTERS', 'Throttle', 'format_ranges', 'format_speed', 'new_counts',
-           'simulator_status', 'simulator_values', 'stability_status', 'stability_values']
+__all__ = ['COUNTERS', 'Counters', 'Throttle', 'format_ranges', 'format_speed', 'new_counts',
+           'simulator_status', 'simulator_values', 'stability_status', 'stability_values',
+           'start_text', 'update_text']
 
 #: The node's counters, each a key of its diagnostics.
 COUNTERS = ('speed_messages', 'speeds_superseded', 'dropped_non_finite', 'dropped_unusable',
@@ -102,6 +105,26 @@ def stability_values(speed, preset, analysis, result, turn_values, model_error, 
     return values
 
 
+def start_text(version, preset, suspension, ranges, topic, message_type):
+    """
+    Return the stability node's log line at start.
+
+    :param suspension: whether the suspensions are enabled.
+    :param ranges: the stable speed ranges, None without a valid model.
+    :param topic: the resolved speed topic; ``message_type`` its type.
+    """
+    return 'escooter_stability %s started: preset %s, %s; stable speed ranges %s; ' \
+        'speed from %s (%s)' % (version, preset, 'suspensions' if suspension else 'rigid',
+                                format_ranges(ranges) if ranges is not None else 'unknown',
+                                topic, message_type)
+
+
+def update_text(names, ranges):
+    """Return the log line after a parameter update of ``names`` changed the model."""
+    changed = ', '.join(sorted(names)) if len(names) <= 4 else '%d parameters' % len(names)
+    return 'parameters updated (%s); stable speed ranges: %s' % (changed, format_ranges(ranges))
+
+
 def simulator_status(fall, lag, lag_warn):
     """
     Return (level, message) of the simulator's diagnostics.
@@ -147,3 +170,41 @@ class Throttle:
             self._last[key] = now
             return True
         return False
+
+
+class Counters:
+    """
+    The stability node's counters (:data:`COUNTERS`) and its throttled warnings.
+
+    :param warn: ``warn(text)`` logs a warning.
+    :param period: at most one warning per key per ``period`` seconds (:class:`Throttle`).
+    :param clock: the time in seconds (``time.monotonic``).
+    :ivar counts: {counter: count}, every counter of :data:`COUNTERS` from zero.
+    """
+
+    def __init__(self, warn, period, clock=time.monotonic):
+        """Count nothing yet."""
+        self.counts = new_counts()
+        self._warn = warn
+        self._throttle = Throttle(period)
+        self._clock = clock
+
+    def count(self, counter, text):
+        """Count one event of ``counter`` and warn ``text (N so far)``, throttled per counter."""
+        self.counts[counter] += 1
+        self.warn(counter, '%s (%d so far)' % (text, self.counts[counter]))
+
+    def warn(self, key, text):
+        """Warn ``text`` unless a warning of ``key`` was let through less than a period ago."""
+        if self._throttle.due(key, self._clock()):
+            self._warn(text)
+
+    def internal_error(self, where, error):
+        """Count an unexpected exception ``error`` of ``where`` and warn, throttled per place."""
+        self.counts['internal_errors'] += 1
+        self.warn('internal:' + where, 'unexpected error in %s: %r' % (where, error))
+
+    def refused(self, reason):
+        """Count a refused parameter update and warn its ``reason``, throttled."""
+        self.counts['parameters_refused'] += 1
+        self.warn('refused', 'parameter update refused: %s' % reason)
