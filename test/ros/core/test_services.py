@@ -71,3 +71,22 @@ def test_failures_and_reset_answers():
         'parameters reset to their start values (preset seat-exs-es2); stable speed '
         'ranges: 4.5601-9.1799 m/s')
     assert sv.reset_message('seat-exs-es2', None).endswith('stable speed ranges: unknown')
+
+
+def test_a_sweep_answer_publishes_the_sweep_and_says_what_it_found():
+    published, times = [], iter([10.0, 10.25])
+    success, message = sv.sweep_answer(BICYCLE, config(sweep__step=0.05), published.append,
+                                       clock=lambda: next(times))
+    assert success and len(published) == 1 and len(published[0].speeds) == 201
+    assert message == (
+        'stable speed ranges: %.4f-%.4f m/s; weave speed %.6f, capsize speed %.6f; '
+        '201 speeds 0-10 m/s, 10 modes, 0.250 s' % (V_W, V_C, V_W, V_C))
+
+
+def test_a_sweep_that_fails_publishes_nothing():
+    class NoModel:
+        def __getattr__(self, name):  # every part of the model overflows
+            raise ArithmeticError('overflow')
+    published = []
+    success, message = sv.sweep_answer(NoModel(), config(), published.append)
+    assert not success and published == [] and message == 'sweep failed: overflow'

@@ -9,6 +9,7 @@ from escooter_stability.model import LinearizedModel
 from escooter_stability.parameters import ParameterError
 from escooter_stability.parameters import preset
 from escooter_stability.parameters import PRESETS
+from escooter_stability.ros.core.stability_config import Analysis
 from escooter_stability.ros.core.stability_config import ANALYSIS_SPECS
 from escooter_stability.ros.core.stability_config import build_analysis
 from escooter_stability.ros.core.stability_config import candidate
@@ -159,3 +160,22 @@ def test_linear_tyres_build_and_bad_tyres_change_nothing():
         with pytest.raises(ParameterError, match=name.replace('.', r'\.')):
             candidate(linear.values, {name: -1.0}, linear.analysis)
     assert linear.analysis.ranges == before and linear.values == values
+
+
+def test_the_node_starts_without_a_model_when_a_model_value_was_refused():
+    """A model parameter given outside its range: up in ERROR, with the reason and the rule."""
+    from escooter_stability.ros.core.stability_config import start_candidate
+    values = start_values()
+    clean = start_candidate(values, [], analysis_type=Analysis)
+    assert clean.model_error is None and type(clean.analysis) is Analysis
+    refused = start_candidate(values, [('rear_body.mass', 'given at start: rear_body.mass = '
+                                        '-5.0 kg is refused')])
+    assert refused.analysis is None and refused.values == clean.values
+    assert refused.model_error == ('given at start: rear_body.mass = -5.0 kg is refused; the '
+                                   'node runs with the preset value until a model parameter '
+                                   'is set')
+    with pytest.raises(ParameterError, match='^given at start: sweep.max_points = 1$'):
+        start_candidate(values, [('rear_body.mass', 'a'),
+                                 ('sweep.max_points', 'given at start: sweep.max_points = 1')])
+    with pytest.raises(ParameterError, match='sweep.v_max'):  # the values must be usable
+        start_candidate(dict(values, **{'sweep.v_max': -1.0}), [])

@@ -119,3 +119,44 @@ def test_throttle_lets_one_event_per_key_and_period_through():
 @pytest.mark.parametrize('period', [0.0, 1.0])
 def test_the_first_event_always_passes(period):
     assert ns.Throttle(period).due('x', -1e9)
+
+
+def test_counters_count_every_event_and_warn_once_per_key_and_period():
+    warned, now = [], [100.0]
+    counters = ns.Counters(warned.append, 5.0, clock=lambda: now[0])
+    assert counters.counts == {name: 0 for name in ns.COUNTERS}
+    counters.count('dropped_non_finite', 'non-finite speed nan dropped')
+    now[0] = 104.9
+    counters.count('dropped_non_finite', 'non-finite speed inf dropped')
+    counters.count('dropped_out_of_range', 'speed 99 m/s dropped')
+    now[0] = 105.0
+    counters.count('dropped_non_finite', 'non-finite speed -inf dropped')
+    assert counters.counts['dropped_non_finite'] == 3
+    assert counters.counts['dropped_out_of_range'] == 1
+    assert warned == ['non-finite speed nan dropped (1 so far)',
+                      'speed 99 m/s dropped (1 so far)',
+                      'non-finite speed -inf dropped (3 so far)']
+    warned.clear()
+    counters.internal_error('_on_speed', RuntimeError('boom'))
+    counters.internal_error('_on_sweep', RuntimeError('bang'))  # another place: warned
+    counters.internal_error('_on_speed', RuntimeError('again'))  # throttled
+    counters.refused('sweep.step = -1.0 m/s is refused')
+    assert counters.counts['internal_errors'] == 3 and counters.counts['parameters_refused'] == 1
+    assert warned == ["unexpected error in _on_speed: RuntimeError('boom')",
+                      "unexpected error in _on_sweep: RuntimeError('bang')",
+                      'parameter update refused: sweep.step = -1.0 m/s is refused']
+
+
+def test_the_log_lines_at_start_and_after_an_update():
+    assert ns.start_text('0.1.0', 'seat-exs-es2', False, [(4.5601, 9.1799)], '/speed',
+                         'TwistStamped') == (
+        'escooter_stability 0.1.0 started: preset seat-exs-es2, rigid; stable speed ranges '
+        '4.5601-9.1799 m/s; speed from /speed (TwistStamped)')
+    assert ns.start_text('0.1.0', 'p', True, None, '/odom', 'Odometry') == (
+        'escooter_stability 0.1.0 started: preset p, suspensions; stable speed ranges '
+        'unknown; speed from /odom (Odometry)')
+    assert ns.start_text('0.1.0', 'p', True, [], '/s', 'Float64').count('ranges none;') == 1
+    assert ns.update_text({'rear_body.mass', 'gravity'}, []) == (
+        'parameters updated (gravity, rear_body.mass); stable speed ranges: none')
+    assert ns.update_text({'a', 'b', 'c', 'd', 'e'}, [(1.0, 2.0)]) == (
+        'parameters updated (5 parameters); stable speed ranges: 1.0000-2.0000 m/s')
