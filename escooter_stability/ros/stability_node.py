@@ -188,9 +188,7 @@ class StabilityNode(Node):
                 self._turns.rebuild(self._analysis, self._config, self._on_turn_table)
             if model_changed and self._analysis is not None:
                 self._out.publish_ranges(self._analysis)
-                if self._answers.speed is not None:
-                    self._answers.publish(self._analysis, self._config, self._answers.speed,
-                                          self._answers.yaw)
+                self._answers.republish(self._analysis, self._config)
             self._publish_diagnostics(force=True)
         if candidate.config.speed_key() != old_config.speed_key():
             self._speed_sub.replace(candidate.config)
@@ -327,11 +325,10 @@ class StabilityNode(Node):
     def _on_turn_table(self):
         """Re-answer the last speed, answered as straight running, as the turn it is."""
         with self._lock:
-            state, last = self._analysis, self._answers
-            if (state is not None and last.speed is not None and last.yaw is not None
+            if (self._analysis is not None and self._answers.yaw is not None
                     and self._turns.table is not None):
                 try:
-                    last.publish(state, self._config, last.speed, last.yaw)
+                    self._answers.republish(self._analysis, self._config)
                 except speed_answer.ANSWER_ERRORS as e:
                     self._internal_error('_on_turn_table', e)
             self._publish_diagnostics(force=True)

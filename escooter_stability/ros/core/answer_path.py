@@ -134,6 +134,17 @@ class AnswerPath:
         else:
             self._out.publish_rest(state, answer)
 
+    def republish(self, state, config):
+        """
+        Publish the results at the last speed and yaw rate on ``state`` whole, if any.
+
+        After a model change, and when the turn table a yaw rate waited for is ready.
+
+        :raises: as :meth:`publish`.
+        """
+        if self.speed is not None:
+            self.publish(state, config, self.speed, self.yaw)
+
     def flush(self, announce=True):
         """
         Publish what the last answer still owes, if anything; return whether it owed.

@@ -145,6 +145,17 @@ def test_a_republication_is_whole_and_keeps_the_speed_answered():
     assert rec.names() == ['rest', 'announce', 'eigenvalues', 'rest']
     assert rec.calls[3][1] == pytest.approx(published_margin(2.0), abs=1e-8)
     assert path.speed == 5.0 and path.stamp == 100.0 and path.owed_since is None
+    rec.calls.clear()
+    path.republish(BICYCLE, CONFIG)  # at the last speed answered
+    assert rec.names() == ['eigenvalues', 'rest']
+    assert rec.calls[1][1] == pytest.approx(published_margin(5.0), abs=1e-8)
+
+
+def test_nothing_to_republish_before_the_first_answer():
+    rec = Recorder()
+    path = rec.path()
+    path.republish(BICYCLE, CONFIG)
+    assert rec.calls == [] and path.result is None
 
 
 def test_warm_ups_for_a_second_after_the_last_answer_publish_nothing():
