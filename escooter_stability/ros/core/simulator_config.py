@@ -7,7 +7,7 @@ stability node does (:mod:`escooter_stability.ros.core.stability_config`), then 
 :data:`SIMULATOR_SPECS`.  :func:`build_simulator` turns a set of values into a
 :class:`~escooter_stability.simulation.CompiledSimulator` at straight running (the
 compiled engine, 20-30x faster than scipy's; ``make install`` compiles it ahead, else
-the node's first start announces and waits for numba's compilation, about 100 s
+the node's first start announces and waits for numba's compilation, two to three minutes
 once), or raises with the reason; it imports no rclpy, so it is tested without a ROS
 graph.
 """
