@@ -383,6 +383,9 @@ def test_a_suspended_es2_orbit_closes_and_its_multipliers_give_the_verdict():
 
 # -- tyres: the reduced states turn with the heading ------------------------------------
 
+#: On tyres a 2 Hz forcing (T = 0.5 s) halves the time of every flow.
+TYRE_FREQUENCY = 2.0
+T_TYRE = 1.0 / TYRE_FREQUENCY
 TYRE_STATES = ('phi_b', 'delta', 'omega_phi', 'omega_delta', 'w_yb', 'omega_psi', 'F_yR',
                'F_yF')
 
@@ -398,7 +401,7 @@ def tyre_straight(tyred):
     """Return the tyred shooter and the monodromy matrix of its straight motion over T."""
     shooter = Shooter(tyred, V)
     assert shooter.names == TYRE_STATES and shooter.engine == 'scipy'
-    y_T, phi, _ = shooter.flow(shooter.state(np.zeros(shooter.m)), T)
+    y_T, phi, _ = shooter.flow(shooter.state(np.zeros(shooter.m)), T_TYRE)
     assert np.max(np.abs(shooter.reduced(y_T))) < 1e-12
     return shooter, phi
 
@@ -408,7 +411,7 @@ def test_with_tyres_the_straight_motion_monodromy_is_the_linear_tyre_model(
     # J(v) with linear tyres (model/linear_tyres.py, checked against the independent
     # tyre oracle to 1e-10) on the same states: w_yb = y_b' - v psi_b there, the
     # heading-frame velocity -sin(psi_b) x_b' + cos(psi_b) y_b' linearized.
-    expected = linear_monodromy(tyred, V, TYRE_STATES, T)
+    expected = linear_monodromy(tyred, V, TYRE_STATES, T_TYRE)
     phi = tyre_straight[1]
     # Each entry on the scale of its row and column (the forces are in N).
     scale = np.outer(np.max(np.abs(expected), axis=1), np.max(np.abs(expected), axis=0))
@@ -445,12 +448,12 @@ def test_with_tyres_the_reduced_states_do_not_turn_with_the_heading(tyred, tyre_
 
 @pytest.fixture(scope='module')
 def tyre_slaloms(tyred, tyre_straight):
-    """Return the tyred shooter and its orbits under 0.1 and 0.2 N m at 1 Hz."""
+    """Return the tyred shooter and its orbits under 0.2 and 0.4 N m at 2 Hz."""
     shooter = Shooter(tyred, V)
     orbits = []
-    for a in (0.1, 0.2):
-        shooter.set_inputs({'steer_torque': sine(a, FREQUENCY)})
-        orbits.append(shooter.forced(T, jacobian=tyre_straight[1]))
+    for a in (0.2, 0.4):
+        shooter.set_inputs({'steer_torque': sine(a, TYRE_FREQUENCY)})
+        orbits.append(shooter.forced(T_TYRE, jacobian=tyre_straight[1]))
     return shooter, orbits
 
 
@@ -459,7 +462,7 @@ def test_with_tyres_a_slalom_closes_is_symmetric_and_survives_direct_simulation(
     shooter, orbits = tyre_slaloms
     orbit = orbits[1]
     assert orbit.residual <= 1e-10 and orbit.closure <= 1e-9
-    assert orbit.amplitudes['yaw'] > 0.01
+    assert orbit.amplitudes['yaw'] > 0.003  # the heading swings (and comes back below)
     half = (len(orbit.time) - 1) // 2
     for name in TYRE_STATES:
         x = orbit.trajectory[name]
@@ -469,15 +472,15 @@ def test_with_tyres_a_slalom_closes_is_symmetric_and_survives_direct_simulation(
     assert abs(orbit.drift['heading']) < 1e-9
     # Mirrored forcing: the mirrored start is an orbit (one Newton step from it finds
     # nothing to correct).
-    mirror = Shooter(tyred, V, inputs={'steer_torque': sine(-0.2, FREQUENCY)})
+    mirror = Shooter(tyred, V, inputs={'steer_torque': sine(-0.4, TYRE_FREQUENCY)})
     r0 = np.array([orbit.initial_state[n] for n in TYRE_STATES])
-    other = mirror.forced(T, guess=-r0, jacobian=orbit.monodromy, multipliers=False)
+    other = mirror.forced(T_TYRE, guess=-r0, jacobian=orbit.monodromy, multipliers=False)
     assert other.iterations == 1
     for name in TYRE_STATES:
         x = orbit.initial_state[name]
         assert other.initial_state[name] == pytest.approx(-x, abs=1e-10 * max(1.0, abs(x)))
     # simulate's stepping (not the shooting's flow) from the orbit's start closes it.
-    end = run_tyred(tyred, V, {'steer_torque': sine(0.2, FREQUENCY)}, r0, T)
+    end = run_tyred(tyred, V, {'steer_torque': sine(0.4, TYRE_FREQUENCY)}, r0, T_TYRE)
     assert np.max(np.abs(end - r0) / np.maximum(1.0, np.abs(r0))) <= 1e-9
 
 
