@@ -496,6 +496,25 @@ def test_with_tyres_the_multipliers_tend_to_exp_lambda_T_like_the_amplitude_squa
     assert orbits[1].is_stable == bool(np.all(np.abs(orbits[1].nontrivial()) < 1))
 
 
+def test_with_tyres_neighbours_leave_an_unstable_orbit_at_its_multiplier_s_rate(
+        tyred, tyre_slaloms):
+    # The tyred bicycle at 5 m/s is unstable (capsize, as its linear model): a kick off
+    # the 0.4 N m orbit grows along the largest multiplier's eigenvector by |mu| per
+    # period of direct simulation (simulate's stepping), within 1 % over 4 periods.
+    _, orbits = tyre_slaloms
+    orbit = orbits[1]
+    assert not orbit.is_stable
+    mu, left = leading(orbit)
+    assert abs(mu) > 1 and abs(mu.imag) < 1e-9
+    r0 = np.array([orbit.initial_state[n] for n in TYRE_STATES])
+    kick = np.zeros(len(TYRE_STATES))
+    kick[TYRE_STATES.index('omega_phi')] = 1e-7
+    end = run_tyred(tyred, V, {'steer_torque': sine(0.4, TYRE_FREQUENCY)}, r0 + kick,
+                    4 * T_TYRE) - r0
+    ratio = abs(left @ end) / abs(left @ kick)
+    assert ratio == pytest.approx(abs(mu) ** 4, rel=0.01)
+
+
 def run_tyred(parameters, speed, forcing, r0, duration):
     """
     Return the tyred reduced states (``TYRE_STATES``) of a direct simulation at t.
