@@ -7,7 +7,7 @@
 #                 package (editable)
 #   make compile  compile the numba simulator ahead (2-3 min once, cached on disk in
 #                 escooter_stability/simulation/__pycache__; make install runs it)
-#   make bench    run the scripts in benchmarks/ (if any)
+#   make bench    run the scripts benchmarks/bench_*.py (if any)
 #   make generate re-derive the model symbolically and rewrite model/_generated.py,
 #                 simulation/_generated.py, then `make params`
 #   make params   rewrite the files generated from the parameter specs (no sympy):
@@ -77,8 +77,8 @@ bench: export ROS_AUTOMATIC_DISCOVERY_RANGE = LOCALHOST
 bench: export ROS_DOMAIN_ID = $(TEST_ROS_DOMAIN_ID)
 bench: install
 	$(VPY) -m pip install --disable-pip-version-check -q -r requirements-bench.txt
-	@shopt -s nullglob; scripts=(benchmarks/*.py); \
-	if [ $${#scripts[@]} -eq 0 ]; then echo 'make bench: no benchmarks/*.py yet'; fi; \
+	@shopt -s nullglob; scripts=(benchmarks/bench_*.py); \
+	if [ $${#scripts[@]} -eq 0 ]; then echo 'make bench: no benchmarks/bench_*.py yet'; fi; \
 	for script in "$${scripts[@]}"; do \
 		echo "== $$script"; \
 		$(VPY) "$$script" || exit 1; \

@@ -8,7 +8,6 @@ study's time.  Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_arms_s
 """
 
 import os
-import time
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
@@ -18,13 +17,7 @@ from escooter_stability.analysis.batched.arms import (arms_study, DAMPING,  # no
 from escooter_stability.model import LinearizedModel  # noqa: E402
 from escooter_stability.parameters import preset  # noqa: E402
 import numpy as np  # noqa: E402
-
-
-def timed(fn):
-    """Return (result, wall seconds, process CPU seconds) of ``fn()``."""
-    wall, cpu = time.perf_counter(), time.process_time()
-    result = fn()
-    return result, time.perf_counter() - wall, time.process_time() - cpu
+from timing import timed  # noqa: E402
 
 
 def main():

@@ -8,7 +8,6 @@ analysis.  Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_rider_popu
 """
 
 import os
-import time
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
@@ -16,13 +15,7 @@ from escooter_stability.analysis import design_map  # noqa: E402
 from escooter_stability.analysis.rider_population import rider_population  # noqa: E402
 from escooter_stability.parameters import preset  # noqa: E402
 import numpy as np  # noqa: E402
-
-
-def timed(fn):
-    """Return (result, wall seconds, process CPU seconds) of ``fn()``."""
-    wall, cpu = time.perf_counter(), time.process_time()
-    result = fn()
-    return result, time.perf_counter() - wall, time.process_time() - cpu
+from timing import timed  # noqa: E402
 
 
 def main():

@@ -11,7 +11,6 @@ Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_tyre_study.py``.
 """
 
 import os
-import time
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
@@ -20,13 +19,7 @@ from escooter_stability.analysis.tyre_study import SCENARIOS, tyre_study  # noqa
 from escooter_stability.model import LinearizedModel  # noqa: E402
 from escooter_stability.parameters import preset  # noqa: E402
 import numpy as np  # noqa: E402
-
-
-def timed(fn):
-    """Return (result, wall seconds, process CPU seconds) of ``fn()``."""
-    wall, cpu = time.perf_counter(), time.process_time()
-    result = fn()
-    return result, time.perf_counter() - wall, time.process_time() - cpu
+from timing import timed  # noqa: E402
 
 
 def main():
