@@ -415,8 +415,12 @@ class Simulator:
 
     def _forces(self, y):
         """Return the relaxed tyres' forces of an integrated state y."""
-        start = len(self.eq.free) + len(self.independent)
+        start = self._force_start()
         return y[start:start + len(self._F)]
+
+    def _force_start(self) -> int:
+        """Return where the relaxed tyres' forces start in y: after x_f and u_i."""
+        return len(self.eq.free) + len(self.independent)
 
     def _motor(self, t, q, u, z, tyre=None):
         if self.speed_hold == 'ideal':
@@ -615,7 +619,7 @@ class Simulator:
         if name not in names:
             raise ValueError(f'the integrated state does not hold {name!r}; its tyre '
                              f'forces: {", ".join(names) or "none"}')
-        return len(self.eq.free) + len(self.independent) + names.index(name)
+        return self._force_start() + names.index(name)
 
     def flow(self, y0, duration: float, columns=(), step: float = 1e-5,
              sensitivity_atol: float = 1e-9, times=()):

@@ -215,10 +215,7 @@ class Shooter:
         not depend on psi_b, so (unlike y_b') it is a state of the reduced motion.
         Linearized on the straight motion it is the linear model's y_b' - v psi_b.
         """
-        q, u = self.sim.configuration(y)
-        k = self.sim.eq.index
-        psi = q[k['psi_b']]
-        return -math.sin(psi) * u[k['x_b']] + math.cos(psi) * u[k['y_b']]
+        return _across_heading(*self.sim.configuration(y), self.sim.eq.index)
 
     def _end_map(self, y, cols) -> np.ndarray:
         """
@@ -537,16 +534,14 @@ class Shooter:
         along = math.cos(heading) * x + math.sin(heading) * y
         across = -math.sin(heading) * x + math.cos(heading) * y
         torque, heading_velocity = [], []
-        sim, k = self.sim, self.sim.eq.index
+        sim = self.sim
         self.reset_warm_start()
         for tk, yk in zip(t, ys.T):
             out = sim.outputs(tk, yk)
             sim.warm_start = out['q']
             torque.append(out['inputs'][2])
             if self.tyres:
-                turn = out['q'][k['psi_b']]
-                heading_velocity.append(-math.sin(turn) * out['u'][k['x_b']]
-                                        + math.cos(turn) * out['u'][k['y_b']])
+                heading_velocity.append(_across_heading(out['q'], out['u'], sim.eq.index))
         if self.tyres:
             traj[HEADING_VELOCITY] = np.array(heading_velocity)
         traj.update({'psi_b': psi, 'y_b': across, 'motor_torque': np.array(torque)})
@@ -568,3 +563,9 @@ class Shooter:
         """Return the Newton matrix of :meth:`cycle` at a limit cycle, for a condition."""
         return self._cycle_matrix(orbit.sensitivity, orbit.end_rate,
                                   np.asarray(condition[0], dtype=float))
+
+
+def _across_heading(q, u, index) -> float:
+    """Return w_yb = -sin(psi_b) x_b' + cos(psi_b) y_b' of coordinates q and rates u."""
+    psi = q[index['psi_b']]
+    return -math.sin(psi) * u[index['x_b']] + math.cos(psi) * u[index['y_b']]
